@@ -1,0 +1,17 @@
+include(GoogleTest)
+get_property(libs GLOBAL PROPERTY COPLAN_LIBRARIES)
+
+# Unit tests: one file per feature, tests/unit/gtest_<feature>.cpp, all in one binary.
+file(GLOB COPLAN_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(coplan_unit_tests ${COPLAN_UNIT_TESTS})
+target_link_libraries(coplan_unit_tests PRIVATE ${libs} GTest::gtest GTest::gtest_main Threads::Threads)
+target_compile_definitions(coplan_unit_tests PRIVATE
+  COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COPLAN_BINARY="$<TARGET_FILE:coplan>")
+add_dependencies(coplan_unit_tests coplan)
+gtest_discover_tests(coplan_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+foreach(sub golden scenario)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
