@@ -1,0 +1,496 @@
+#include "runtime/bn/inference.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace coplan::bn {
+
+namespace {
+
+constexpr long kMaxFactorSize = 1L << 26;
+
+// A factor being planned: its variables (sorted NodeIds) and where its values live.
+struct PlanFactor {
+  std::vector<NodeId> scope;
+  int offset = 0;
+};
+
+}  // namespace
+
+struct InitFactor {
+  NodeId node = 0;
+  int offset = 0;
+  std::vector<int> cpt_index;                       // CPT position per entry, evidence at value 0
+  std::vector<std::pair<int, int>> evidence_terms;  // (evidence slot, CPT stride)
+};
+
+// One product of factors followed by an optional sum over one variable.
+struct Step {
+  std::vector<int> inputs;  // workspace offsets
+  std::vector<int> maps;    // inputs.size() blocks of product_size indices
+  int product_size = 1;
+  int out_offset = 0;
+  int out_size = 1;
+  std::vector<int> out_map;  // product entry -> output entry
+};
+
+struct Plan {
+  std::vector<InitFactor> factors;
+  std::vector<Step> steps;
+  int result_offset = 0;
+  int result_size = 1;
+  int scratch_offset = 0;
+  int workspace_size = 0;
+};
+
+Argmax argmax_of(std::span<const double> distribution, double threshold) {
+  Argmax best;
+  for (std::size_t i = 0; i < distribution.size(); ++i) {
+    if (best.value < 0 || distribution[i] > best.probability) {
+      best.value = static_cast<int>(i);
+      best.probability = distribution[i];
+    }
+  }
+  best.ambiguous = best.probability < threshold;
+  return best;
+}
+
+namespace {
+
+class PlanBuilder {
+ public:
+  PlanBuilder(const Network& net, const std::vector<NodeId>& kept,
+              const std::vector<NodeId>& evidence)
+      : net_(net), kept_(kept), slot_(static_cast<std::size_t>(net.size()), -1) {
+    for (std::size_t i = 0; i < evidence.size(); ++i)
+      slot_[static_cast<std::size_t>(evidence[i])] = static_cast<int>(i);
+  }
+
+  Result<std::unique_ptr<Plan>> build() {
+    plan_ = std::make_unique<Plan>();
+    std::vector<NodeId> relevant = relevant_nodes();
+    for (NodeId n : relevant) {
+      if (auto s = add_cpt_factor(n); !s) return s.error();
+    }
+    for (NodeId v : elimination_order(relevant)) {
+      if (auto s = eliminate(v); !s) return s.error();
+    }
+    std::vector<int> all(factors_.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+    auto result = combine(all, kept_, -1);
+    if (!result) return result.error();
+    plan_->result_offset = factors_[static_cast<std::size_t>(*result)].offset;
+    plan_->result_size = size_of(kept_);
+    plan_->scratch_offset = offset_;
+    plan_->workspace_size = offset_ + max_product_;
+    return std::move(plan_);
+  }
+
+ private:
+  bool observed(NodeId n) const { return slot_[static_cast<std::size_t>(n)] >= 0; }
+
+  int size_of(const std::vector<NodeId>& scope) const {
+    long size = 1;
+    for (NodeId v : scope) size *= net_.cardinality(v);
+    return static_cast<int>(size);
+  }
+
+  // Ancestors of the kept and observed nodes (others are barren and sum to one).
+  std::vector<NodeId> relevant_nodes() const {
+    std::vector<char> mark(static_cast<std::size_t>(net_.size()), 0);
+    std::vector<NodeId> stack = kept_;
+    for (NodeId n = 0; n < net_.size(); ++n) {
+      if (observed(n)) stack.push_back(n);
+    }
+    std::vector<NodeId> out;
+    while (!stack.empty()) {
+      NodeId n = stack.back();
+      stack.pop_back();
+      if (mark[static_cast<std::size_t>(n)]) continue;
+      mark[static_cast<std::size_t>(n)] = 1;
+      out.push_back(n);
+      for (NodeId p : net_.node(n).parents) stack.push_back(p);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  int allocate(int size) {
+    int at = offset_;
+    offset_ += size;
+    return at;
+  }
+
+  // The CPT of `n` restricted to the evidence, as a factor over the unobserved family members.
+  Status add_cpt_factor(NodeId n) {
+    const Node& node = net_.node(n);
+    std::vector<std::pair<NodeId, int>> family;  // (variable, CPT stride)
+    int stride = net_.cardinality(n);
+    family.emplace_back(n, 1);
+    for (auto p = node.parents.rbegin(); p != node.parents.rend(); ++p) {
+      family.emplace_back(*p, stride);
+      stride *= net_.cardinality(*p);
+    }
+    std::sort(family.begin(), family.end());
+    InitFactor init;
+    init.node = n;
+    PlanFactor f;
+    std::vector<int> strides;
+    for (auto [v, s] : family) {
+      if (observed(v)) {
+        init.evidence_terms.emplace_back(slot_[static_cast<std::size_t>(v)], s);
+      } else {
+        f.scope.push_back(v);
+        strides.push_back(s);
+      }
+    }
+    const int size = size_of(f.scope);
+    init.cpt_index.resize(static_cast<std::size_t>(size));
+    for_each_entry(f.scope, [&](int e, const std::vector<int>& digits) {
+      int at = 0;
+      for (std::size_t i = 0; i < digits.size(); ++i) at += digits[i] * strides[i];
+      init.cpt_index[static_cast<std::size_t>(e)] = at;
+    });
+    f.offset = init.offset = allocate(size);
+    plan_->factors.push_back(std::move(init));
+    factors_.push_back(std::move(f));
+    return ok_status();
+  }
+
+  template <typename Fn>
+  void for_each_entry(const std::vector<NodeId>& scope, Fn fn) const {
+    std::vector<int> digits(scope.size(), 0);
+    const int size = size_of(scope);
+    for (int e = 0; e < size; ++e) {
+      fn(e, digits);
+      for (std::size_t i = scope.size(); i-- > 0;) {
+        if (++digits[i] < net_.cardinality(scope[i])) break;
+        digits[i] = 0;
+      }
+    }
+  }
+
+  // Min-fill greedy order over the unobserved, not kept relevant variables.
+  std::vector<NodeId> elimination_order(const std::vector<NodeId>& relevant) const {
+    const std::size_t n = static_cast<std::size_t>(net_.size());
+    std::vector<std::vector<char>> adj(n, std::vector<char>(n, 0));
+    for (const PlanFactor& f : factors_) {
+      for (NodeId a : f.scope) {
+        for (NodeId b : f.scope)
+          adj[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = a != b;
+      }
+    }
+    std::vector<NodeId> todo;
+    for (NodeId v : relevant) {
+      if (!observed(v) && std::find(kept_.begin(), kept_.end(), v) == kept_.end())
+        todo.push_back(v);
+    }
+    std::vector<char> alive(n, 0);
+    for (NodeId v : relevant) alive[static_cast<std::size_t>(v)] = !observed(v);
+    std::vector<NodeId> order;
+    while (!todo.empty()) {
+      std::size_t best = 0;
+      long best_fill = std::numeric_limits<long>::max(), best_weight = 0;
+      for (std::size_t i = 0; i < todo.size(); ++i) {
+        auto [fill, weight] = fill_and_weight(adj, alive, todo[i]);
+        if (fill < best_fill || (fill == best_fill && weight < best_weight)) {
+          best = i, best_fill = fill, best_weight = weight;
+        }
+      }
+      NodeId v = todo[best];
+      std::vector<NodeId> nb = neighbours(adj, alive, v);
+      for (NodeId a : nb) {
+        for (NodeId b : nb) {
+          if (a != b) adj[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = 1;
+        }
+      }
+      alive[static_cast<std::size_t>(v)] = 0;
+      order.push_back(v);
+      todo.erase(todo.begin() + static_cast<long>(best));
+    }
+    return order;
+  }
+
+  std::vector<NodeId> neighbours(const std::vector<std::vector<char>>& adj,
+                                 const std::vector<char>& alive, NodeId v) const {
+    std::vector<NodeId> out;
+    for (NodeId u = 0; u < net_.size(); ++u) {
+      if (alive[static_cast<std::size_t>(u)] &&
+          adj[static_cast<std::size_t>(v)][static_cast<std::size_t>(u)])
+        out.push_back(u);
+    }
+    return out;
+  }
+
+  std::pair<long, long> fill_and_weight(const std::vector<std::vector<char>>& adj,
+                                        const std::vector<char>& alive, NodeId v) const {
+    std::vector<NodeId> nb = neighbours(adj, alive, v);
+    long fill = 0, weight = net_.cardinality(v);
+    for (std::size_t i = 0; i < nb.size(); ++i) {
+      weight *= net_.cardinality(nb[i]);
+      for (std::size_t j = i + 1; j < nb.size(); ++j) {
+        fill += !adj[static_cast<std::size_t>(nb[i])][static_cast<std::size_t>(nb[j])];
+      }
+    }
+    return {fill, weight};
+  }
+
+  Status eliminate(NodeId v) {
+    std::vector<int> inputs;
+    std::vector<NodeId> scope;
+    for (std::size_t i = 0; i < factors_.size(); ++i) {
+      const auto& s = factors_[i].scope;
+      if (!std::binary_search(s.begin(), s.end(), v)) continue;
+      inputs.push_back(static_cast<int>(i));
+      scope.insert(scope.end(), s.begin(), s.end());
+    }
+    std::sort(scope.begin(), scope.end());
+    scope.erase(std::unique(scope.begin(), scope.end()), scope.end());
+    scope.erase(std::find(scope.begin(), scope.end(), v));
+    auto out = combine(inputs, scope, v);
+    return out ? ok_status() : Status(out.error());
+  }
+
+  // Multiplies factors `inputs` (indices into factors_), sums out `summed` (-1: none) and
+  // replaces the inputs by the result over `out_scope`. Returns the result's index.
+  Result<int> combine(const std::vector<int>& inputs, const std::vector<NodeId>& out_scope,
+                      NodeId summed) {
+    std::vector<NodeId> scope = out_scope;
+    if (summed >= 0) scope.insert(std::upper_bound(scope.begin(), scope.end(), summed), summed);
+    long product = 1;
+    for (NodeId u : scope) {
+      product *= net_.cardinality(u);
+      if (product > kMaxFactorSize)
+        return make_error("exact inference needs a factor that is too large");
+    }
+    Step step;
+    step.product_size = static_cast<int>(product);
+    step.out_size = size_of(out_scope);
+    std::vector<std::vector<int>> strides;
+    for (int i : inputs) {
+      step.inputs.push_back(factors_[static_cast<std::size_t>(i)].offset);
+      strides.push_back(strides_within(scope, factors_[static_cast<std::size_t>(i)].scope));
+    }
+    std::vector<int> out_strides = strides_within(scope, out_scope);
+    step.maps.resize(inputs.size() * static_cast<std::size_t>(product));
+    step.out_map.resize(static_cast<std::size_t>(product));
+    for_each_entry(scope, [&](int e, const std::vector<int>& digits) {
+      for (std::size_t k = 0; k < inputs.size(); ++k) {
+        step.maps[k * static_cast<std::size_t>(product) + static_cast<std::size_t>(e)] =
+            dot(digits, strides[k]);
+      }
+      step.out_map[static_cast<std::size_t>(e)] = dot(digits, out_strides);
+    });
+    PlanFactor out{out_scope, allocate(step.out_size)};
+    step.out_offset = out.offset;
+    max_product_ = std::max(max_product_, step.product_size);
+    plan_->steps.push_back(std::move(step));
+    std::vector<PlanFactor> rest;
+    for (std::size_t i = 0; i < factors_.size(); ++i) {
+      if (std::find(inputs.begin(), inputs.end(), static_cast<int>(i)) == inputs.end())
+        rest.push_back(factors_[i]);
+    }
+    rest.push_back(std::move(out));
+    factors_ = std::move(rest);
+    return static_cast<int>(factors_.size()) - 1;
+  }
+
+  // For each variable of `outer`, its stride in a factor over `inner` (0 if absent).
+  std::vector<int> strides_within(const std::vector<NodeId>& outer,
+                                  const std::vector<NodeId>& inner) const {
+    std::vector<int> out(outer.size(), 0);
+    int stride = 1;
+    for (std::size_t i = inner.size(); i-- > 0;) {
+      auto at = std::find(outer.begin(), outer.end(), inner[i]) - outer.begin();
+      out[static_cast<std::size_t>(at)] = stride;
+      stride *= net_.cardinality(inner[i]);
+    }
+    return out;
+  }
+
+  static int dot(const std::vector<int>& a, const std::vector<int>& b) {
+    int s = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+    return s;
+  }
+
+  const Network& net_;
+  std::vector<NodeId> kept_;
+  std::vector<int> slot_;
+  std::vector<PlanFactor> factors_;
+  std::unique_ptr<Plan> plan_;
+  int offset_ = 0;
+  int max_product_ = 1;
+};
+
+void execute(const Network& net, const Plan& plan, const int* values, double* ws) {
+  for (const InitFactor& f : plan.factors) {
+    int base = 0;
+    for (auto [slot, stride] : f.evidence_terms) base += values[slot] * stride;
+    const double* cpt = net.cpt(f.node) + base;
+    double* out = ws + f.offset;
+    for (std::size_t e = 0; e < f.cpt_index.size(); ++e) out[e] = cpt[f.cpt_index[e]];
+  }
+  double* scratch = ws + plan.scratch_offset;
+  for (const Step& s : plan.steps) {
+    const std::size_t n = static_cast<std::size_t>(s.product_size);
+    std::fill(scratch, scratch + n, 1.0);
+    for (std::size_t k = 0; k < s.inputs.size(); ++k) {
+      const double* in = ws + s.inputs[k];
+      const int* map = s.maps.data() + k * n;
+      for (std::size_t e = 0; e < n; ++e) scratch[e] *= in[map[e]];
+    }
+    double* out = ws + s.out_offset;
+    std::fill(out, out + s.out_size, 0.0);
+    for (std::size_t e = 0; e < n; ++e) out[s.out_map[e]] += scratch[e];
+  }
+}
+
+}  // namespace
+
+Engine::Engine(const Network& net) : net_(net) {}
+Engine::~Engine() = default;
+
+void Engine::clear_cache() {
+  plans_.clear();
+}
+
+Result<const Plan*> Engine::plan_for(const std::vector<NodeId>& kept, const Evidence& evidence) {
+  if (!net_.validated()) return make_error("the network has not been validated");
+  if (auto s = check_evidence(net_, evidence); !s) return s.error();
+  std::vector<Observation> sorted(evidence.begin(), evidence.end());
+  std::sort(sorted.begin(), sorted.end(), [](auto a, auto b) { return a.node < b.node; });
+  sorted.erase(
+      std::unique(sorted.begin(), sorted.end(), [](auto a, auto b) { return a.node == b.node; }),
+      sorted.end());
+  key_.assign(kept.begin(), kept.end());
+  key_.push_back(-1);
+  values_.clear();
+  for (const Observation& o : sorted) {
+    key_.push_back(o.node);
+    values_.push_back(o.value);
+  }
+  auto it = plans_.find(key_);
+  if (it != plans_.end()) return static_cast<const Plan*>(it->second.get());
+  std::vector<NodeId> ev_nodes(key_.begin() + static_cast<long>(kept.size()) + 1, key_.end());
+  auto plan = PlanBuilder(net_, kept, ev_nodes).build();
+  if (!plan) return plan.error();
+  const Plan* raw = plan->get();
+  plans_.emplace(key_, std::move(*plan));
+  return raw;
+}
+
+Result<double> Engine::run(const std::vector<NodeId>& kept, const Evidence& evidence,
+                           std::span<double> out) {
+  auto plan = plan_for(kept, evidence);
+  if (!plan) return plan.error();
+  const Plan& p = **plan;
+  if (work_.size() < static_cast<std::size_t>(p.workspace_size))
+    work_.resize(static_cast<std::size_t>(p.workspace_size));
+  execute(net_, p, values_.data(), work_.data());
+  double total = 0;
+  for (int i = 0; i < p.result_size; ++i) {
+    out[static_cast<std::size_t>(i)] = work_[static_cast<std::size_t>(p.result_offset + i)];
+    total += out[static_cast<std::size_t>(i)];
+  }
+  return total;
+}
+
+Result<double> Engine::posterior(NodeId query, const Evidence& evidence, std::span<double> out) {
+  if (query < 0 || query >= net_.size())
+    return make_error("query names node id " + std::to_string(query) + ", which does not exist");
+  const std::size_t card = static_cast<std::size_t>(net_.cardinality(query));
+  if (out.size() != card)
+    return make_error("posterior output has the wrong size", net_.node(query).name);
+  auto observed =
+      std::find_if(evidence.begin(), evidence.end(), [&](auto o) { return o.node == query; });
+  double scalar = 0;
+  std::vector<NodeId> kept;
+  if (observed == evidence.end()) kept.push_back(query);
+  auto total = run(kept, evidence, kept.empty() ? std::span<double>(&scalar, 1) : out);
+  if (!total) return total;
+  if (!(*total > 0)) return make_error("the evidence has probability zero", net_.node(query).name);
+  if (kept.empty()) {
+    std::fill(out.begin(), out.end(), 0.0);
+    out[static_cast<std::size_t>(observed->value)] = 1.0;
+  } else {
+    for (double& x : out) x /= *total;
+  }
+  return *total;
+}
+
+Result<std::vector<double>> Engine::posterior(NodeId query, const Evidence& evidence) {
+  if (query < 0 || query >= net_.size())
+    return make_error("query names node id " + std::to_string(query) + ", which does not exist");
+  std::vector<double> out(static_cast<std::size_t>(net_.cardinality(query)));
+  auto total = posterior(query, evidence, out);
+  if (!total) return total.error();
+  return out;
+}
+
+Result<double> Engine::evidence_probability(const Evidence& evidence) {
+  double p = 0;
+  return run({}, evidence, std::span<double>(&p, 1));
+}
+
+Result<Argmax> Engine::argmax(NodeId query, const Evidence& evidence, double threshold) {
+  auto post = posterior(query, evidence);
+  if (!post) return post.error();
+  return argmax_of(*post, threshold);
+}
+
+Result<std::vector<double>> Engine::joint(std::vector<NodeId> kept, const Evidence& evidence) {
+  std::sort(kept.begin(), kept.end());
+  long size = 1;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    if (kept[i] < 0 || kept[i] >= net_.size()) return make_error("joint: node id out of range");
+    if (i > 0 && kept[i] == kept[i - 1])
+      return make_error("joint: node listed twice", net_.node(kept[i]).name);
+    for (const Observation& o : evidence) {
+      if (o.node == kept[i])
+        return make_error("joint: node is also observed", net_.node(kept[i]).name);
+    }
+    size *= net_.cardinality(kept[i]);
+    if (size > kMaxFactorSize) return make_error("joint: table too large");
+  }
+  std::vector<double> out(static_cast<std::size_t>(size));
+  auto total = run(kept, evidence, out);
+  if (!total) return total.error();
+  return out;
+}
+
+Result<std::vector<double>> enumerate_posterior(const Network& net, NodeId query,
+                                                const Evidence& evidence, double* p_evidence) {
+  if (!net.validated()) return make_error("the network has not been validated");
+  if (auto s = check_evidence(net, evidence); !s) return s.error();
+  long total = 1;
+  for (NodeId n = 0; n < net.size(); ++n) {
+    total *= net.cardinality(n);
+    if (total > 10'000'000) return make_error("network too large to enumerate");
+  }
+  std::vector<int> a(static_cast<std::size_t>(net.size()), 0);
+  std::vector<double> post(static_cast<std::size_t>(net.cardinality(query)), 0.0);
+  for (long k = 0; k < total; ++k) {
+    bool consistent = true;
+    for (const Observation& o : evidence)
+      consistent = consistent && a[static_cast<std::size_t>(o.node)] == o.value;
+    if (consistent) {
+      double p = 1;
+      for (NodeId n = 0; n < net.size(); ++n)
+        p *= net.probability(n, net.row_of(n, a), a[static_cast<std::size_t>(n)]);
+      post[static_cast<std::size_t>(a[static_cast<std::size_t>(query)])] += p;
+    }
+    for (NodeId n = net.size(); n-- > 0;) {
+      if (++a[static_cast<std::size_t>(n)] < net.cardinality(n)) break;
+      a[static_cast<std::size_t>(n)] = 0;
+    }
+  }
+  double sum = 0;
+  for (double p : post) sum += p;
+  if (p_evidence) *p_evidence = sum;
+  if (!(sum > 0)) return make_error("the evidence has probability zero");
+  for (double& p : post) p /= sum;
+  return post;
+}
+
+}  // namespace coplan::bn

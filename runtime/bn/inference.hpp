@@ -1,0 +1,72 @@
+// Exact inference by variable elimination.
+//
+// For each query shape (query node and set of evidence nodes) the engine builds a Plan once:
+// barren nodes (not ancestors of query or evidence) are pruned, each remaining CPT becomes a factor
+// restricted to the evidence, variables are eliminated in min-fill order, and every product /
+// sum-out step is stored as flat index maps. Later calls with the same shape only fill the factors
+// from the CPTs and replay the maps. Plans read the CPT values at call time, so they stay valid
+// when tables change (learning); they do not survive structural edits (build a new Engine).
+//
+// An Engine is not thread-safe (it owns a scratch buffer and the plan cache): use one per thread.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "runtime/bn/network.hpp"
+
+namespace coplan::bn {
+
+struct Argmax {
+  int value = -1;          // index of the most probable value (-1 when the evidence is impossible)
+  double probability = 0;  // its posterior probability
+  bool ambiguous = true;   // probability < threshold
+};
+
+// The most probable entry of a distribution; ties go to the lowest index.
+Argmax argmax_of(std::span<const double> distribution, double threshold);
+
+struct Plan;
+
+class Engine {
+ public:
+  // The network must be validated and must outlive the engine.
+  explicit Engine(const Network& net);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // P(query | evidence); error if the evidence is invalid or has probability zero.
+  Result<std::vector<double>> posterior(NodeId query, const Evidence& evidence);
+  // Same, writing into `out` (size cardinality(query)); returns P(evidence).
+  Result<double> posterior(NodeId query, const Evidence& evidence, std::span<double> out);
+  // P(evidence) (1 for empty evidence).
+  Result<double> evidence_probability(const Evidence& evidence);
+  // Most probable value of `query` given the evidence; ambiguous when its probability < threshold.
+  Result<Argmax> argmax(NodeId query, const Evidence& evidence, double threshold = 0.0);
+  // Unnormalised joint P(kept, evidence) over `kept` (distinct, not observed), laid out row-major
+  // over `kept` sorted by NodeId, last fastest. Used to precompile queries.
+  Result<std::vector<double>> joint(std::vector<NodeId> kept, const Evidence& evidence);
+
+  std::size_t cached_plans() const { return plans_.size(); }
+  void clear_cache();
+
+ private:
+  Result<const Plan*> plan_for(const std::vector<NodeId>& kept, const Evidence& evidence);
+  Result<double> run(const std::vector<NodeId>& kept, const Evidence& evidence,
+                     std::span<double> out);
+
+  const Network& net_;
+  std::map<std::vector<int>, std::unique_ptr<Plan>> plans_;
+  std::vector<int> key_;
+  std::vector<int> values_;
+  std::vector<double> work_;
+};
+
+// Brute-force enumeration of the full joint; exponential, for tests on small networks.
+Result<std::vector<double>> enumerate_posterior(const Network& net, NodeId query,
+                                                const Evidence& evidence,
+                                                double* p_evidence = nullptr);
+
+}  // namespace coplan::bn
