@@ -1,0 +1,553 @@
+#include "runtime/bn/bif.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace coplan::bn {
+
+std::string format_double(double x) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
+}
+
+namespace {
+
+// "(v1, v2)"-style label of a CPT row: the parent values, first parent first.
+std::string row_key(const Network& net, NodeId id, int row) {
+  std::string key;
+  const Node& n = net.node(id);
+  for (std::size_t i = n.parents.size(); i-- > 0;) {
+    NodeId p = n.parents[i];
+    key = net.node(p).values[static_cast<std::size_t>(row % net.cardinality(p))] +
+          (key.empty() ? "" : ", ") + key;
+    row /= net.cardinality(p);
+  }
+  return key;
+}
+
+struct Token {
+  enum Kind { word, punct, end } kind = end;
+  std::string text;
+  int line = 0;
+  int column = 0;
+};
+
+bool is_punct(char c) {
+  return c == '{' || c == '}' || c == '[' || c == ']' || c == '(' || c == ')' || c == '|' ||
+         c == ',' || c == ';';
+}
+
+class Lexer {
+ public:
+  explicit Lexer(std::string_view text) : text_(text) {}
+
+  // Splits the text into tokens; an unterminated comment or string is an error.
+  Result<std::vector<Token>> run() {
+    std::vector<Token> out;
+    while (true) {
+      if (auto s = skip_space(); !s) return s.error();
+      Token t;
+      t.line = line_;
+      t.column = column_;
+      if (at_ >= text_.size()) {
+        out.push_back(t);
+        return out;
+      }
+      char c = text_[at_];
+      if (is_punct(c)) {
+        t.kind = Token::punct;
+        t.text = std::string(1, c);
+        advance();
+      } else if (c == '"') {
+        if (auto s = read_string(t); !s) return s.error();
+      } else {
+        t.kind = Token::word;
+        while (at_ < text_.size() && !is_punct(text_[at_]) &&
+               !std::isspace(static_cast<unsigned char>(text_[at_])) && text_[at_] != '"') {
+          t.text += text_[at_];
+          advance();
+        }
+      }
+      out.push_back(std::move(t));
+    }
+  }
+
+ private:
+  void advance() {
+    if (text_[at_] == '\n') {
+      ++line_;
+      column_ = 1;
+    } else {
+      ++column_;
+    }
+    ++at_;
+  }
+
+  Error error_here(std::string message) const {
+    Error e = make_error(std::move(message));
+    e.line = line_;
+    e.column = column_;
+    return e;
+  }
+
+  Status skip_space() {
+    while (at_ < text_.size()) {
+      if (std::isspace(static_cast<unsigned char>(text_[at_]))) {
+        advance();
+      } else if (text_.substr(at_, 2) == "//") {
+        while (at_ < text_.size() && text_[at_] != '\n') advance();
+      } else if (text_.substr(at_, 2) == "/*") {
+        Error e = error_here("unterminated /* comment");
+        while (at_ < text_.size() && text_.substr(at_, 2) != "*/") advance();
+        if (at_ >= text_.size()) return e;
+        advance();
+        advance();
+      } else {
+        break;
+      }
+    }
+    return ok_status();
+  }
+
+  Status read_string(Token& t) {
+    Error e = error_here("unterminated string");
+    t.kind = Token::word;
+    advance();
+    while (at_ < text_.size() && text_[at_] != '"') {
+      t.text += text_[at_];
+      advance();
+    }
+    if (at_ >= text_.size()) return e;
+    advance();
+    return ok_status();
+  }
+
+  std::string_view text_;
+  std::size_t at_ = 0;
+  int line_ = 1;
+  int column_ = 1;
+};
+
+struct Row {
+  std::vector<double> values;
+  int line = 0;
+  int column = 0;
+};
+
+struct Block {
+  std::string child;
+  std::vector<std::string> parents;
+  Token where;
+  std::vector<std::pair<std::vector<std::string>, Row>> rows;  // (parent values, probabilities)
+  std::vector<Row> tables;
+  std::vector<Row> defaults;
+  std::vector<Token> row_keys;  // position of each row's "(" for messages
+};
+
+class Parser {
+ public:
+  Parser(std::vector<Token> tokens, std::string_view file, std::vector<std::string>* warnings)
+      : tokens_(std::move(tokens)), file_(file), warnings_(warnings) {}
+
+  Result<Network> run() {
+    while (peek().kind != Token::end) {
+      if (auto s = top_level(); !s) return located(s.error());
+    }
+    return build();
+  }
+
+ private:
+  const Token& peek() const { return tokens_[pos_]; }
+  const Token& next() { return tokens_[pos_ < tokens_.size() - 1 ? pos_++ : pos_]; }
+  bool is(std::string_view text) const { return peek().text == text && peek().kind != Token::end; }
+
+  Error error_at(const Token& t, std::string message) const {
+    Error e = make_error(std::move(message));
+    e.file = std::string(file_);
+    e.line = t.line;
+    e.column = t.column;
+    return e;
+  }
+  Error located(Error e) const {
+    if (e.file.empty()) e.file = std::string(file_);
+    return e;
+  }
+  static std::string shown(const Token& t) {
+    return t.kind == Token::end ? "end of file" : "'" + t.text + "'";
+  }
+
+  Status expect(std::string_view text) {
+    if (!is(text))
+      return error_at(peek(), "expected '" + std::string(text) + "', found " + shown(peek()));
+    next();
+    return ok_status();
+  }
+
+  Result<std::string> name(std::string_view what) {
+    if (peek().kind != Token::word)
+      return error_at(peek(), "expected " + std::string(what) + ", found " + shown(peek()));
+    return next().text;
+  }
+
+  Status top_level() {
+    if (is("network")) return network();
+    if (is("variable")) return variable();
+    if (is("probability")) return probability();
+    return error_at(peek(),
+                    "expected 'network', 'variable' or 'probability', found " + shown(peek()));
+  }
+
+  // `property` up to its ';'.
+  Status property() {
+    const Token& start = next();
+    while (!is(";")) {
+      if (peek().kind == Token::end) return error_at(start, "property is not terminated by ';'");
+      next();
+    }
+    next();
+    return ok_status();
+  }
+
+  Status network() {
+    next();
+    if (peek().kind == Token::word) network_name_ = next().text;
+    if (auto s = expect("{"); !s) return s;
+    while (!is("}")) {
+      if (!is("property"))
+        return error_at(peek(), "expected 'property' or '}', found " + shown(peek()));
+      if (auto s = property(); !s) return s;
+    }
+    next();
+    return ok_status();
+  }
+
+  Status variable() {
+    next();
+    const Token where = peek();
+    auto var = name("a variable name");
+    if (!var) return var.error();
+    for (const auto& v : variables_) {
+      if (v.first == *var) return error_at(where, "variable '" + *var + "' is declared twice");
+    }
+    if (auto s = expect("{"); !s) return s;
+    std::vector<std::string> values;
+    bool typed = false;
+    while (!is("}")) {
+      if (is("property")) {
+        if (auto s = property(); !s) return s;
+        continue;
+      }
+      if (!is("type"))
+        return error_at(peek(), "expected 'type', 'property' or '}', found " + shown(peek()));
+      auto s = type(values);
+      if (!s) return s;
+      typed = true;
+    }
+    next();
+    if (!typed)
+      return error_at(where, "variable '" + *var + "' has no 'type discrete' declaration");
+    variables_.emplace_back(*var, std::move(values));
+    variable_tokens_.push_back(where);
+    return ok_status();
+  }
+
+  Status type(std::vector<std::string>& values) {
+    next();
+    if (!is("discrete"))
+      return error_at(peek(), "only 'discrete' variables are supported, found " + shown(peek()));
+    next();
+    if (auto s = expect("["); !s) return s;
+    const Token count_token = peek();
+    auto count = name("the number of values");
+    if (!count) return count.error();
+    int n = 0;
+    auto [p, ec] = std::from_chars(count->data(), count->data() + count->size(), n);
+    if (ec != std::errc() || p != count->data() + count->size() || n <= 0) {
+      return error_at(count_token, "expected a positive number of values, found '" + *count + "'");
+    }
+    if (auto s = expect("]"); !s) return s;
+    if (auto s = expect("{"); !s) return s;
+    while (!is("}")) {
+      auto v = name("a value name");
+      if (!v) return v.error();
+      values.push_back(*v);
+      if (is(",")) next();
+    }
+    next();
+    if (static_cast<int>(values.size()) != n) {
+      return error_at(count_token, "declares " + std::to_string(n) + " values but lists " +
+                                       std::to_string(values.size()));
+    }
+    return expect(";");
+  }
+
+  Status probability() {
+    Block b;
+    b.where = next();
+    if (auto s = expect("("); !s) return s;
+    auto child = name("a variable name");
+    if (!child) return child.error();
+    b.child = *child;
+    if (is("|")) {
+      next();
+      while (!is(")")) {
+        auto parent = name("a parent name");
+        if (!parent) return parent.error();
+        b.parents.push_back(*parent);
+        if (is(",")) next();
+      }
+    }
+    if (auto s = expect(")"); !s) return s;
+    if (auto s = expect("{"); !s) return s;
+    while (!is("}")) {
+      if (auto s = entry(b); !s) return s;
+    }
+    next();
+    blocks_.push_back(std::move(b));
+    return ok_status();
+  }
+
+  Status entry(Block& b) {
+    if (is("property")) return property();
+    if (is("table") || is("default")) {
+      bool table = is("table");
+      next();
+      auto row = numbers();
+      if (!row) return row.error();
+      (table ? b.tables : b.defaults).push_back(std::move(*row));
+      return ok_status();
+    }
+    if (!is("("))
+      return error_at(peek(), "expected '(', 'table', 'default' or '}', found " + shown(peek()));
+    b.row_keys.push_back(next());
+    std::vector<std::string> key;
+    while (!is(")")) {
+      auto v = name("a parent value");
+      if (!v) return v.error();
+      key.push_back(*v);
+      if (is(",")) next();
+    }
+    next();
+    auto row = numbers();
+    if (!row) return row.error();
+    b.rows.emplace_back(std::move(key), std::move(*row));
+    return ok_status();
+  }
+
+  // Numbers separated by commas (or spaces) up to ';'.
+  Result<Row> numbers() {
+    Row row;
+    row.line = peek().line;
+    row.column = peek().column;
+    while (!is(";")) {
+      const Token& t = peek();
+      if (t.kind != Token::word)
+        return error_at(t, "expected a probability or ';', found " + shown(t));
+      double x = 0;
+      auto [p, ec] = std::from_chars(t.text.data(), t.text.data() + t.text.size(), x);
+      if (ec != std::errc() || p != t.text.data() + t.text.size())
+        return error_at(t, "'" + t.text + "' is not a number");
+      if (!std::isfinite(x) || x < 0 || x > 1)
+        return error_at(t, "probability " + t.text + " is not in [0, 1]");
+      row.values.push_back(x);
+      next();
+      if (is(",")) next();
+    }
+    next();
+    return row;
+  }
+
+  Result<Network> build();
+  Status fill_block(Network& net, const Block& b, NodeId id);
+  Status check_row(const Network& net, NodeId id, const Row& row, int line, int column,
+                   const std::string& label);
+
+  std::vector<Token> tokens_;
+  std::size_t pos_ = 0;
+  std::string_view file_;
+  std::vector<std::string>* warnings_;
+  std::string network_name_ = "unnamed";
+  std::vector<std::pair<std::string, std::vector<std::string>>> variables_;
+  std::vector<Token> variable_tokens_;
+  std::vector<Block> blocks_;
+};
+
+Status Parser::check_row(const Network& net, NodeId id, const Row& row, int line, int column,
+                         const std::string& label) {
+  Token at;
+  at.line = line;
+  at.column = column;
+  const int card = net.cardinality(id);
+  if (static_cast<int>(row.values.size()) != card) {
+    return error_at(at, label + " has " + std::to_string(row.values.size()) +
+                            " probabilities, expected " + std::to_string(card));
+  }
+  double sum = 0;
+  for (double x : row.values) sum += x;
+  if (std::fabs(sum - 1) > 1e-5)
+    return error_at(at, label + " sums to " + format_double(sum) + ", not 1");
+  if (std::fabs(sum - 1) > 1e-9 && warnings_) {
+    warnings_->push_back(std::string(file_) + ":" + std::to_string(line) + ":" +
+                         std::to_string(column) + ": " + label + " sums to " + format_double(sum) +
+                         "; values kept as written");
+  }
+  return ok_status();
+}
+
+Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
+  const std::string& child = b.child;
+  const int card = net.cardinality(id), rows = net.row_count(id);
+  std::vector<double> table(static_cast<std::size_t>(rows * card), 0.0);
+  std::vector<char> filled(static_cast<std::size_t>(rows), 0);
+  auto put = [&](int r, const std::vector<double>& values) {
+    std::copy(values.begin(), values.end(), table.begin() + r * card);
+    filled[static_cast<std::size_t>(r)] = 1;
+  };
+  for (const Row& d : b.defaults) {
+    if (auto s = check_row(net, id, d, d.line, d.column, "default row of '" + child + "'"); !s)
+      return s;
+    for (int r = 0; r < rows; ++r) put(r, d.values);
+  }
+  for (const Row& t : b.tables) {
+    Token at;
+    at.line = t.line;
+    at.column = t.column;
+    if (static_cast<int>(t.values.size()) != rows * card) {
+      return error_at(at, "table of '" + child + "' has " + std::to_string(t.values.size()) +
+                              " entries, expected " + std::to_string(rows * card));
+    }
+    for (int r = 0; r < rows; ++r) {
+      Row row{{}, t.line, t.column};
+      for (int v = 0; v < card; ++v)
+        row.values.push_back(t.values[static_cast<std::size_t>(v * rows + r)]);
+      if (auto s = check_row(net, id, row, t.line, t.column,
+                             "table of '" + child + "', row " + std::to_string(r));
+          !s)
+        return s;
+      put(r, row.values);
+    }
+  }
+  std::vector<char> explicit_row(static_cast<std::size_t>(rows), 0);
+  for (std::size_t k = 0; k < b.rows.size(); ++k) {
+    const auto& [key, row] = b.rows[k];
+    const Token& at = b.row_keys[k];
+    if (key.size() != b.parents.size()) {
+      return error_at(at, "row of '" + child + "' names " + std::to_string(key.size()) +
+                              " parent values, expected " + std::to_string(b.parents.size()));
+    }
+    int r = 0;
+    for (std::size_t i = 0; i < key.size(); ++i) {
+      NodeId p = net.node(id).parents[i];
+      auto v = net.value_index(p, key[i]);
+      if (!v)
+        return error_at(at, "row of '" + child + "': parent '" + b.parents[i] + "' has no value '" +
+                                key[i] + "'");
+      r = r * net.cardinality(p) + *v;
+    }
+    if (explicit_row[static_cast<std::size_t>(r)])
+      return error_at(at, "row of '" + child + "' is given twice");
+    explicit_row[static_cast<std::size_t>(r)] = 1;
+    if (auto s = check_row(net, id, row, row.line, row.column, "row of '" + child + "'"); !s)
+      return s;
+    put(r, row.values);
+  }
+  for (int r = 0; r < rows; ++r) {
+    if (filled[static_cast<std::size_t>(r)]) continue;
+    return error_at(b.where,
+                    "probability of '" + child + "' lacks the row (" + row_key(net, id, r) + ")");
+  }
+  auto s = net.set_probabilities(id, std::move(table), 1e-5);
+  return s ? s : Status(located(s.error()));
+}
+
+Result<Network> Parser::build() {
+  Network net(network_name_);
+  for (auto& [name, values] : variables_) {
+    auto id = net.add_node(name, values);
+    if (!id)
+      return error_at(variable_tokens_[static_cast<std::size_t>(net.size())], id.error().message);
+  }
+  std::vector<const Block*> block_of(static_cast<std::size_t>(net.size()), nullptr);
+  for (const Block& b : blocks_) {
+    auto id = net.find(b.child);
+    if (!id) return error_at(b.where, "probability for undeclared variable '" + b.child + "'");
+    if (block_of[static_cast<std::size_t>(*id)])
+      return error_at(b.where, "second probability block for '" + b.child + "'");
+    block_of[static_cast<std::size_t>(*id)] = &b;
+    auto s = net.set_parents(*id, b.parents);
+    if (!s) return error_at(b.where, s.error().message);
+    if (auto f = fill_block(net, b, *id); !f) return f.error();
+  }
+  for (NodeId id = 0; id < net.size(); ++id) {
+    if (!block_of[static_cast<std::size_t>(id)]) {
+      return error_at(variable_tokens_[static_cast<std::size_t>(id)],
+                      "variable '" + net.node(id).name + "' has no probability block");
+    }
+  }
+  if (auto s = net.validate(); !s) {
+    auto id = net.find(s.error().node);
+    Error e = id ? error_at(block_of[static_cast<std::size_t>(*id)]->where, s.error().message)
+                 : located(s.error());
+    e.node = s.error().node;
+    return e;
+  }
+  return net;
+}
+
+}  // namespace
+
+Result<Network> read_bif(std::string_view text, std::string_view file_name,
+                         std::vector<std::string>* warnings) {
+  auto tokens = Lexer(text).run();
+  if (!tokens) {
+    Error e = tokens.error();
+    e.file = std::string(file_name);
+    return e;
+  }
+  return Parser(std::move(*tokens), file_name, warnings).run();
+}
+
+Result<Network> read_bif_file(const std::string& path, std::vector<std::string>* warnings) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    Error e = make_error("cannot open file");
+    e.file = path;
+    return e;
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return read_bif(buffer.str(), path, warnings);
+}
+
+std::string write_bif(const Network& net) {
+  std::string out = "network " + net.name() + " {\n}\n";
+  for (NodeId id = 0; id < net.size(); ++id) {
+    const Node& n = net.node(id);
+    out +=
+        "variable " + n.name + " {\n  type discrete [ " + std::to_string(n.values.size()) + " ] { ";
+    for (std::size_t v = 0; v < n.values.size(); ++v) out += (v ? ", " : "") + n.values[v];
+    out += " };\n}\n";
+  }
+  for (NodeId id = 0; id < net.size(); ++id) {
+    const Node& n = net.node(id);
+    out += "probability ( " + n.name;
+    for (std::size_t i = 0; i < n.parents.size(); ++i)
+      out += (i ? ", " : " | ") + net.node(n.parents[i]).name;
+    out += " ) {\n";
+    const int card = net.cardinality(id);
+    for (int r = 0; r < net.row_count(id); ++r) {
+      out += n.parents.empty() ? "  table " : "  (" + row_key(net, id, r) + ") ";
+      for (int v = 0; v < card; ++v)
+        out += (v ? ", " : "") + format_double(net.probability(id, r, v));
+      out += ";\n";
+    }
+    out += "}\n";
+  }
+  return out;
+}
+
+}  // namespace coplan::bn
