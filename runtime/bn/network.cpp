@@ -21,7 +21,7 @@ std::string Error::describe() const {
 
 namespace {
 
-std::string quoted(std::string_view s) {
+std::string in_quotes(std::string_view s) {
   return "'" + std::string(s) + "'";
 }
 
@@ -40,13 +40,13 @@ Status Network::check_id(NodeId id) const {
 
 Result<NodeId> Network::add_node(std::string name, std::vector<std::string> values) {
   if (name.empty()) return make_error("node name is empty");
-  if (find(name)) return make_error("duplicate node " + quoted(name), name);
-  if (values.empty()) return make_error("node " + quoted(name) + " has no values", name);
+  if (find(name)) return make_error("duplicate node " + in_quotes(name), name);
+  if (values.empty()) return make_error("node " + in_quotes(name) + " has no values", name);
   std::unordered_set<std::string> seen;
   for (const std::string& v : values) {
-    if (v.empty()) return make_error("node " + quoted(name) + " has an empty value name", name);
+    if (v.empty()) return make_error("node " + in_quotes(name) + " has an empty value name", name);
     if (!seen.insert(v).second) {
-      return make_error("node " + quoted(name) + " has duplicate value " + quoted(v), name);
+      return make_error("node " + in_quotes(name) + " has duplicate value " + in_quotes(v), name);
     }
   }
   Node n;
@@ -63,10 +63,11 @@ Status Network::set_parents(NodeId id, std::vector<NodeId> parents) {
   std::unordered_set<NodeId> seen;
   for (NodeId p : parents) {
     if (auto s = check_id(p); !s) return make_error(s.error().message, n.name);
-    if (p == id) return make_error("node " + quoted(n.name) + " is its own parent", n.name);
+    if (p == id) return make_error("node " + in_quotes(n.name) + " is its own parent", n.name);
     if (!seen.insert(p).second) {
       return make_error(
-          "node " + quoted(n.name) + " lists parent " + quoted(node(p).name) + " twice", n.name);
+          "node " + in_quotes(n.name) + " lists parent " + in_quotes(node(p).name) + " twice",
+          n.name);
     }
   }
   n.parents = std::move(parents);
@@ -83,7 +84,7 @@ Status Network::set_parents(NodeId id, const std::vector<std::string>& parent_na
   for (const std::string& p : parent_names) {
     auto pid = node_id(p);
     if (!pid)
-      return make_error("parent of " + quoted(node(id).name) + ": " + pid.error().message,
+      return make_error("parent of " + in_quotes(node(id).name) + ": " + pid.error().message,
                         node(id).name);
     ids.push_back(*pid);
   }
@@ -110,7 +111,7 @@ int Network::row_of(NodeId id, std::span<const int> assignment) const {
 static Status check_size(const Network& net, NodeId id, std::size_t got, std::size_t want) {
   if (got == want) return ok_status();
   const Node& n = net.node(id);
-  return make_error("table of " + quoted(n.name) + " has " + std::to_string(got) +
+  return make_error("table of " + in_quotes(n.name) + " has " + std::to_string(got) +
                         " entries, expected " + std::to_string(want) + " (" +
                         std::to_string(net.row_count(id)) + " rows of " +
                         std::to_string(n.values.size()) + " values)",
@@ -128,7 +129,7 @@ Status Network::set_probabilities(NodeId id, std::vector<double> table, double t
     for (int v = 0; v < card; ++v) {
       double p = table[static_cast<std::size_t>(r * card + v)];
       if (!std::isfinite(p) || p < 0) {
-        return make_error("table of " + quoted(name) + ", row " + std::to_string(r) +
+        return make_error("table of " + in_quotes(name) + ", row " + std::to_string(r) +
                               ": probability " + format_number(p) + " is not in [0, 1]",
                           name, r);
       }
@@ -136,13 +137,13 @@ Status Network::set_probabilities(NodeId id, std::vector<double> table, double t
     }
     double off = std::fabs(sum - 1.0);
     if (off > tolerance) {
-      return make_error("table of " + quoted(name) + ", row " + std::to_string(r) + " sums to " +
+      return make_error("table of " + in_quotes(name) + ", row " + std::to_string(r) + " sums to " +
                             format_number(sum) + ", not 1",
                         name, r);
     }
     if (off > 1e-9 && warnings) {
-      warnings->push_back("table of " + quoted(name) + ", row " + std::to_string(r) + " sums to " +
-                          format_number(sum) + "; values kept as written");
+      warnings->push_back("table of " + in_quotes(name) + ", row " + std::to_string(r) +
+                          " sums to " + format_number(sum) + "; values kept as written");
     }
   }
   Node& n = nodes_[static_cast<std::size_t>(id)];
@@ -172,8 +173,8 @@ Status Network::set_counts(NodeId id, std::vector<double> counts) {
   for (std::size_t i = 0; i < counts.size(); ++i) {
     if (!std::isfinite(counts[i]) || counts[i] < 0) {
       int row = static_cast<int>(i) / card;
-      return make_error("counts of " + quoted(name) + ", row " + std::to_string(row) + ": count " +
-                            format_number(counts[i]) + " is negative or not finite",
+      return make_error("counts of " + in_quotes(name) + ", row " + std::to_string(row) +
+                            ": count " + format_number(counts[i]) + " is negative or not finite",
                         name, row);
     }
   }
@@ -191,7 +192,7 @@ Status Network::validate() {
   validated_ = false;
   for (NodeId id = 0; id < size(); ++id) {
     if (!node(id).has_table)
-      return make_error("node " + quoted(node(id).name) + " has no table", node(id).name);
+      return make_error("node " + in_quotes(node(id).name) + " has no table", node(id).name);
   }
   // Kahn's algorithm; ties broken by declaration order so the order is deterministic.
   std::vector<int> missing(static_cast<std::size_t>(size()));
@@ -212,7 +213,7 @@ Status Network::validate() {
   if (order.size() != nodes_.size()) {
     for (NodeId id = 0; id < size(); ++id) {
       if (missing[static_cast<std::size_t>(id)] > 0) {
-        return make_error("the graph has a cycle through node " + quoted(node(id).name),
+        return make_error("the graph has a cycle through node " + in_quotes(node(id).name),
                           node(id).name);
       }
     }
@@ -231,7 +232,7 @@ std::optional<NodeId> Network::find(std::string_view name) const {
 
 Result<NodeId> Network::node_id(std::string_view name) const {
   if (auto id = find(name)) return *id;
-  return make_error("unknown node " + quoted(name), std::string(name));
+  return make_error("unknown node " + in_quotes(name), std::string(name));
 }
 
 Result<int> Network::value_index(NodeId id, std::string_view value) const {
@@ -240,7 +241,7 @@ Result<int> Network::value_index(NodeId id, std::string_view value) const {
   for (std::size_t v = 0; v < values.size(); ++v) {
     if (values[v] == value) return static_cast<int>(v);
   }
-  return make_error("node " + quoted(node(id).name) + " has no value " + quoted(value),
+  return make_error("node " + in_quotes(node(id).name) + " has no value " + in_quotes(value),
                     node(id).name);
 }
 
@@ -248,7 +249,7 @@ Status Network::add_count(NodeId id, int row, int value, double weight, double f
   if (auto s = check_id(id); !s) return s;
   Node& n = nodes_[static_cast<std::size_t>(id)];
   if (n.kind != TableKind::counts || !n.has_table) {
-    return make_error("node " + quoted(n.name) + " holds probabilities, not counts", n.name);
+    return make_error("node " + in_quotes(n.name) + " holds probabilities, not counts", n.name);
   }
   if (row < 0 || row >= row_count(id)) return make_error("row out of range", n.name, row);
   if (value < 0 || value >= cardinality(id)) return make_error("value out of range", n.name, row);
@@ -269,7 +270,7 @@ Status Network::to_counts(NodeId id, double equivalent_sample_size) {
   if (!(equivalent_sample_size > 0))
     return make_error("equivalent sample size must be > 0", node(id).name);
   Node& n = nodes_[static_cast<std::size_t>(id)];
-  if (!n.has_table) return make_error("node " + quoted(n.name) + " has no table", n.name);
+  if (!n.has_table) return make_error("node " + in_quotes(n.name) + " has no table", n.name);
   if (n.kind == TableKind::counts) return ok_status();
   std::vector<double> counts = n.probs;
   for (double& c : counts) c *= equivalent_sample_size;
@@ -285,13 +286,13 @@ Status check_evidence(const Network& net, const Evidence& evidence) {
     }
     const std::string& name = net.node(o.node).name;
     if (o.value < 0 || o.value >= net.cardinality(o.node)) {
-      return make_error("evidence gives node " + quoted(name) + " value index " +
+      return make_error("evidence gives node " + in_quotes(name) + " value index " +
                             std::to_string(o.value) + ", which does not exist",
                         name);
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (evidence[j].node == o.node && evidence[j].value != o.value) {
-        return make_error("evidence gives node " + quoted(name) + " two different values", name);
+        return make_error("evidence gives node " + in_quotes(name) + " two different values", name);
       }
     }
   }
@@ -327,7 +328,7 @@ Result<Evidence> parse_evidence(const Network& net, std::string_view text) {
     std::size_t eq = item.find('=');
     if (eq == std::string_view::npos || trim(item.substr(0, eq)).empty() ||
         trim(item.substr(eq + 1)).empty()) {
-      return make_error("evidence item " + quoted(item) + " is not of the form NODE=VALUE");
+      return make_error("evidence item " + in_quotes(item) + " is not of the form NODE=VALUE");
     }
     pairs.emplace_back(trim(item.substr(0, eq)), trim(item.substr(eq + 1)));
   }
