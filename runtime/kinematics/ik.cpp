@@ -182,11 +182,13 @@ IkResult IkSearch::run(JointVector q) {
     ++restarts_;
   }
   IkResult r = finish(IkStatus::NotFound, best_q_);
-  char text[200];
+  const bool timed_out = !(opt_.max_iterations > 0 && iterations_ >= opt_.max_iterations);
+  char text[240];
   std::snprintf(text, sizeof text,
-                "no solution within the budget (%.3g ms, %d iterations, %d restarts); closest: "
-                "position error %.3g m, orientation error %.3g rad",
-                r.elapsed_ms, r.iterations, r.restarts, r.position_error, r.orientation_error);
+                "%s after %.3g ms (%d iterations, %d restarts) without meeting the tolerance; "
+                "closest: position error %.3g m, orientation error %.3g rad",
+                timed_out ? "timed out" : "iteration budget used up", r.elapsed_ms, r.iterations,
+                r.restarts, r.position_error, r.orientation_error);
   r.message = text + limit_note(chain_, r.joints);
   return r;
 }

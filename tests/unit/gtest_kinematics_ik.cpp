@@ -92,7 +92,7 @@ TEST(KinematicsIk, ReportsWhenBudgetRunsOut) {
   // Within reach of the bound but behind the robot's own body: no configuration reaches it.
   const IkResult r = solver.solve(Pose::translation({-0.6, -0.5, 0.0}));
   EXPECT_EQ(r.status, IkStatus::NotFound);
-  EXPECT_NE(r.message.find("no solution"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("timed out"), std::string::npos) << r.message;
   EXPECT_TRUE(solver.chain().within_limits(r.joints));
   EXPECT_THROW(solver.solve(Pose(), std::vector<double>(3, 0.0)), KinematicsError);
 }
