@@ -5,3 +5,15 @@ target_include_directories(coplan_compiler PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coplan_compiler PUBLIC coplan_grammar nlohmann_json::nlohmann_json)
 target_compile_definitions(coplan_compiler PUBLIC COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_property(GLOBAL APPEND PROPERTY COPLAN_LIBRARIES coplan_compiler)
+
+# Compile docs/errors/*.md into the binary for `coplan explain`.
+file(GLOB COPLAN_ERROR_DOCS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/errors/*.md)
+set(COPLAN_ERROR_DOCS_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/compiler/diagnostics/error_docs.inc)
+add_custom_command(
+  OUTPUT ${COPLAN_ERROR_DOCS_INC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${COPLAN_ERROR_DOCS_INC} -DDOCS_DIR=${PROJECT_SOURCE_DIR}/docs/errors
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics/embed_docs.cmake
+  DEPENDS ${COPLAN_ERROR_DOCS} ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics/embed_docs.cmake
+  COMMENT "Embedding docs/errors")
+target_sources(coplan_compiler PRIVATE ${COPLAN_ERROR_DOCS_INC})
+target_include_directories(coplan_compiler PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -29,20 +29,24 @@ COPLAN_ERROR(type_ref, "expected a type name");
 COPLAN_ERROR(params, "expected parameters, as in (a: Arm, p: Part)");
 COPLAN_ERROR(expected_unary, "expected a condition, such as holding(a, p), not free(a) or x == y");
 COPLAN_ERROR(expected_and, "expected a condition, such as holding(a, p), not free(a) or x == y");
-COPLAN_ERROR(expected_formula, "expected a condition, such as holding(a, p), not free(a) or x == y");
+COPLAN_ERROR(expected_formula,
+             "expected a condition, such as holding(a, p), not free(a) or x == y");
 COPLAN_ERROR(module_path, "expected a module path string, as in import \"std/assembly\";");
 COPLAN_ERROR(decl_name, "expected a name for the declaration");
 COPLAN_ERROR(value_list, "expected a comma-separated list of value names");
 COPLAN_ERROR(object_names, "expected one or more object names");
 COPLAN_ERROR(capability_list, "expected the operators this agent can perform after 'can'");
-COPLAN_ERROR(kw_by, "expected 'by' and the parameter(s) naming the agent(s) that perform the operator");
+COPLAN_ERROR(kw_by,
+             "expected 'by' and the parameter(s) naming the agent(s) that perform the operator");
 COPLAN_ERROR(performers, "expected the performing agent parameter(s) after 'by'");
 COPLAN_ERROR(operator_item,
              "expected an operator clause (pre, effect, duration, attempts or variant) or '}'");
-COPLAN_ERROR(effect,
-             "expected an effect: p(x); not p(x); f(x) = v; when COND { ... } or forall (x: T) { ... }");
-COPLAN_ERROR(effect_list,
-             "expected an effect: p(x); not p(x); f(x) = v; when COND { ... } or forall (x: T) { ... }");
+COPLAN_ERROR(
+    effect,
+    "expected an effect: p(x); not p(x); f(x) = v; when COND { ... } or forall (x: T) { ... }");
+COPLAN_ERROR(
+    effect_list,
+    "expected an effect: p(x); not p(x); f(x) = v; when COND { ... } or forall (x: T) { ... }");
 COPLAN_ERROR(atom, "expected a predicate, as in holding(a, p)");
 COPLAN_ERROR(number, "expected a number");
 COPLAN_ERROR(bn_query, "expected a BN query: Network.Node given Node = value, ...");
@@ -55,17 +59,20 @@ COPLAN_ERROR(kw_for_, "expected 'for': methods say 'for TASK(args)', problems sa
 COPLAN_ERROR(method_args, "expected the task's arguments, as in (p)");
 COPLAN_ERROR(case_value, "expected the BN outcome this method handles, as in case Support");
 COPLAN_ERROR(method_item, "expected a method clause (vars, pre or do) or '}'");
-COPLAN_ERROR(step,
-             "expected a subtask call such as get(a, p);, a parallel { } or sequence { } block, or '}'");
-COPLAN_ERROR(step_list,
-             "expected a subtask call such as get(a, p);, a parallel { } or sequence { } block, or '}'");
+COPLAN_ERROR(
+    step,
+    "expected a subtask call such as get(a, p);, a parallel { } or sequence { } block, or '}'");
+COPLAN_ERROR(
+    step_list,
+    "expected a subtask call such as get(a, p);, a parallel { } or sequence { } block, or '}'");
 COPLAN_ERROR(arguments, "expected '(' and the call's arguments");
 COPLAN_ERROR(node_domain, "expected the node's values: ': Type' or '{ value, ... }'");
 COPLAN_ERROR(parent_list, "expected parent node names after 'given'");
 COPLAN_ERROR(cpt_target, "expected the node the table belongs to: cpt Action or cpt Human.Action");
 COPLAN_ERROR(cpt_kind, "expected 'probabilities' or 'counts' after the table's node");
 COPLAN_ERROR(cpt_row,
-             "expected a table row: parent values, ':' and one number per value, as in CF, table: 0.1, 0.9;");
+             "expected a table row: parent values, ':' and one number per value, as in CF, table: "
+             "0.1, 0.9;");
 COPLAN_ERROR(row_values, "expected the row's numbers, one per value of the node");
 COPLAN_ERROR(bn_item, "expected 'node' or 'cpt' or '}'");
 COPLAN_ERROR(fact, "expected an initial fact: p(x); or f(x) = v;");

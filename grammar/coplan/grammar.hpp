@@ -43,15 +43,15 @@ template <typename Word>
 struct word : seq<Word, not_at<ident_other>> {};
 
 // Reserved words: they cannot be names because formulas and effects are built from them.
-struct reserved
-    : sor<word<TAO_PEGTL_STRING("not")>, word<TAO_PEGTL_STRING("and")>,
-          word<TAO_PEGTL_STRING("or")>, word<TAO_PEGTL_STRING("forall")>,
-          word<TAO_PEGTL_STRING("exists")>, word<TAO_PEGTL_STRING("true")>,
-          word<TAO_PEGTL_STRING("false")>, word<TAO_PEGTL_STRING("when")>> {};
+struct reserved : sor<word<TAO_PEGTL_STRING("not")>, word<TAO_PEGTL_STRING("and")>,
+                      word<TAO_PEGTL_STRING("or")>, word<TAO_PEGTL_STRING("forall")>,
+                      word<TAO_PEGTL_STRING("exists")>, word<TAO_PEGTL_STRING("true")>,
+                      word<TAO_PEGTL_STRING("false")>, word<TAO_PEGTL_STRING("when")>> {};
 struct identifier : seq<not_at<reserved>, ident_first, star<ident_other>> {};
 
 struct exponent : seq<one<'e', 'E'>, opt<one<'+', '-'>>, plus<digit>> {};
-struct number_literal : seq<opt<one<'-'>>, plus<digit>, opt<one<'.'>, plus<digit>>, opt<exponent>> {};
+struct number_literal : seq<opt<one<'-'>>, plus<digit>, opt<one<'.'>, plus<digit>>, opt<exponent>> {
+};
 struct escape : seq<one<'\\'>, one<'"', '\\', 'n', 't'>> {};
 struct string_char : sor<escape, pegtl::not_one<'"', '\n', '\\'>> {};
 struct string_body : seq<star<string_char>, one<'"'>> {};
@@ -147,7 +147,7 @@ struct term;
 struct arguments : seq<lparen, opt<list<term, comma>>, must<rparen>> {};
 struct term : seq<name, opt<arguments>> {};
 struct atom : seq<name, opt<arguments>> {};
-struct expected_term : term {};
+struct expected_term : seq<term> {};
 
 struct param : seq<param_name, must<colon>, must<type_ref>> {};
 struct params : list<param, comma> {};
@@ -171,9 +171,9 @@ struct forall_formula : if_must<kw_forall, quantified_params, expected_unary> {}
 struct exists_formula : if_must<kw_exists, quantified_params, expected_unary> {};
 struct unary_formula : sor<not_formula, forall_formula, exists_formula, primary_formula> {};
 struct and_formula : seq<unary_formula, star<kw_and_, must<expected_unary>>> {};
-struct expected_and : and_formula {};
+struct expected_and : seq<and_formula> {};
 struct or_formula : seq<and_formula, star<kw_or_, must<expected_and>>> {};
-struct formula : or_formula {};
+struct formula : seq<or_formula> {};
 struct expected_formula : seq<formula> {};
 
 // ---- Declarations ------------------------------------------------------------------------------
@@ -279,13 +279,11 @@ struct init_block : if_must<kw_init, lbrace, fact_list> {};
 struct tasks_block : if_must<kw_tasks, block> {};
 struct problem_item : sor<object_decl, agent_decl, init_block, tasks_block> {};
 struct problem_body : until<rbrace, must<problem_item>> {};
-struct problem_decl
-    : if_must<kw_problem, decl_name, kw_for_, domain_ref, lbrace, problem_body> {};
+struct problem_decl : if_must<kw_problem, decl_name, kw_for_, domain_ref, lbrace, problem_body> {};
 
-struct declaration
-    : sor<import_decl, domain_decl, type_decl, kind_decl, object_decl, agent_decl, predicate_decl,
-          state_decl, operator_decl, task_decl, method_decl, bn_decl, cpt_decl, init_block,
-          problem_decl> {};
+struct declaration : sor<import_decl, domain_decl, type_decl, kind_decl, object_decl, agent_decl,
+                         predicate_decl, state_decl, operator_decl, task_decl, method_decl, bn_decl,
+                         cpt_decl, init_block, problem_decl> {};
 
 // One top-level declaration; the parser calls it repeatedly and resynchronises after an error.
 struct one_declaration : must<declaration> {};

@@ -1,0 +1,73 @@
+#include "compiler/diagnostics/codes.hpp"
+
+#include <array>
+#include <string>
+
+#include "compiler/diagnostics/error_docs.inc"
+
+namespace coplan {
+
+namespace {
+
+constexpr std::array kCodes{
+    DiagnosticCode{"E0001", "syntax error"},
+    DiagnosticCode{"E0002", "file cannot be read"},
+    DiagnosticCode{"E0003", "file is not valid UTF-8 text"},
+    DiagnosticCode{"E0004", "file is too large"},
+    DiagnosticCode{"E0101", "imported module not found"},
+    DiagnosticCode{"E0102", "unknown name"},
+    DiagnosticCode{"E0103", "duplicate declaration"},
+    DiagnosticCode{"E0104", "import cycle"},
+    DiagnosticCode{"E0105", "name used as the wrong kind of thing"},
+    DiagnosticCode{"E0201", "wrong number of arguments"},
+    DiagnosticCode{"E0202", "type mismatch"},
+    DiagnosticCode{"E0203", "state variable and predicate confused"},
+    DiagnosticCode{"E0204", "invalid type declaration"},
+    DiagnosticCode{"E0301", "invalid performer"},
+    DiagnosticCode{"E0302", "agent lacks the capability"},
+    DiagnosticCode{"E0401", "cycle in a Bayesian network"},
+    DiagnosticCode{"E0402", "missing or duplicate CPT row"},
+    DiagnosticCode{"E0403", "probabilities do not sum to 1"},
+    DiagnosticCode{"E0404", "negative probability or count"},
+    DiagnosticCode{"E0405", "wrong number of values in a CPT row"},
+    DiagnosticCode{"E0406", "node without a table, or with two"},
+    DiagnosticCode{"E0407", "invalid BN query"},
+    DiagnosticCode{"E0501", "invalid method"},
+    DiagnosticCode{"E0502", "invalid operator clause"},
+    DiagnosticCode{"E0503", "invalid problem"},
+    DiagnosticCode{"E0504", "invalid initial fact"},
+    DiagnosticCode{"W0101", "unused declaration"},
+    DiagnosticCode{"W0102", "shadowed name"},
+    DiagnosticCode{"W0201", "task with no method"},
+    DiagnosticCode{"W0202", "method can never apply"},
+    DiagnosticCode{"W0203", "operator never used"},
+    DiagnosticCode{"W0204", "decomposition cycle that consumes nothing"},
+    DiagnosticCode{"W0301", "BN node never queried"},
+    DiagnosticCode{"W0302", "unreachable BN outcome"},
+};
+
+}  // namespace
+
+std::span<const DiagnosticCode> all_diagnostic_codes() {
+  return kCodes;
+}
+
+std::optional<DiagnosticCode> find_diagnostic_code(std::string_view code) {
+  for (const auto& c : kCodes) {
+    if (c.code == code) return c;
+  }
+  return std::nullopt;
+}
+
+std::string_view diagnostic_explanation(std::string_view code) {
+  for (const auto& doc : kErrorDocs) {
+    if (doc.code == code) return doc.text;
+  }
+  return {};
+}
+
+std::string diagnostic_doc_url(std::string_view code) {
+  return std::string("file://") + COPLAN_SOURCE_DIR + "/docs/errors/" + std::string(code) + ".md";
+}
+
+}  // namespace coplan

@@ -1,0 +1,55 @@
+// Loads a program: the root files and, transitively, every module they import. Reads files
+// safely (size limit, binary and UTF-8 checks), resolves import paths (`std/...` from the
+// standard library, anything else relative to the importing file) and detects import cycles.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "compiler/ast/ast.hpp"
+#include "compiler/diagnostics/diagnostic.hpp"
+
+namespace coplan {
+
+struct LoadOptions {
+  std::string stdlib_dir;                   // empty: default_stdlib_dir()
+  std::size_t max_file_bytes = 512u << 20;  // larger inputs are refused (E0004)
+};
+
+struct Program {
+  SourceManager sources;
+  std::vector<ast::Module> modules;            // index = module id
+  std::vector<std::vector<uint32_t>> imports;  // module id -> imported module ids
+  std::vector<uint32_t> roots;                 // module ids of the files asked for
+  std::vector<bool> failed_roots;              // root could not be read at all
+  // visible[m][n]: module n is m itself or reachable through m's imports.
+  std::vector<std::vector<bool>> visible;
+};
+
+std::string default_stdlib_dir();
+
+class Loader {
+ public:
+  Loader(Program& program, DiagnosticSink& sink, LoadOptions options = {});
+  // Loads a root file; returns false when it could not be read (an I/O error, exit code 2).
+  bool load_root(const std::string& path);
+  // Loads a root from text already in memory (editors, tests).
+  uint32_t load_text(const std::string& path, std::string text);
+  void finish();  // computes visibility; call once after the roots
+
+ private:
+  int load(const std::string& display_path, const std::string& key, SourceRange import_site);
+  bool read(const std::string& path, SourceRange site, std::string& text);
+  uint32_t parse(const std::string& display_path, const std::string& key, std::string text);
+  std::string resolve_import(const std::string& importer_dir, const std::string& path) const;
+  void load_imports(uint32_t module);
+
+  Program& program_;
+  DiagnosticSink& sink_;
+  LoadOptions options_;
+  std::vector<std::string> keys_;  // canonical path per module
+  std::vector<int> state_;         // 0 loading, 1 done
+  std::vector<uint32_t> stack_;    // modules being loaded, for cycle reports
+};
+
+}  // namespace coplan

@@ -1,0 +1,613 @@
+#include "compiler/parser/parser.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <tao/pegtl/contrib/parse_tree.hpp>
+
+#include "grammar/coplan/errors.hpp"
+#include "grammar/coplan/grammar.hpp"
+
+namespace coplan {
+
+namespace g = coplan::grammar;
+namespace pegtl = tao::pegtl;
+namespace pt = tao::pegtl::parse_tree;
+
+template <typename Rule>
+using selector = pt::selector<
+    Rule,
+    pt::store_content::on<
+        g::identifier, g::number_literal, g::string_literal, g::import_decl, g::domain_decl,
+        g::type_decl, g::kind_decl, g::supertype, g::enum_values, g::object_decl, g::agent_decl,
+        g::capabilities, g::predicate_decl, g::state_decl, g::param, g::term, g::arguments, g::atom,
+        g::true_formula, g::false_formula, g::atom_or_comparison, g::equal_tail, g::not_equal_tail,
+        g::not_formula, g::forall_formula, g::exists_formula, g::and_formula, g::or_formula,
+        g::delete_effect, g::when_effect, g::forall_effect, g::atom_effect, g::effect_clause,
+        g::pre_clause, g::duration_clause, g::attempts_clause, g::variant_clause, g::bn_query,
+        g::bn_target, g::binding, g::among, g::performers, g::operator_decl, g::task_decl,
+        g::choose_clause, g::threshold_clause, g::method_decl, g::method_args, g::case_clause,
+        g::vars_clause, g::do_clause, g::block, g::parallel_step, g::sequence_step, g::task_call,
+        g::bn_decl, g::node_decl, g::node_type, g::node_values, g::node_parents, g::cpt_decl,
+        g::cpt_target, g::probabilities_kind, g::counts_kind, g::cpt_row, g::row_key, g::row_values,
+        g::fact, g::init_block, g::tasks_block, g::problem_decl>>;
+
+using Node = pt::node;
+
+namespace {
+
+// ---- Parse tree → AST ---------------------------------------------------------------------------
+
+class Builder {
+ public:
+  explicit Builder(uint32_t file) : file_(file) {}
+
+  SourceRange range(const Node& n) const {
+    return {file_, static_cast<uint32_t>(n.m_begin.byte), static_cast<uint32_t>(n.m_end.byte)};
+  }
+
+  ast::Name name(const Node& n) const { return {std::string(n.string_view()), range(n)}; }
+
+  std::vector<ast::Name> names(const Node& n) const {
+    std::vector<ast::Name> out;
+    for (const auto& c : n.children) {
+      if (c->is_type<g::identifier>()) out.push_back(name(*c));
+    }
+    return out;
+  }
+
+  ast::Term term(const Node& n) const {
+    ast::Term t;
+    t.range = range(n);
+    t.head = name(*n.children.at(0));
+    if (n.children.size() > 1) {
+      t.is_call = true;
+      for (const auto& a : n.children[1]->children) t.args.push_back(term(*a));
+    }
+    return t;
+  }
+
+  ast::Atom atom(const Node& n) const {
+    ast::Term t = term(n);
+    return {std::move(t.head), std::move(t.args), t.is_call, t.range};
+  }
+
+  ast::Param param(const Node& n) const {
+    return {name(*n.children.at(0)), name(*n.children.at(1)), range(n)};
+  }
+
+  std::vector<ast::Param> params(const Node& n) const {
+    std::vector<ast::Param> out;
+    for (const auto& c : n.children) {
+      if (c->is_type<g::param>()) out.push_back(param(*c));
+    }
+    return out;
+  }
+
+  ast::Formula formula(const Node& n) const {
+    using K = ast::Formula::Kind;
+    ast::Formula f;
+    f.range = range(n);
+    if ((n.is_type<g::and_formula>() || n.is_type<g::or_formula>()) && n.children.size() == 1) {
+      return formula(*n.children[0]);
+    }
+    if (n.is_type<g::true_formula>()) {
+      f.kind = K::True;
+    } else if (n.is_type<g::false_formula>()) {
+      f.kind = K::False;
+    } else if (n.is_type<g::atom_or_comparison>()) {
+      if (n.children.size() == 1) {
+        f.kind = K::Atom;
+        f.atom = atom(*n.children[0]);
+      } else {
+        const Node& tail = *n.children[1];
+        f.kind = tail.is_type<g::equal_tail>() ? K::Equal : K::NotEqual;
+        f.lhs = term(*n.children[0]);
+        f.rhs = term(*tail.children.at(0));
+      }
+    } else if (n.is_type<g::not_formula>()) {
+      f.kind = K::Not;
+      f.children.push_back(formula(*n.children.at(0)));
+    } else if (n.is_type<g::forall_formula>() || n.is_type<g::exists_formula>()) {
+      f.kind = n.is_type<g::forall_formula>() ? K::Forall : K::Exists;
+      f.vars = params(n);
+      f.children.push_back(formula(*n.children.back()));
+    } else {
+      f.kind = n.is_type<g::and_formula>() ? K::And : K::Or;
+      for (const auto& c : n.children) f.children.push_back(formula(*c));
+    }
+    return f;
+  }
+
+  ast::Effect effect(const Node& n) const {
+    using K = ast::Effect::Kind;
+    ast::Effect e;
+    e.range = range(n);
+    if (n.is_type<g::delete_effect>()) {
+      e.kind = K::Delete;
+      e.atom = atom(*n.children.at(0));
+    } else if (n.is_type<g::when_effect>()) {
+      e.kind = K::When;
+      e.condition = formula(*n.children.at(0));
+      for (std::size_t i = 1; i < n.children.size(); ++i) e.body.push_back(effect(*n.children[i]));
+    } else if (n.is_type<g::forall_effect>()) {
+      e.kind = K::Forall;
+      for (const auto& c : n.children) {
+        if (c->is_type<g::param>()) {
+          e.vars.push_back(param(*c));
+        } else {
+          e.body.push_back(effect(*c));
+        }
+      }
+    } else {
+      e.atom = atom(*n.children.at(0));
+      e.kind = n.children.size() > 1 ? K::Assign : K::Add;
+      if (e.kind == K::Assign) e.value = term(*n.children[1]);
+    }
+    return e;
+  }
+
+  ast::NumberClause number(const Node& n) const {
+    ast::NumberClause c;
+    c.text = std::string(n.string_view());
+    c.value = std::strtod(c.text.c_str(), nullptr);
+    c.range = range(n);
+    return c;
+  }
+
+  ast::BnQuery bn_query(const Node& n) const {
+    ast::BnQuery q;
+    q.range = range(n);
+    const Node& target = *n.children.at(0);
+    q.network = name(*target.children.at(0));
+    q.node = name(*target.children.at(1));
+    for (std::size_t i = 1; i < n.children.size(); ++i) {
+      const Node& b = *n.children[i];
+      q.evidence.push_back({name(*b.children.at(0)), term(*b.children.at(1)), range(b)});
+    }
+    return q;
+  }
+
+  ast::Step block(const Node& n, ast::Step::Kind kind) const {
+    ast::Step s;
+    s.kind = kind;
+    s.range = range(n);
+    for (const auto& c : n.children) s.children.push_back(step(*c));
+    return s;
+  }
+
+  ast::Step step(const Node& n) const {
+    if (n.is_type<g::parallel_step>()) {
+      ast::Step s = block(*n.children.at(0), ast::Step::Kind::Parallel);
+      s.range = range(n);
+      return s;
+    }
+    if (n.is_type<g::sequence_step>()) {
+      ast::Step s = block(*n.children.at(0), ast::Step::Kind::Sequence);
+      s.range = range(n);
+      return s;
+    }
+    ast::Step s;
+    s.kind = ast::Step::Kind::Call;
+    s.range = range(n);
+    s.task = name(*n.children.at(0));
+    for (const auto& a : n.children.at(1)->children) s.args.push_back(term(*a));
+    return s;
+  }
+
+  ast::OperatorDecl operator_decl(const Node& n) const {
+    ast::OperatorDecl op;
+    op.name = name(*n.children.at(0));
+    for (std::size_t i = 1; i < n.children.size(); ++i) {
+      const Node& c = *n.children[i];
+      if (c.is_type<g::param>()) {
+        op.params.push_back(param(c));
+      } else if (c.is_type<g::performers>()) {
+        op.performers = names(c);
+      } else if (c.is_type<g::pre_clause>()) {
+        op.preconditions.push_back(formula(*c.children.at(0)));
+        op.clause_order += 'p';
+      } else if (c.is_type<g::effect_clause>()) {
+        for (const auto& e : c.children) op.effects.push_back(effect(*e));
+        op.effect_clauses.push_back(range(c));
+        op.clause_order += 'e';
+      } else if (c.is_type<g::duration_clause>()) {
+        op.duration = number(*c.children.at(0));
+        op.duration->range = range(c);
+        op.clause_order += 'd';
+      } else if (c.is_type<g::attempts_clause>()) {
+        op.attempts = number(*c.children.at(0));
+        op.attempts->range = range(c);
+        op.clause_order += 'a';
+      } else if (c.is_type<g::variant_clause>()) {
+        ast::VariantClause v;
+        v.range = range(c);
+        v.query = bn_query(*c.children.at(0));
+        if (c.children.size() > 1) v.among = names(*c.children[1]);
+        op.variant = std::move(v);
+        op.clause_order += 'v';
+      }
+    }
+    return op;
+  }
+
+  ast::TaskDecl task_decl(const Node& n) const {
+    ast::TaskDecl t;
+    t.name = name(*n.children.at(0));
+    t.params = params(n);
+    const Node& last = *n.children.back();
+    if (last.is_type<g::choose_clause>()) {
+      t.choose = bn_query(*last.children.at(0));
+      if (last.children.size() > 1) {
+        t.threshold = number(*last.children[1]->children.at(0));
+        t.threshold->range = range(*last.children[1]);
+      }
+    }
+    return t;
+  }
+
+  ast::MethodDecl method_decl(const Node& n) const {
+    ast::MethodDecl m;
+    m.name = name(*n.children.at(0));
+    m.task = name(*n.children.at(1));
+    for (std::size_t i = 2; i < n.children.size(); ++i) {
+      const Node& c = *n.children[i];
+      if (c.is_type<g::method_args>()) {
+        m.args = names(c);
+      } else if (c.is_type<g::case_clause>()) {
+        m.case_value = name(*c.children.at(0));
+      } else if (c.is_type<g::vars_clause>()) {
+        auto vars = params(c);
+        m.vars.insert(m.vars.end(), vars.begin(), vars.end());
+        m.clause_order += 'v';
+      } else if (c.is_type<g::pre_clause>()) {
+        m.preconditions.push_back(formula(*c.children.at(0)));
+        m.clause_order += 'p';
+      } else if (c.is_type<g::do_clause>()) {
+        m.body = block(*c.children.at(0), ast::Step::Kind::Sequence);
+        m.body->range = range(c);
+        m.clause_order += 'd';
+      }
+    }
+    return m;
+  }
+
+  ast::CptDecl cpt_decl(const Node& n) const {
+    ast::CptDecl cpt;
+    cpt.range = range(n);
+    const Node& target = *n.children.at(0);
+    if (target.children.size() == 2) {
+      cpt.network = name(*target.children[0]);
+      cpt.node = name(*target.children[1]);
+    } else {
+      cpt.node = name(*target.children.at(0));
+    }
+    cpt.counts = n.children.at(1)->is_type<g::counts_kind>();
+    for (std::size_t i = 2; i < n.children.size(); ++i) cpt.rows.push_back(cpt_row(*n.children[i]));
+    return cpt;
+  }
+
+  ast::CptRow cpt_row(const Node& n) const {
+    ast::CptRow row;
+    row.range = range(n);
+    for (const auto& c : n.children) {
+      if (c->is_type<g::row_key>()) {
+        row.key = names(*c);
+        continue;
+      }
+      for (const auto& v : c->children) {
+        row.value_texts.emplace_back(v->string_view());
+        row.values.push_back(std::strtod(row.value_texts.back().c_str(), nullptr));
+        row.value_ranges.push_back(range(*v));
+      }
+    }
+    return row;
+  }
+
+  ast::BnNode bn_node(const Node& n) const {
+    ast::BnNode node;
+    node.range = range(n);
+    node.name = name(*n.children.at(0));
+    const Node& domain = *n.children.at(1);
+    if (domain.is_type<g::node_type>()) {
+      node.type = name(*domain.children.at(0));
+    } else {
+      node.values = names(domain);
+    }
+    if (n.children.size() > 2) node.parents = names(*n.children[2]);
+    return node;
+  }
+
+  ast::BnDecl bn_decl(const Node& n) const {
+    ast::BnDecl bn;
+    bn.name = name(*n.children.at(0));
+    for (std::size_t i = 1; i < n.children.size(); ++i) {
+      const Node& c = *n.children[i];
+      if (c.is_type<g::node_decl>()) {
+        bn.nodes.push_back(bn_node(c));
+        bn.item_order += 'n';
+      } else {
+        bn.cpts.push_back(cpt_decl(c));
+        bn.item_order += 'c';
+      }
+    }
+    return bn;
+  }
+
+  ast::Fact fact(const Node& n) const {
+    ast::Fact f;
+    f.range = range(n);
+    f.atom = atom(*n.children.at(0));
+    if (n.children.size() > 1) f.value = term(*n.children[1]);
+    return f;
+  }
+
+  ast::InitBlock init_block(const Node& n) const {
+    ast::InitBlock init;
+    for (const auto& c : n.children) init.facts.push_back(fact(*c));
+    return init;
+  }
+
+  ast::ObjectDecl object_decl(const Node& n) const {
+    ast::ObjectDecl o;
+    o.names = names(n);
+    o.type = o.names.back();
+    o.names.pop_back();
+    return o;
+  }
+
+  ast::AgentDecl agent_decl(const Node& n) const {
+    ast::AgentDecl a;
+    a.name = name(*n.children.at(0));
+    a.kind = name(*n.children.at(1));
+    if (n.children.size() > 2) {
+      a.has_capabilities = true;
+      a.capabilities = names(*n.children[2]);
+    }
+    return a;
+  }
+
+  ast::ProblemDecl problem_decl(const Node& n) const {
+    ast::ProblemDecl p;
+    p.name = name(*n.children.at(0));
+    p.domain = name(*n.children.at(1));
+    for (std::size_t i = 2; i < n.children.size(); ++i) {
+      const Node& c = *n.children[i];
+      p.item_ranges.push_back(range(c));
+      if (c.is_type<g::object_decl>()) {
+        p.objects.push_back(object_decl(c));
+        p.item_order += 'o';
+      } else if (c.is_type<g::agent_decl>()) {
+        p.agents.push_back(agent_decl(c));
+        p.item_order += 'a';
+      } else if (c.is_type<g::init_block>()) {
+        auto init = init_block(c);
+        p.init.insert(p.init.end(), init.facts.begin(), init.facts.end());
+        p.item_order += 'i';
+      } else {
+        p.tasks = block(*c.children.at(0), ast::Step::Kind::Sequence);
+        p.tasks->range = range(c);
+        p.item_order += 't';
+      }
+    }
+    return p;
+  }
+
+  ast::TypeDecl type_decl(const Node& n) const {
+    ast::TypeDecl t;
+    t.is_kind = n.is_type<g::kind_decl>();
+    t.name = name(*n.children.at(0));
+    for (std::size_t i = 1; i < n.children.size(); ++i) {
+      const Node& c = *n.children[i];
+      if (c.is_type<g::supertype>()) t.parent = name(*c.children.at(0));
+      if (c.is_type<g::enum_values>()) {
+        t.is_enum = true;
+        t.values = names(c);
+      }
+    }
+    return t;
+  }
+
+  ast::PredicateDecl predicate_decl(const Node& n) const {
+    ast::PredicateDecl p;
+    p.name = name(*n.children.at(0));
+    p.params = params(n);
+    if (n.is_type<g::state_decl>()) p.value_type = name(*n.children.back());
+    return p;
+  }
+
+  ast::DeclNode decl_node(const Node& n) const {
+    if (n.is_type<g::import_decl>()) {
+      const Node& s = *n.children.at(0);
+      std::string_view text = s.string_view();
+      return ast::ImportDecl{unescape(text.substr(1, text.size() - 2)), range(s)};
+    }
+    if (n.is_type<g::domain_decl>()) return ast::DomainDecl{name(*n.children.at(0))};
+    if (n.is_type<g::type_decl>() || n.is_type<g::kind_decl>()) return type_decl(n);
+    if (n.is_type<g::object_decl>()) return object_decl(n);
+    if (n.is_type<g::agent_decl>()) return agent_decl(n);
+    if (n.is_type<g::predicate_decl>() || n.is_type<g::state_decl>()) return predicate_decl(n);
+    if (n.is_type<g::operator_decl>()) return operator_decl(n);
+    if (n.is_type<g::task_decl>()) return task_decl(n);
+    if (n.is_type<g::method_decl>()) return method_decl(n);
+    if (n.is_type<g::bn_decl>()) return bn_decl(n);
+    if (n.is_type<g::cpt_decl>()) return cpt_decl(n);
+    if (n.is_type<g::init_block>()) return init_block(n);
+    return problem_decl(n);
+  }
+
+  static std::string unescape(std::string_view s) {
+    std::string out;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (s[i] == '\\' && i + 1 < s.size()) {
+        char c = s[++i];
+        out += c == 'n' ? '\n' : c == 't' ? '\t' : c;
+      } else {
+        out += s[i];
+      }
+    }
+    return out;
+  }
+
+ private:
+  uint32_t file_;
+};
+
+// ---- Error recovery -----------------------------------------------------------------------------
+
+constexpr std::string_view kDeclarationWords[] = {
+    "import",   "domain", "type",   "kind", "object", "agent", "predicate", "state",
+    "operator", "task",   "method", "bn",   "cpt",    "init",  "problem"};
+
+bool starts_declaration(std::string_view text, std::size_t at) {
+  if (text.compare(at, 3, "///") == 0) return true;
+  for (auto w : kDeclarationWords) {
+    if (text.compare(at, w.size(), w) != 0) continue;
+    std::size_t after = at + w.size();
+    if (after >= text.size()) return true;
+    char c = text[after];
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || (c & 0x80))) return true;
+  }
+  return false;
+}
+
+// The next line at or after `from` that starts (in column 1) with a declaration keyword, or the
+// end of the text. Declarations of a canonically formatted file begin in column 1.
+std::size_t resync_point(std::string_view text, std::size_t from) {
+  std::size_t pos = text.find('\n', from);
+  while (pos != std::string_view::npos) {
+    std::size_t line = pos + 1;
+    if (line < text.size() && starts_declaration(text, line)) return line;
+    pos = text.find('\n', line);
+  }
+  return text.size();
+}
+
+// What the parser found at an error position, for the message.
+std::string found_at(std::string_view text, std::size_t at) {
+  if (at >= text.size()) return "end of file";
+  std::size_t end = at;
+  auto word_char = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || (c & 0x80);
+  };
+  if (word_char(text[at])) {
+    while (end < text.size() && word_char(text[end]) && end - at < 40) ++end;
+  } else {
+    end = at + 1;
+  }
+  std::string token(text.substr(at, end - at));
+  if (token == "\n") return "end of line";
+  return "'" + token + "'";
+}
+
+// The declared name right after the declaration keyword at `at`, if any.
+std::string declared_word(std::string_view text, std::size_t at) {
+  std::size_t i = at;
+  while (i < text.size() && std::isalpha(static_cast<unsigned char>(text[i]))) ++i;
+  while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+  std::size_t b = i;
+  while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_'))
+    ++i;
+  return std::string(text.substr(b, i - b));
+}
+
+std::string doc_before(std::string_view text, const std::vector<Comment>& comments,
+                       std::size_t& next_comment, uint32_t decl_begin) {
+  std::string doc;
+  std::size_t i = next_comment;
+  while (i < comments.size() && comments[i].end <= decl_begin) ++i;
+  next_comment = i;
+  // Walk back over the contiguous `///` lines that end right before the declaration.
+  std::size_t k = i;
+  uint32_t limit = decl_begin;
+  std::vector<std::string_view> lines;
+  while (k > 0) {
+    const Comment& c = comments[k - 1];
+    std::string_view between = text.substr(c.end, limit - c.end);
+    if (!c.is_doc || between.find_first_not_of(" \t\r\n") != std::string_view::npos) break;
+    if (std::count(between.begin(), between.end(), '\n') > 1) break;
+    std::string_view body = text.substr(c.begin + 3, c.end - c.begin - 3);
+    if (!body.empty() && body.front() == ' ') body.remove_prefix(1);
+    while (!body.empty() && (body.back() == '\n' || body.back() == '\r')) body.remove_suffix(1);
+    lines.push_back(body);
+    limit = c.begin;
+    --k;
+  }
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
+    if (!doc.empty()) doc += '\n';
+    doc += *it;
+  }
+  return doc;
+}
+
+}  // namespace
+
+std::vector<Comment> scan_comments(std::string_view text) {
+  std::vector<Comment> out;
+  for (std::size_t i = 0; i < text.size();) {
+    char c = text[i];
+    if (c == '"') {
+      ++i;
+      while (i < text.size() && text[i] != '"' && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
+      ++i;
+    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
+      std::size_t end = text.find('\n', i);
+      end = end == std::string_view::npos ? text.size() : end;
+      out.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end),
+                     text.compare(i, 3, "///") == 0, false});
+      i = end;
+    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '*') {
+      std::size_t end = text.find("*/", i + 2);
+      end = end == std::string_view::npos ? text.size() : end + 2;
+      out.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end), false, true});
+      i = end;
+    } else {
+      ++i;
+    }
+  }
+  return out;
+}
+
+ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink& sink) {
+  const SourceFile& f = sm.file(file);
+  std::string_view text = f.text;
+  ast::Module module;
+  module.file = file;
+  Builder builder(file);
+  std::vector<Comment> comments = scan_comments(text);
+  std::size_t next_comment = 0;
+  std::size_t offset = 0;
+  while (offset < text.size()) {
+    SourceLocation loc = sm.location(file, static_cast<uint32_t>(offset));
+    pegtl::memory_input in(text.data() + offset, text.data() + text.size(), f.path, offset,
+                           loc.line, loc.column);
+    try {
+      pegtl::parse<g::skip>(in);
+      if (in.empty()) break;
+      std::size_t decl_begin = in.byte();
+      auto root = pt::parse<g::one_declaration, Node, selector, pegtl::nothing, g::control>(in);
+      const Node& decl = *root->children.at(0);
+      ast::Decl d{builder.decl_node(decl), builder.range(decl), {}};
+      d.doc = doc_before(text, comments, next_comment, static_cast<uint32_t>(decl_begin));
+      module.decls.push_back(std::move(d));
+      offset = in.byte();
+    } catch (const pegtl::parse_error& e) {
+      std::size_t at = e.positions().empty() ? offset : e.positions().front().byte;
+      SourceRange r{file, static_cast<uint32_t>(at), static_cast<uint32_t>(at)};
+      std::string message(e.message());
+      if (message.rfind("unterminated", 0) != 0) message += ", found " + found_at(text, at);
+      sink.report("E0001", r, message);
+      std::size_t decl_start = offset;
+      while (decl_start < text.size() && std::isspace(static_cast<unsigned char>(text[decl_start])))
+        ++decl_start;
+      std::string word = declared_word(text, decl_start);
+      if (!word.empty()) module.poisoned_names.push_back(word);
+      bool at_declaration =
+          at > offset && (at == 0 || text[at - 1] == '\n') && starts_declaration(text, at);
+      offset = at_declaration ? at : resync_point(text, std::max(at, offset));
+    }
+  }
+  return module;
+}
+
+}  // namespace coplan

@@ -1,0 +1,94 @@
+// Internal to sema: the analyzer shared by the declaration, body, network and lint passes.
+#pragma once
+
+#include <functional>
+#include <optional>
+
+#include "compiler/sema/model.hpp"
+
+namespace coplan::sema {
+
+// Variables in scope while checking a formula, an effect or a method body.
+struct Scope {
+  struct Var {
+    std::string name;
+    int type = kNone;
+    SourceRange range;
+    char* used = nullptr;  // set to 1 when the variable is read
+  };
+  std::vector<Var> vars;
+  const Scope* parent = nullptr;
+  uint32_t module = 0;
+  int problem = kNone;
+  bool constants_only = false;  // initial facts and problem tasks take no variables
+
+  const Var* find(std::string_view name) const;
+};
+
+class Analyzer {
+ public:
+  Analyzer(const Program& program, DiagnosticSink& sink, Model& model)
+      : program_(program), sink_(sink), m_(model) {}
+
+  void run(const AnalyzeOptions& options);
+
+  // ---- declarations (sema/declarations.cpp)
+  void collect();
+  void declare(const std::string& name, SymbolKind kind, int index, uint32_t module,
+               SourceRange range);
+  void resolve_types();
+  void resolve_signatures();
+  int resolve_type(const ast::Name& name, uint32_t module);
+  const Symbol* lookup(const ast::Name& name, uint32_t module, SymbolKind kind, bool report = true);
+  void report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
+                      const std::function<bool(const Symbol&)>& fits);
+
+  // ---- bodies (sema/bodies.cpp)
+  void check_bodies();
+  void check_operator(Operator& op);
+  void check_method(Method& method);
+  void check_problem(int index);
+  void check_init(const ast::Fact& fact, const Scope& scope);
+  int term_type(const ast::Term& term, const Scope& scope);
+  int object_in_scope(const ast::Name& name, const Scope& scope);
+  void check_atom(const ast::Atom& atom, const Scope& scope, bool as_condition);
+  void check_formula(const ast::Formula& f, const Scope& scope);
+  void check_effect(const ast::Effect& e, const Scope& scope);
+  void check_step(const ast::Step& step, const Scope& scope, int method);
+  void check_call(const ast::Step& step, const Scope& scope, int method);
+  void check_args(const std::vector<ast::Term>& args, const std::vector<int>& types,
+                  const ast::Name& callee, SourceRange range, const Scope& scope);
+  Scope params_scope(const std::vector<ast::Param>& params, uint32_t module,
+                     std::vector<int>* types, const Scope* parent, std::vector<char>* used);
+  void check_shadowing(const ast::Name& name, const Scope* outer, uint32_t module);
+
+  // ---- networks (sema/networks.cpp)
+  void check_networks();
+  void check_network(Network& net);
+  void attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* owner);
+  void check_cpt(const Network& net, const BnNode& node);
+  void check_query(const ast::BnQuery& q, const Scope& scope, int* network, int* node);
+  std::optional<std::size_t> value_index(const BnNode& node, std::string_view value) const;
+
+  // ---- lints (sema/lints.cpp)
+  void lint();
+
+  const Program& program_;
+  DiagnosticSink& sink_;
+  Model& m_;
+  std::vector<std::string> poisoned_;
+  std::vector<std::pair<const ast::CptDecl*, uint32_t>> top_level_cpts_;
+  // Uses of method variables and operator parameters, for W0101.
+  std::vector<std::vector<char>> method_var_used_;
+  std::vector<std::vector<char>> operator_param_used_;
+
+  bool poisoned(std::string_view name) const;
+};
+
+// Levenshtein distance, capped for speed.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+// "a Part", "an Arm".
+std::string with_article(std::string_view noun);
+std::string join(const std::vector<std::string>& items, std::string_view sep = ", ");
+
+}  // namespace coplan::sema

@@ -1,0 +1,395 @@
+// Declaration pass: collects every declaration into the model's tables, reports duplicates,
+// and resolves types and signatures.
+#include <algorithm>
+
+#include "compiler/sema/analyzer.hpp"
+
+namespace coplan::sema {
+
+std::string_view to_string(SymbolKind k) {
+  switch (k) {
+    case SymbolKind::Type:
+      return "type";
+    case SymbolKind::Object:
+      return "object";
+    case SymbolKind::Predicate:
+      return "predicate";
+    case SymbolKind::Operator:
+      return "operator";
+    case SymbolKind::Task:
+      return "task";
+    case SymbolKind::Network:
+      return "network";
+    case SymbolKind::Domain:
+      return "domain";
+    case SymbolKind::Problem:
+      return "problem";
+  }
+  return "name";
+}
+
+// Optimal string alignment distance (a swap of neighbours counts as one edit), ignoring case.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  if (a.size() > 64 || b.size() > 64) return 99;
+  auto low = [](char c) { return std::tolower(static_cast<unsigned char>(c)); };
+  std::size_t w = b.size() + 1;
+  std::vector<std::size_t> d((a.size() + 1) * w);
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i * w] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t cost = low(a[i - 1]) == low(b[j - 1]) ? 0 : 1;
+      std::size_t v =
+          std::min({d[(i - 1) * w + j] + 1, d[i * w + j - 1] + 1, d[(i - 1) * w + j - 1] + cost});
+      if (i > 1 && j > 1 && low(a[i - 1]) == low(b[j - 2]) && low(a[i - 2]) == low(b[j - 1])) {
+        v = std::min(v, d[(i - 2) * w + j - 2] + 1);
+      }
+      d[i * w + j] = v;
+    }
+  }
+  return d[a.size() * w + b.size()];
+}
+
+std::string with_article(std::string_view noun) {
+  bool vowel =
+      !noun.empty() && std::string_view("AEIOUaeiou").find(noun[0]) != std::string_view::npos;
+  return std::string(vowel ? "an " : "a ") + std::string(noun);
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += sep;
+    out += items[i];
+  }
+  return out;
+}
+
+const Scope::Var* Scope::find(std::string_view name) const {
+  for (const Scope* s = this; s; s = s->parent) {
+    for (auto it = s->vars.rbegin(); it != s->vars.rend(); ++it) {
+      if (it->name == name) return &*it;
+    }
+  }
+  return nullptr;
+}
+
+bool Model::is_subtype(int sub, int super) const {
+  for (int t = sub, guard = 0; t != kNone && guard < 1000; t = types[t].parent, ++guard) {
+    if (t == super) return true;
+  }
+  return false;
+}
+
+bool Model::compatible(int a, int b) const {
+  return a == kNone || b == kNone || is_subtype(a, b) || is_subtype(b, a);
+}
+
+std::vector<int> Model::objects_of(int type) const {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (objects[i].problem == kNone && is_subtype(objects[i].type, type)) {
+      out.push_back(static_cast<int>(i));
+    }
+  }
+  return out;
+}
+
+const Symbol* Model::find(std::string_view name) const {
+  auto it = symbols.find(std::string(name));
+  return it == symbols.end() ? nullptr : &it->second;
+}
+
+bool Analyzer::poisoned(std::string_view name) const {
+  return std::find(poisoned_.begin(), poisoned_.end(), name) != poisoned_.end();
+}
+
+void Analyzer::declare(const std::string& name, SymbolKind kind, int index, uint32_t module,
+                       SourceRange range) {
+  auto [it, inserted] = m_.symbols.try_emplace(name, Symbol{kind, index, module, range});
+  if (inserted) return;
+  auto& d =
+      sink_.report("E0103", range,
+                   std::string(to_string(kind)) + " '" + name + "' is already declared as a " +
+                       std::string(to_string(it->second.kind)));
+  d.note("previous declaration is here", it->second.range);
+}
+
+namespace {
+
+template <typename T>
+const T* as(const ast::Decl& d) {
+  return std::get_if<T>(&d.node);
+}
+
+}  // namespace
+
+void Analyzer::collect() {
+  for (uint32_t mod = 0; mod < program_.modules.size(); ++mod) {
+    const ast::Module& module = program_.modules[mod];
+    for (const auto& p : module.poisoned_names) poisoned_.push_back(p);
+    for (const auto& decl : module.decls) {
+      if (const auto* t = as<ast::TypeDecl>(decl)) {
+        int index = static_cast<int>(m_.types.size());
+        m_.types.push_back(
+            {t->name.text, kNone, t->is_kind, t->is_enum, mod, t->name.range, {}, false});
+        declare(t->name.text, SymbolKind::Type, index, mod, t->name.range);
+      } else if (const auto* p = as<ast::PredicateDecl>(decl)) {
+        int index = static_cast<int>(m_.predicates.size());
+        Predicate pred;
+        pred.name = p->name.text;
+        pred.module = mod;
+        pred.range = p->name.range;
+        pred.decl = p;
+        m_.predicates.push_back(pred);
+        declare(p->name.text, SymbolKind::Predicate, index, mod, p->name.range);
+      } else if (const auto* op = as<ast::OperatorDecl>(decl)) {
+        int index = static_cast<int>(m_.operators.size());
+        m_.operators.push_back({op, {}, {}, mod, false});
+        declare(op->name.text, SymbolKind::Operator, index, mod, op->name.range);
+      } else if (const auto* task = as<ast::TaskDecl>(decl)) {
+        int index = static_cast<int>(m_.tasks.size());
+        m_.tasks.push_back({task, {}, {}, mod, kNone, kNone});
+        declare(task->name.text, SymbolKind::Task, index, mod, task->name.range);
+      } else if (const auto* method = as<ast::MethodDecl>(decl)) {
+        int index = static_cast<int>(m_.methods.size());
+        m_.methods.push_back({method, kNone, mod});
+        auto [it, inserted] = m_.method_names.try_emplace(method->name.text, index);
+        if (!inserted) {
+          sink_
+              .report("E0103", method->name.range,
+                      "method '" + method->name.text + "' is already declared")
+              .note("previous declaration is here", m_.methods[it->second].decl->name.range);
+        }
+      } else if (const auto* bn = as<ast::BnDecl>(decl)) {
+        int index = static_cast<int>(m_.networks.size());
+        Network net;
+        net.name = bn->name.text;
+        net.decl = bn;
+        net.module = mod;
+        m_.networks.push_back(std::move(net));
+        declare(bn->name.text, SymbolKind::Network, index, mod, bn->name.range);
+      } else if (const auto* cpt = as<ast::CptDecl>(decl)) {
+        top_level_cpts_.emplace_back(cpt, mod);
+      } else if (const auto* dom = as<ast::DomainDecl>(decl)) {
+        int index = static_cast<int>(m_.domains.size());
+        m_.domains.push_back({dom->name.text, mod, dom->name.range});
+        declare(dom->name.text, SymbolKind::Domain, index, mod, dom->name.range);
+      } else if (const auto* prob = as<ast::ProblemDecl>(decl)) {
+        int index = static_cast<int>(m_.problems.size());
+        m_.problems.push_back({prob, mod, kNone, {}});
+        declare(prob->name.text, SymbolKind::Problem, index, mod, prob->name.range);
+      } else if (const auto* init = as<ast::InitBlock>(decl)) {
+        for (const auto& f : init->facts) m_.domain_init.push_back({&f, mod});
+      }
+    }
+  }
+  // Objects and agents need their types' indices, so they come second.
+  auto add_object = [&](const ast::Name& n, const ast::Name& type, uint32_t mod,
+                        const ast::AgentDecl* agent, int problem) {
+    int t = resolve_type(type, mod);
+    int index = static_cast<int>(m_.objects.size());
+    m_.objects.push_back({n.text, t, mod, n.range, agent, problem});
+    if (t != kNone && problem == kNone) m_.types[t].objects.push_back(index);
+    if (problem == kNone) {
+      declare(n.text, SymbolKind::Object, index, mod, n.range);
+      return;
+    }
+    auto& local = m_.problems[problem].objects;
+    if (m_.symbols.count(n.text) || !local.try_emplace(n.text, index).second) {
+      sink_.report("E0103", n.range, "object '" + n.text + "' is already declared");
+    }
+  };
+  for (uint32_t mod = 0; mod < program_.modules.size(); ++mod) {
+    for (const auto& decl : program_.modules[mod].decls) {
+      if (const auto* t = as<ast::TypeDecl>(decl); t && t->is_enum) {
+        std::vector<std::string> seen;
+        for (const auto& v : t->values) add_object(v, t->name, mod, nullptr, kNone);
+      } else if (const auto* o = as<ast::ObjectDecl>(decl)) {
+        for (const auto& n : o->names) add_object(n, o->type, mod, nullptr, kNone);
+      } else if (const auto* a = as<ast::AgentDecl>(decl)) {
+        add_object(a->name, a->kind, mod, a, kNone);
+      }
+    }
+  }
+  for (std::size_t p = 0; p < m_.problems.size(); ++p) {
+    const ast::ProblemDecl* prob = m_.problems[p].decl;
+    uint32_t mod = m_.problems[p].module;
+    for (const auto& o : prob->objects) {
+      for (const auto& n : o.names) add_object(n, o.type, mod, nullptr, static_cast<int>(p));
+    }
+    for (const auto& a : prob->agents) add_object(a.name, a.kind, mod, &a, static_cast<int>(p));
+  }
+}
+
+void Analyzer::report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
+                              const std::function<bool(const Symbol&)>& fits) {
+  if (poisoned(name.text)) return;
+  auto it = m_.symbols.find(name.text);
+  if (it != m_.symbols.end() && !program_.visible[module][it->second.module]) {
+    const std::string& where = program_.sources.file(program_.modules[it->second.module].file).path;
+    sink_
+        .report(
+            "E0102", name.range,
+            "'" + name.text + "' is declared in " + where + ", which this module does not import")
+        .note("declared here", it->second.range);
+    return;
+  }
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(1, name.text.size() / 3) + 1;
+  if (sink_.diagnostics().size() < 2000) {
+    for (const auto& [candidate, sym] : m_.symbols) {
+      if (!fits(sym) || !program_.visible[module][sym.module]) continue;
+      std::size_t d = edit_distance(name.text, candidate);
+      if (d < best_distance || (d == best_distance && !best.empty() && candidate < best)) {
+        if (d < best_distance || candidate < best) best = candidate;
+        best_distance = d;
+      }
+    }
+  }
+  auto& d =
+      sink_.report("E0102", name.range, "unknown " + std::string(what) + " '" + name.text + "'");
+  if (!best.empty()) {
+    d.note("did you mean '" + best + "'?");
+    d.fix(name.range, best);
+  }
+}
+
+const Symbol* Analyzer::lookup(const ast::Name& name, uint32_t module, SymbolKind kind,
+                               bool report) {
+  auto it = m_.symbols.find(name.text);
+  if (it != m_.symbols.end() && program_.visible[module][it->second.module]) {
+    if (it->second.kind == kind) return &it->second;
+    if (report) {
+      sink_
+          .report("E0105", name.range,
+                  "'" + name.text + "' is a " + std::string(to_string(it->second.kind)) +
+                      ", not a " + std::string(to_string(kind)))
+          .note("declared here", it->second.range);
+    }
+    return nullptr;
+  }
+  if (report) {
+    report_unknown(name, module, to_string(kind),
+                   [kind](const Symbol& s) { return s.kind == kind; });
+  }
+  return nullptr;
+}
+
+int Analyzer::resolve_type(const ast::Name& name, uint32_t module) {
+  const Symbol* s = lookup(name, module, SymbolKind::Type);
+  if (!s) return kNone;
+  m_.types[s->index].used = true;
+  return s->index;
+}
+
+void Analyzer::resolve_types() {
+  for (uint32_t mod = 0; mod < program_.modules.size(); ++mod) {
+    for (const auto& decl : program_.modules[mod].decls) {
+      const auto* t = as<ast::TypeDecl>(decl);
+      if (!t || !t->parent) continue;
+      const Symbol* self = m_.find(t->name.text);
+      if (!self || self->kind != SymbolKind::Type || self->range.begin != t->name.range.begin)
+        continue;
+      int parent = resolve_type(*t->parent, mod);
+      Type& type = m_.types[self->index];
+      if (parent == kNone) continue;
+      if (type.is_enum) {
+        sink_.report("E0204", t->parent->range, "an enumerated type cannot have a parent type");
+        continue;
+      }
+      if (m_.is_subtype(parent, self->index)) {
+        sink_.report("E0204", t->parent->range,
+                     "type '" + type.name + "' would be its own ancestor");
+        continue;
+      }
+      if (type.is_kind != m_.types[parent].is_kind) {
+        sink_.report("E0204", t->parent->range,
+                     type.is_kind ? "an agent kind must extend another kind, not the type '" +
+                                        m_.types[parent].name + "'"
+                                  : "a type cannot extend the agent kind '" +
+                                        m_.types[parent].name + "'; declare it with 'kind'");
+        continue;
+      }
+      type.parent = parent;
+    }
+  }
+}
+
+void Analyzer::resolve_signatures() {
+  for (auto& p : m_.predicates) {
+    for (const auto& param : p.decl->params) p.params.push_back(resolve_type(param.type, p.module));
+    if (p.decl->value_type) p.value_type = resolve_type(*p.decl->value_type, p.module);
+  }
+  for (auto& t : m_.tasks) {
+    for (const auto& param : t.decl->params)
+      t.param_types.push_back(resolve_type(param.type, t.module));
+  }
+  for (auto& op : m_.operators) {
+    for (const auto& param : op.decl->params)
+      op.param_types.push_back(resolve_type(param.type, op.module));
+    for (const auto& who : op.decl->performers) {
+      auto it = std::find_if(op.decl->params.begin(), op.decl->params.end(),
+                             [&](const ast::Param& p) { return p.name.text == who.text; });
+      if (it == op.decl->params.end()) {
+        sink_
+            .report(
+                "E0301", who.range,
+                "'" + who.text + "' is not a parameter of operator '" + op.decl->name.text + "'")
+            .note(
+                "name the parameter that is the performing agent, as in `by a` for (a: Arm, ...)");
+        continue;
+      }
+      int index = static_cast<int>(it - op.decl->params.begin());
+      int type = op.param_types[index];
+      if (type != kNone && !m_.types[type].is_kind) {
+        sink_
+            .report("E0301", who.range,
+                    "performer '" + who.text + "' has type '" + m_.types[type].name +
+                        "', which is not an agent kind")
+            .note("declare agent kinds with `kind`, as in `kind Arm : Agent;`");
+        continue;
+      }
+      op.performers.push_back(index);
+    }
+  }
+  for (auto& method : m_.methods) {
+    const Symbol* s = lookup(method.decl->task, method.module, SymbolKind::Task);
+    if (!s) continue;
+    method.task = s->index;
+    m_.tasks[s->index].methods.push_back(static_cast<int>(&method - m_.methods.data()));
+  }
+  for (auto& prob : m_.problems) {
+    if (const Symbol* s = lookup(prob.decl->domain, prob.module, SymbolKind::Domain)) {
+      prob.domain = s->index;
+    }
+  }
+  // Agents: their kind must be an agent kind; capabilities must be operators they can perform.
+  for (const auto& obj : m_.objects) {
+    if (!obj.agent) continue;
+    if (obj.type != kNone && !m_.types[obj.type].is_kind) {
+      sink_
+          .report("E0301", obj.agent->kind.range,
+                  "agent '" + obj.name + "' has type '" + m_.types[obj.type].name +
+                      "', which is not an agent kind")
+          .note("declare agent kinds with `kind`, as in `kind Arm : Agent;`");
+    }
+  }
+}
+
+void Analyzer::run(const AnalyzeOptions& options) {
+  collect();
+  resolve_types();
+  resolve_signatures();
+  check_networks();
+  check_bodies();
+  if (options.lints) lint();
+}
+
+Model analyze(const Program& program, DiagnosticSink& sink, AnalyzeOptions options) {
+  Model model;
+  Analyzer(program, sink, model).run(options);
+  return model;
+}
+
+}  // namespace coplan::sema

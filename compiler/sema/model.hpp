@@ -1,0 +1,145 @@
+// The resolved program: every declaration of every loaded module in flat tables, with names
+// resolved to indices. Semantic analysis builds it and reports into the diagnostics sink; the
+// planner, the BN lowering and the language server read it.
+#pragma once
+
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "compiler/ast/ast.hpp"
+#include "compiler/diagnostics/diagnostic.hpp"
+#include "compiler/driver/loader.hpp"
+
+namespace coplan::sema {
+
+inline constexpr int kNone = -1;
+
+struct Type {
+  std::string name;
+  int parent = kNone;
+  bool is_kind = false;  // objects of a kind are agents
+  bool is_enum = false;
+  uint32_t module = 0;
+  SourceRange range;
+  std::vector<int> objects;  // objects declared directly of this type, in order
+  bool used = false;
+};
+
+struct Object {
+  std::string name;
+  int type = kNone;
+  uint32_t module = 0;
+  SourceRange range;
+  const ast::AgentDecl* agent = nullptr;  // set for agents
+  int problem = kNone;                    // declared inside this problem only
+};
+
+struct Predicate {
+  std::string name;
+  std::vector<int> params;
+  int value_type = kNone;  // set for state variables
+  uint32_t module = 0;
+  SourceRange range;
+  const ast::PredicateDecl* decl = nullptr;
+  bool used = false;
+  bool added = false;  // some effect or initial fact makes it true / assigns it
+};
+
+struct Operator {
+  const ast::OperatorDecl* decl = nullptr;
+  std::vector<int> param_types;
+  std::vector<int> performers;  // parameter indices
+  uint32_t module = 0;
+  bool reached = false;
+};
+
+struct Task {
+  const ast::TaskDecl* decl = nullptr;
+  std::vector<int> param_types;
+  std::vector<int> methods;
+  uint32_t module = 0;
+  int choose_network = kNone;
+  int choose_node = kNone;
+};
+
+struct Method {
+  const ast::MethodDecl* decl = nullptr;
+  int task = kNone;
+  uint32_t module = 0;
+};
+
+struct BnNode {
+  std::string name;
+  const ast::BnNode* decl = nullptr;
+  int type = kNone;  // values are the objects of this type (or kNone: listed values)
+  std::vector<std::string> values;
+  std::vector<int> parents;
+  const ast::CptDecl* cpt = nullptr;
+  bool queried = false;
+};
+
+struct Network {
+  std::string name;
+  const ast::BnDecl* decl = nullptr;
+  uint32_t module = 0;
+  std::vector<BnNode> nodes;
+  std::unordered_map<std::string, int> node_index;
+};
+
+struct Domain {
+  std::string name;
+  uint32_t module = 0;
+  SourceRange range;
+};
+
+struct Problem {
+  const ast::ProblemDecl* decl = nullptr;
+  uint32_t module = 0;
+  int domain = kNone;
+  std::unordered_map<std::string, int> objects;  // problem-local objects and agents
+};
+
+struct InitFact {
+  const ast::Fact* fact = nullptr;
+  uint32_t module = 0;
+};
+
+enum class SymbolKind { Type, Object, Predicate, Operator, Task, Network, Domain, Problem };
+std::string_view to_string(SymbolKind k);
+
+struct Symbol {
+  SymbolKind kind;
+  int index = kNone;
+  uint32_t module = 0;
+  SourceRange range;
+};
+
+struct Model {
+  std::vector<Type> types;
+  std::vector<Object> objects;
+  std::vector<Predicate> predicates;
+  std::vector<Operator> operators;
+  std::vector<Task> tasks;
+  std::vector<Method> methods;
+  std::vector<Network> networks;
+  std::vector<Domain> domains;
+  std::vector<Problem> problems;
+  std::vector<InitFact> domain_init;
+  std::unordered_map<std::string, Symbol> symbols;
+  std::unordered_map<std::string, int> method_names;
+
+  bool is_subtype(int sub, int super) const;
+  bool compatible(int a, int b) const;
+  // Objects of a type and of all its subtypes, in declaration order (problem-local excluded).
+  std::vector<int> objects_of(int type) const;
+  const Symbol* find(std::string_view name) const;
+};
+
+struct AnalyzeOptions {
+  bool lints = true;
+};
+
+Model analyze(const Program& program, DiagnosticSink& sink, AnalyzeOptions options = {});
+
+}  // namespace coplan::sema

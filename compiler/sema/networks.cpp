@@ -1,0 +1,339 @@
+// Network pass: Bayesian-network structure (nodes, domains, parents, acyclicity), conditional
+// probability tables (rows present, sizes, sums, signs) and the queries that use networks.
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <unordered_map>
+
+#include "compiler/sema/analyzer.hpp"
+
+namespace coplan::sema {
+
+std::optional<std::size_t> Analyzer::value_index(const BnNode& node, std::string_view value) const {
+  for (std::size_t i = 0; i < node.values.size(); ++i) {
+    if (node.values[i] == value) return i;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+std::string closest(const std::vector<std::string>& options, std::string_view word) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(1, word.size() / 3) + 1;
+  for (const auto& o : options) {
+    std::size_t d = edit_distance(o, word);
+    if (d < best_d) best = o, best_d = d;
+  }
+  return best;
+}
+
+}  // namespace
+
+void Analyzer::check_network(Network& net) {
+  for (const auto& n : net.decl->nodes) {
+    BnNode node;
+    node.name = n.name.text;
+    node.decl = &n;
+    if (n.type) {
+      node.type = resolve_type(*n.type, net.module);
+      if (node.type != kNone) {
+        for (int o : m_.objects_of(node.type)) node.values.push_back(m_.objects[o].name);
+        if (node.values.empty()) {
+          sink_.report("E0405", n.type->range,
+                       "node '" + n.name.text + "' has no values: type '" + n.type->text +
+                           "' has no objects");
+        }
+      }
+    } else {
+      for (const auto& v : n.values) {
+        if (std::find(node.values.begin(), node.values.end(), v.text) != node.values.end()) {
+          sink_.report("E0103", v.range, "value '" + v.text + "' is listed twice");
+          continue;
+        }
+        node.values.push_back(v.text);
+      }
+    }
+    auto [it, inserted] =
+        net.node_index.try_emplace(n.name.text, static_cast<int>(net.nodes.size()));
+    if (!inserted) {
+      sink_
+          .report("E0103", n.name.range,
+                  "node '" + n.name.text + "' is already declared in network '" + net.name + "'")
+          .note("previous declaration is here", net.nodes[it->second].decl->name.range);
+      continue;
+    }
+    net.nodes.push_back(std::move(node));
+  }
+  std::vector<std::string> names;
+  for (const auto& node : net.nodes) names.push_back(node.name);
+  for (auto& node : net.nodes) {
+    for (const auto& p : node.decl->parents) {
+      auto it = net.node_index.find(p.text);
+      if (it == net.node_index.end()) {
+        auto& d = sink_.report("E0102", p.range,
+                               "unknown node '" + p.text + "' in network '" + net.name + "'");
+        if (auto c = closest(names, p.text); !c.empty())
+          d.note("did you mean '" + c + "'?").fix(p.range, c);
+        continue;
+      }
+      if (std::find(node.parents.begin(), node.parents.end(), it->second) != node.parents.end()) {
+        sink_.report("E0103", p.range, "parent '" + p.text + "' is listed twice");
+        continue;
+      }
+      node.parents.push_back(it->second);
+    }
+  }
+  // Acyclicity: depth-first search, reporting the first cycle found through each node.
+  std::vector<int> state(net.nodes.size(), 0);
+  std::vector<int> path;
+  std::function<bool(int)> visit = [&](int v) {
+    state[v] = 1;
+    path.push_back(v);
+    for (int p : net.nodes[v].parents) {
+      if (state[p] == 1) {
+        auto start = std::find(path.begin(), path.end(), p);
+        std::vector<std::string> cycle;
+        for (auto it = start; it != path.end(); ++it) cycle.push_back(net.nodes[*it].name);
+        cycle.push_back(net.nodes[p].name);
+        const ast::BnNode& decl = *net.nodes[v].decl;
+        sink_
+            .report("E0401", decl.range,
+                    "network '" + net.name + "' has a cycle: " + join(cycle, " <- "))
+            .note("a Bayesian network must be acyclic: remove one of these parent links");
+        return true;
+      }
+      if (state[p] == 0 && visit(p)) return true;
+    }
+    path.pop_back();
+    state[v] = 2;
+    return false;
+  };
+  for (std::size_t v = 0; v < net.nodes.size(); ++v) {
+    if (state[v] == 0 && visit(static_cast<int>(v))) break;
+  }
+}
+
+void Analyzer::attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* owner) {
+  Network* net = owner;
+  if (!net) {
+    if (!cpt.network) {
+      sink_.report("E0406", cpt.node.range, "a table outside a bn block must name its network")
+          .note("write cpt Network." + cpt.node.text + " ...");
+      return;
+    }
+    const Symbol* s = lookup(*cpt.network, module, SymbolKind::Network);
+    if (!s) return;
+    net = &m_.networks[s->index];
+  } else if (cpt.network && cpt.network->text != owner->name) {
+    sink_.report("E0406", cpt.network->range,
+                 "a table inside bn '" + owner->name + "' cannot belong to network '" +
+                     cpt.network->text + "'");
+    return;
+  }
+  auto it = net->node_index.find(cpt.node.text);
+  if (it == net->node_index.end()) {
+    std::vector<std::string> names;
+    for (const auto& n : net->nodes) names.push_back(n.name);
+    auto& d = sink_.report("E0102", cpt.node.range,
+                           "unknown node '" + cpt.node.text + "' in network '" + net->name + "'");
+    if (auto c = closest(names, cpt.node.text); !c.empty()) {
+      d.note("did you mean '" + c + "'?").fix(cpt.node.range, c);
+    }
+    return;
+  }
+  BnNode& node = net->nodes[it->second];
+  if (node.cpt) {
+    sink_
+        .report("E0406", cpt.node.range,
+                "node '" + net->name + "." + node.name + "' already has a table")
+        .note("the first table is here", node.cpt->range);
+    return;
+  }
+  node.cpt = &cpt;
+}
+
+void Analyzer::check_cpt(const Network& net, const BnNode& node) {
+  const ast::CptDecl& cpt = *node.cpt;
+  std::size_t k = node.parents.size();
+  std::size_t rows = 1;
+  for (int p : node.parents) {
+    rows *= std::max<std::size_t>(1, net.nodes[p].values.size());
+    if (rows > 10'000'000) {
+      sink_.report("E0402", cpt.range,
+                   "table of '" + node.name + "' would need more than 10 million rows");
+      return;
+    }
+  }
+  std::vector<const ast::CptRow*> seen(rows, nullptr);
+  std::size_t size = node.values.size();
+  for (const auto& row : cpt.rows) {
+    if (row.key.size() != k) {
+      sink_.report("E0405", row.range,
+                   "row of '" + node.name + "' names " + std::to_string(row.key.size()) +
+                       " parent value" + (row.key.size() == 1 ? "" : "s") + ", but the node has " +
+                       std::to_string(k) + " parent" + (k == 1 ? "" : "s"));
+      continue;
+    }
+    std::size_t index = 0;
+    bool ok = true;
+    for (std::size_t i = 0; i < k; ++i) {
+      const BnNode& parent = net.nodes[node.parents[i]];
+      auto v = value_index(parent, row.key[i].text);
+      if (!v) {
+        auto& d = sink_.report("E0102", row.key[i].range,
+                               "'" + row.key[i].text + "' is not a value of parent " + parent.name +
+                                   " (" + join(parent.values) + ")");
+        if (auto c = closest(parent.values, row.key[i].text); !c.empty()) {
+          d.note("did you mean '" + c + "'?").fix(row.key[i].range, c);
+        }
+        ok = false;
+        break;
+      }
+      index = index * parent.values.size() + *v;
+    }
+    if (!ok) continue;
+    if (seen[index]) {
+      sink_.report("E0402", row.range, "duplicate row for this parent configuration")
+          .note("first given here", seen[index]->range);
+      continue;
+    }
+    seen[index] = &row;
+    if (row.values.size() != size) {
+      sink_.report("E0405", row.range,
+                   "row has " + std::to_string(row.values.size()) + " number" +
+                       (row.values.size() == 1 ? "" : "s") + ", but node '" + node.name + "' has " +
+                       std::to_string(size) + " values (" + join(node.values) + ")");
+      continue;
+    }
+    double sum = 0;
+    bool negative = false;
+    for (std::size_t i = 0; i < row.values.size(); ++i) {
+      if (row.values[i] < 0 || !std::isfinite(row.values[i])) {
+        sink_.report("E0404", row.value_ranges[i],
+                     std::string(cpt.counts ? "count" : "probability") +
+                         " must be a finite number, 0 or more");
+        negative = true;
+      }
+      sum += row.values[i];
+    }
+    if (negative) continue;
+    if (!cpt.counts && std::fabs(sum - 1.0) > 1e-9) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.12g", sum);
+      sink_
+          .report(
+              "E0403", row.range,
+              std::string("probabilities of this row sum to ") + buf + ", not 1 (tolerance 1e-9)")
+          .note("give counts instead (cpt " + net.name + "." + node.name +
+                " counts { ... }) to have them normalised");
+    } else if (cpt.counts && sum <= 0) {
+      sink_.report("E0403", row.range,
+                   "counts of this row are all zero, so it has no distribution");
+    }
+  }
+  std::size_t missing = std::count(seen.begin(), seen.end(), nullptr);
+  if (missing == 0) return;
+  std::vector<std::string> examples;
+  for (std::size_t index = 0; index < rows && examples.size() < 3; ++index) {
+    if (seen[index]) continue;
+    std::vector<std::string> key(k);
+    std::size_t rest = index;
+    for (std::size_t i = k; i-- > 0;) {
+      const BnNode& parent = net.nodes[node.parents[i]];
+      key[i] = parent.values[rest % parent.values.size()];
+      rest /= parent.values.size();
+    }
+    examples.push_back("(" + join(key) + ")");
+  }
+  auto& d = sink_.report("E0402", cpt.node.range,
+                         "table of '" + net.name + "." + node.name + "' is missing " +
+                             std::to_string(missing) + " of " + std::to_string(rows) + " rows");
+  d.note("missing: " + join(examples) + (missing > examples.size() ? ", ..." : ""));
+}
+
+void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* network, int* node) {
+  const Symbol* s = lookup(q.network, scope.module, SymbolKind::Network);
+  if (!s) return;
+  Network& net = m_.networks[s->index];
+  std::vector<std::string> names;
+  for (const auto& n : net.nodes) names.push_back(n.name);
+  auto find_node = [&](const ast::Name& n) -> int {
+    auto it = net.node_index.find(n.text);
+    if (it != net.node_index.end()) return it->second;
+    auto& d =
+        sink_.report("E0407", n.range, "network '" + net.name + "' has no node '" + n.text + "'");
+    if (auto c = closest(names, n.text); !c.empty())
+      d.note("did you mean '" + c + "'?").fix(n.range, c);
+    return kNone;
+  };
+  *network = s->index;
+  *node = find_node(q.node);
+  if (*node != kNone) net.nodes[*node].queried = true;
+  std::vector<int> given;
+  for (const auto& b : q.evidence) {
+    int e = find_node(b.node);
+    if (e == kNone) {
+      term_type(b.value, scope);
+      continue;
+    }
+    if (e == *node) {
+      sink_.report("E0407", b.node.range,
+                   "'" + b.node.text + "' is the node being queried; it cannot be evidence too");
+      continue;
+    }
+    if (std::find(given.begin(), given.end(), e) != given.end()) {
+      sink_.report("E0407", b.node.range, "evidence for '" + b.node.text + "' is given twice");
+      continue;
+    }
+    given.push_back(e);
+    BnNode& ev = net.nodes[e];
+    ev.queried = true;
+    if (ev.type != kNone) {
+      int t = term_type(b.value, scope);
+      if (!m_.compatible(t, ev.type)) {
+        sink_.report("E0202", b.value.range,
+                     "node " + ev.name + " takes a " + m_.types[ev.type].name + ", but '" +
+                         b.value.head.text + "' is a " +
+                         (t == kNone ? std::string("?") : m_.types[t].name));
+      }
+      continue;
+    }
+    if (b.value.is_call || !value_index(ev, b.value.head.text)) {
+      auto& d = sink_.report("E0407", b.value.range,
+                             "'" + ast::to_string(b.value) + "' is not a value of node " + ev.name +
+                                 " (" + join(ev.values) + ")");
+      if (auto c = closest(ev.values, b.value.head.text); !c.empty()) {
+        d.note("did you mean '" + c + "'?").fix(b.value.range, c);
+      }
+    }
+  }
+}
+
+void Analyzer::check_networks() {
+  for (auto& net : m_.networks) check_network(net);
+  for (auto& net : m_.networks) {
+    for (const auto& cpt : net.decl->cpts) attach_cpt(cpt, net.module, &net);
+  }
+  for (const auto& [cpt, module] : top_level_cpts_) attach_cpt(*cpt, module, nullptr);
+  for (const auto& net : m_.networks) {
+    // A network without any table is a template (a library module declaring the structure a
+    // domain fills in); it must be complete once a problem is there to plan.
+    bool any_table = std::any_of(net.nodes.begin(), net.nodes.end(),
+                                 [](const BnNode& n) { return n.cpt != nullptr; });
+    if (!any_table && m_.problems.empty()) continue;
+    for (const auto& node : net.nodes) {
+      if (!node.cpt) {
+        sink_
+            .report("E0406", node.decl->name.range,
+                    "node '" + net.name + "." + node.name + "' has no table")
+            .note("give one with cpt " + net.name + "." + node.name +
+                  " probabilities { ... } or counts { ... }");
+        continue;
+      }
+      check_cpt(net, node);
+    }
+  }
+}
+
+}  // namespace coplan::sema

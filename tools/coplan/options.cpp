@@ -1,0 +1,53 @@
+#include "tools/coplan/options.hpp"
+
+namespace coplan::cli {
+
+bool OptionParser::flag(const std::string& name) {
+  for (auto it = args_.begin(); it != args_.end(); ++it) {
+    if (*it == name) {
+      args_.erase(it);
+      return true;
+    }
+    if (*it == "--") break;
+  }
+  return false;
+}
+
+std::optional<std::string> OptionParser::value(const std::string& name) {
+  for (auto it = args_.begin(); it != args_.end(); ++it) {
+    if (*it == "--") break;
+    if (it->rfind(name + "=", 0) == 0) {
+      std::string v = it->substr(name.size() + 1);
+      args_.erase(it);
+      return v;
+    }
+    if (*it == name) {
+      if (it + 1 == args_.end()) {
+        error_ = "option " + name + " needs a value";
+        args_.erase(it);
+        return std::nullopt;
+      }
+      std::string v = *(it + 1);
+      args_.erase(it, it + 2);
+      return v;
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> OptionParser::positional() {
+  std::vector<std::string> out;
+  bool rest = false;
+  for (const auto& a : args_) {
+    if (!rest && a == "--") {
+      rest = true;
+    } else if (!rest && a.size() > 1 && a[0] == '-') {
+      if (error_.empty()) error_ = "unknown option '" + a + "'";
+    } else {
+      out.push_back(a);
+    }
+  }
+  return out;
+}
+
+}  // namespace coplan::cli

@@ -1,0 +1,29 @@
+// Small helpers for parsing subcommand options: `--name=value` and `--name value` forms.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tools/coplan/command.hpp"
+
+namespace coplan::cli {
+
+class OptionParser {
+ public:
+  explicit OptionParser(Args args) : args_(args.begin(), args.end()) {}
+
+  // Returns true and removes the flag when present.
+  bool flag(const std::string& name);
+  // Returns the value of `--name=value` or `--name value`; sets error() when the value is missing.
+  std::optional<std::string> value(const std::string& name);
+  // What is left: positional arguments. Fails (error()) on unknown options.
+  std::vector<std::string> positional();
+  const std::string& error() const { return error_; }
+
+ private:
+  std::vector<std::string> args_;
+  std::string error_;
+};
+
+}  // namespace coplan::cli
