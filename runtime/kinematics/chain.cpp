@@ -115,15 +115,14 @@ void Chain::rebuild_segments() {
   tip_segment_ = make_segment(tip_offset_, Eigen::Vector3d::Zero(), Motion::Slide);
 }
 
-// f <- f * origin * motion(q)
-[[gnu::always_inline]] inline void Chain::apply_segment(const Segment& s, double q, Frame& f) {
+[[gnu::always_inline]] inline void Chain::apply_segment(const Segment& s, double q,
+                                                        const double sc[2], Frame& f) {
   detail::mul_add3(f.r, s.position, f.p);
   double r[9];
   detail::mul3(f.r, s.rotation, r);
   switch (s.motion) {
     case Motion::RotateZ: {
-      double sn, c;
-      detail::sin_cos(q, sn, c);
+      const double sn = sc[0], c = sc[1];
       for (int i = 0; i < 9; i += 3) {
         f.r[i] = c * r[i] + sn * r[i + 1];
         f.r[i + 1] = c * r[i + 1] - sn * r[i];
@@ -134,8 +133,7 @@ void Chain::rebuild_segments() {
     case Motion::Rotate: {
       // Rodrigues: R(axis, q) = I + sin(q) K + (1 - cos(q)) K^2, K the cross-product matrix of
       // axis.
-      double sn, c;
-      detail::sin_cos(q, sn, c);
+      const double sn = sc[0], c = sc[1];
       const double x = s.axis[0], y = s.axis[1], z = s.axis[2], v = 1 - c;
       const double rot[9] = {c + v * x * x,      v * x * y - sn * z, v * x * z + sn * y,
                              v * x * y + sn * z, c + v * y * y,      v * y * z - sn * x,
@@ -154,7 +152,8 @@ void Chain::rebuild_segments() {
 
 Pose Chain::finish(const Frame& f) const {
   Frame t = f;
-  apply_segment(tip_segment_, 0.0, t);
+  const double none[2] = {0, 1};
+  apply_segment(tip_segment_, 0.0, none, t);
   Pose out;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) out.rotation(i, j) = t.r[3 * i + j];
@@ -163,10 +162,17 @@ Pose Chain::finish(const Frame& f) const {
   return out;
 }
 
+void Chain::joint_sin_cos(const double* q, double (*sc)[2]) const {
+  const size_t n = segments_.size();
+  for (size_t i = 0; i < n; ++i) detail::sin_cos(q[i], sc[i][0], sc[i][1]);
+}
+
 Pose Chain::forward(const double* q) const {
   Frame f;
+  double sc[kMaxDof][2];
+  joint_sin_cos(q, sc);
   const size_t n = segments_.size();
-  for (size_t i = 0; i < n; ++i) apply_segment(segments_[i], q[i], f);
+  for (size_t i = 0; i < n; ++i) apply_segment(segments_[i], q[i], sc[i], f);
   return finish(f);
 }
 
@@ -175,9 +181,11 @@ void Chain::forward_jacobian(const double* q, Pose& tip, Jacobian& jacobian) con
   jacobian.resize(6, n);
   Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof> origins(3, n), axes(3, n);
   Frame f;
+  double sc[kMaxDof][2];
+  joint_sin_cos(q, sc);
   for (int i = 0; i < n; ++i) {
     const Segment& s = segments_[i];
-    apply_segment(s, q[i], f);
+    apply_segment(s, q[i], sc[i], f);
     // The joint axis is fixed in the joint's child frame; for a revolute joint the child frame's
     // origin lies on it.
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(f.r);

@@ -80,7 +80,10 @@ class Chain {
   };
   static Segment make_segment(const Pose& origin, const Eigen::Vector3d& axis, Motion motion);
   void rebuild_segments();
-  static void apply_segment(const Segment& s, double q, Frame& f);
+  // f <- f * origin * motion; `sc` holds sin and cos of a rotation angle, `q` a slide distance.
+  static void apply_segment(const Segment& s, double q, const double sc[2], Frame& f);
+  // Sines and cosines of all joint angles, computed up front so they overlap in the pipeline.
+  void joint_sin_cos(const double* q, double (*sc)[2]) const;
   Pose finish(const Frame& f) const;
 
   std::string base_;
