@@ -15,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ModelFileTest : ::testing::Test {
+struct BnModelFile : ::testing::Test {
   fs::path dir = fs::temp_directory_path() / ("coplan_bn_model_" + std::to_string(::getpid()));
   void SetUp() override { fs::create_directories(dir); }
   void TearDown() override { fs::remove_all(dir); }
@@ -25,7 +25,7 @@ struct ModelFileTest : ::testing::Test {
   }
 };
 
-TEST_F(ModelFileTest, SavedTablesOverlayAFreshNetwork) {
+TEST_F(BnModelFile, SavedTablesOverlayAFreshNetwork) {
   Network learned = robot_affordance_model();
   NodeId action = *learned.node_id("Action");
   auto given = make_evidence(learned, {{"ObjectId", "TO"}, {"Effect", "Held"}});
@@ -40,7 +40,7 @@ TEST_F(ModelFileTest, SavedTablesOverlayAFreshNetwork) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
 }
 
-TEST_F(ModelFileTest, OverwritingKeepsAValidFile) {
+TEST_F(BnModelFile, OverwritingKeepsAValidFile) {
   Network net = human_affordance_model();
   ASSERT_TRUE(save_model(net, path("m.json")).ok());
   ASSERT_TRUE(save_model(net, path("m.json")).ok());
@@ -49,7 +49,7 @@ TEST_F(ModelFileTest, OverwritingKeepsAValidFile) {
   EXPECT_FALSE(save_model(net, path("no/such/dir/m.json")).ok());
 }
 
-TEST_F(ModelFileTest, CorruptAndMismatchedFilesAreRejectedAndChangeNothing) {
+TEST_F(BnModelFile, CorruptAndMismatchedFilesAreRejectedAndChangeNothing) {
   Network net = human_affordance_model();
   const std::string good = model_to_json(net);
   const std::vector<double> before = net.node(3).table;
@@ -91,7 +91,7 @@ TEST_F(ModelFileTest, CorruptAndMismatchedFilesAreRejectedAndChangeNothing) {
          "different values");
 }
 
-TEST_F(ModelFileTest, ProbabilityTablesAreStoredAsProbabilities) {
+TEST_F(BnModelFile, ProbabilityTablesAreStoredAsProbabilities) {
   Network net("p");
   NodeId a = *net.add_node("A", {"x", "y"});
   ASSERT_TRUE(net.set_probabilities(a, {0.1, 0.9}).ok());
