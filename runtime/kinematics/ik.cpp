@@ -83,6 +83,8 @@ class IkSearch {
     return Clock::now() >= deadline_;
   }
   void remember(const JointVector& q, const Vector6& e);
+  static JointVector damped_step(const Jacobian& j, const Vector6& e, double lambda);
+  void step(const Jacobian& j, const Vector6& e, double lambda, JointVector& q) const;
   JointVector random_configuration();
   IkResult finish(IkStatus status, const JointVector& q);
 
@@ -129,13 +131,42 @@ IkSearch::Outcome IkSearch::descend(JointVector& q) {
     } else if (++since_progress >= 6) {
       return Outcome::Stagnated;
     }
-    Eigen::Matrix<double, 6, 6> a = j * j.transpose();
-    a.diagonal().array() += 0.5 * cost + opt_.damping;
-    const Vector6 y = a.llt().solve(e);
-    q += j.transpose() * y;
-    q = q.cwiseMax(lower_).cwiseMin(upper_);
+    const double lambda = 0.5 * cost + opt_.damping * std::min(1.0, std::sqrt(cost));
+    step(j, e, lambda, q);
   }
   return Outcome::Stagnated;
+}
+
+JointVector IkSearch::damped_step(const Jacobian& j, const Vector6& e, double lambda) {
+  Eigen::Matrix<double, 6, 6> a = j * j.transpose();
+  a.diagonal().array() += lambda;
+  return j.transpose() * a.llt().solve(e);
+}
+
+// Joints that the step would push past a limit are held at that limit, and the remaining joints
+// take a second step that makes up for them (a one-pass active set); then everything is clamped.
+void IkSearch::step(const Jacobian& j, const Vector6& e, double lambda, JointVector& q) const {
+  JointVector next = q + damped_step(j, e, lambda);
+  Jacobian free = j;
+  Vector6 rest = e;
+  bool blocked = false;
+  bool held_at_limit[kMaxDof] = {};
+  for (int i = 0; i < q.size(); ++i) {
+    if (next[i] >= lower_[i] && next[i] <= upper_[i]) continue;
+    const double held = std::clamp(next[i], lower_[i], upper_[i]);
+    rest -= j.col(i) * (held - q[i]);
+    free.col(i).setZero();
+    next[i] = held;
+    held_at_limit[i] = true;
+    blocked = true;
+  }
+  if (blocked) {
+    const JointVector again = damped_step(free, rest, lambda);
+    for (int i = 0; i < q.size(); ++i) {
+      if (!held_at_limit[i]) next[i] = q[i] + again[i];
+    }
+  }
+  q = next.cwiseMax(lower_).cwiseMin(upper_);
 }
 
 JointVector IkSearch::random_configuration() {

@@ -44,7 +44,7 @@ TEST(KinematicsIk, SolvesRandomReachableTargets) {
       EXPECT_LE(e.orientation, options.orientation_tolerance);
       EXPECT_NEAR(e.position, r.position_error, 1e-12);
     }
-    EXPECT_GE(solved, n * 98 / 100) << side_name(side);
+    EXPECT_GE(solved, n * 99 / 100) << side_name(side);
   }
 }
 
