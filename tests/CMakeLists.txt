@@ -15,3 +15,9 @@ foreach(sub golden scenario)
     add_subdirectory(${sub})
   endif()
 endforeach()
+
+# Editor packages: TextMate grammar tests (npm) and Vim/Neovim checks; exit 77 means skipped.
+add_test(NAME editors.grammar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/run-grammar-tests.sh)
+set_tests_properties(editors.grammar PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS editors)
+add_test(NAME editors.vim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/run-vim-tests.sh)
+set_tests_properties(editors.vim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS editors)

@@ -115,6 +115,7 @@ int Loader::load(const std::string& path, const std::string& key, SourceRange si
 }
 
 void Loader::load_imports(uint32_t module) {
+  if (!options_.follow_imports) return;
   std::string dir = fs::path(keys_[module]).parent_path().string();
   // Copy what is needed: loading may grow program_.modules.
   std::vector<std::pair<std::string, SourceRange>> imports;

@@ -14,6 +14,7 @@ namespace coplan {
 struct LoadOptions {
   std::string stdlib_dir;                   // empty: default_stdlib_dir()
   std::size_t max_file_bytes = 512u << 20;  // larger inputs are refused (E0004)
+  bool follow_imports = true;               // false: parse the roots alone (fmt, dump-ast)
 };
 
 struct Program {

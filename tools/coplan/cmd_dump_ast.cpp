@@ -25,9 +25,8 @@ int run_dump_ast(Args args) {
     Program program;
     DiagnosticSink sink;
     LoadOptions load;
+    load.follow_imports = false;
     Loader loader(program, sink, load);
-    // Only the file itself: imports are not followed.
-    std::ifstream probe(f);
     if (!loader.load_root(f)) {
       render_text(program.sources, sink, std::cerr);
       status = kExitUsage;
