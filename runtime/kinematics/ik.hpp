@@ -18,7 +18,7 @@ struct IkOptions {
   std::uint64_t seed = 1;               // random restarts are drawn from this seed (per solve call)
   int max_iterations = 0;       // total iteration cap over all restarts; 0 = time budget only
   int attempt_iterations = 60;  // iterations of one descent before it counts as stagnated
-  double damping = 1e-4;        // constant part of the Levenberg-Marquardt damping
+  double damping = 1e-4;        // damping floor far from the goal; fades with the error
 };
 
 enum class IkStatus {
