@@ -1,0 +1,66 @@
+// Parse + check throughput of the front end on generated task files of 1, 10 and 100 MB.
+// Reports MB/s (bytes_per_second) and the process's peak resident memory.
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <string>
+
+#include "bench/task_generator.hpp"
+#include "compiler/driver/frontend.hpp"
+#include "compiler/parser/parser.hpp"
+
+namespace {
+
+double peak_rss_mb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0;
+}
+
+const std::string& input_of(std::size_t megabytes) {
+  static std::string cached;
+  static std::size_t cached_mb = 0;
+  if (cached_mb != megabytes) {
+    cached = coplan::bench::generate_task_file(megabytes << 20);
+    cached_mb = megabytes;
+  }
+  return cached;
+}
+
+void BM_ParseAndCheck(benchmark::State& state) {
+  std::string_view root = COPLAN_SOURCE_DIR;
+  const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
+  coplan::FrontEndOptions options;
+  options.load.stdlib_dir = std::string(root) + "/stdlib";
+  std::size_t diagnostics = 0;
+  for (auto _ : state) {
+    auto result = coplan::run_front_end_texts({{"generated.task", text}}, options);
+    diagnostics = result.diagnostics.diagnostics().size();
+    benchmark::DoNotOptimize(result.model.operators.size());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
+  state.counters["diagnostics"] = static_cast<double>(diagnostics);
+  state.counters["peak_rss_MB"] = peak_rss_mb();
+  state.counters["input_MB"] = static_cast<double>(text.size()) / (1 << 20);
+}
+BENCHMARK(BM_ParseAndCheck)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_ParseOnly(benchmark::State& state) {
+  const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
+  coplan::SourceManager sm;
+  uint32_t file = sm.add("generated.task", text);
+  for (auto _ : state) {
+    coplan::DiagnosticSink sink;
+    auto module = coplan::parse_module(sm, file, sink);
+    benchmark::DoNotOptimize(module.decls.size());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
+}
+BENCHMARK(BM_ParseOnly)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
