@@ -1,0 +1,44 @@
+// `coplan lsp`: the language server over stdio.
+#include <iostream>
+
+#include "tools/coplan/command.hpp"
+#include "tools/coplan/options.hpp"
+#include "tools/lsp/server.hpp"
+#include "tools/lsp/transport.hpp"
+
+namespace coplan::cli {
+
+namespace {
+
+constexpr std::string_view kUsage = "coplan lsp [--input-style=standard|delimited]";
+
+int run_lsp(Args args);
+const Command kLsp{"lsp", "", kUsage, nullptr};
+
+int run_lsp(Args args) {
+  OptionParser opts(args);
+  std::string style_name = opts.value("--input-style").value_or("standard");
+  auto rest = opts.positional();
+  if (!opts.error().empty()) return usage_error(kLsp, opts.error());
+  if (!rest.empty()) return usage_error(kLsp, "unexpected argument '" + rest.front() + "'");
+  if (style_name != "standard" && style_name != "delimited") {
+    return usage_error(kLsp, "unknown input style '" + style_name + "'");
+  }
+  auto style = style_name == "delimited" ? lsp::InputStyle::Delimited : lsp::InputStyle::Standard;
+  std::ios::sync_with_stdio(false);
+  lsp::Server server([&](const nlohmann::json& message) {
+    std::string body = style == lsp::InputStyle::Delimited ? message.dump(2) : message.dump();
+    lsp::write_message(std::cout, body, style);
+  });
+  while (!server.exited()) {
+    auto body = lsp::read_message(std::cin, style);
+    if (!body) break;
+    server.handle(*body);
+  }
+  return server.exit_code();
+}
+
+COPLAN_COMMAND("lsp", "run the language server (LSP over stdio)", kUsage, run_lsp);
+
+}  // namespace
+}  // namespace coplan::cli

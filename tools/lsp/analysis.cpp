@@ -1,0 +1,93 @@
+#include "tools/lsp/analysis.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "tools/lsp/text.hpp"
+
+namespace coplan::lsp {
+
+namespace fs = std::filesystem;
+
+std::string resolve_import(const std::string& importer, const std::string& path,
+                           const std::string& stdlib_dir) {
+  std::string p = path;
+  if (fs::path(p).extension() != ".task") p += ".task";
+  if (p.rfind("std/", 0) == 0) return canonical_path(stdlib_dir + "/" + p.substr(4));
+  if (fs::path(p).is_absolute()) return canonical_path(p);
+  return canonical_path((fs::path(importer).parent_path() / p).lexically_normal().string());
+}
+
+namespace {
+
+constexpr std::size_t kMaxScannedFile = 64u << 20;
+
+std::optional<std::string> read_file(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > kMaxScannedFile) return {};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Orders the open documents that `root` reaches (through open or disk files) so that each comes
+// after the open documents it imports; the loader then finds them already loaded.
+class LoadOrder {
+ public:
+  LoadOrder(const DocumentStore& docs, std::string stdlib)
+      : docs_(docs), stdlib_(std::move(stdlib)) {}
+
+  std::vector<std::pair<std::string, std::string>> from(const Document& root) {
+    visit(root.path);
+    return std::move(order_);
+  }
+
+ private:
+  void visit(const std::string& path) {
+    if (!seen_.insert(path).second) return;
+    const Document* open = docs_.find_path(path);
+    std::optional<std::string> text = open ? std::optional(open->text) : read_file(path);
+    if (!text) return;
+    for (const auto& imp : scan_imports(*text)) visit(resolve_import(path, imp, stdlib_));
+    if (open) order_.emplace_back(open->path, open->text);
+  }
+
+  const DocumentStore& docs_;
+  std::string stdlib_;
+  std::set<std::string> seen_;
+  std::vector<std::pair<std::string, std::string>> order_;
+};
+
+}  // namespace
+
+Analysis::Analysis(const DocumentStore& docs, const Document& doc, const LoadOptions& options) {
+  std::string stdlib = options.stdlib_dir.empty() ? default_stdlib_dir() : options.stdlib_dir;
+  auto files = LoadOrder(docs, stdlib).from(doc);
+  if (files.empty() || files.back().first != doc.path) files.emplace_back(doc.path, doc.text);
+  FrontEndOptions fe;
+  fe.load = options;
+  result_ = run_front_end_texts(files, fe);
+  module_ = result_.program->roots.back();
+  file_ = result_.program->modules[module_].file;
+  for (uint32_t f = 0; f < sources().size(); ++f) {
+    paths_.push_back(f == file_ ? doc.path : canonical_path(sources().file(f).path));
+  }
+  for (const auto& m : program().modules) depends_.insert(paths_[m.file]);
+}
+
+std::optional<uint32_t> Analysis::file_of(const std::string& path) const {
+  for (uint32_t f = 0; f < paths_.size(); ++f) {
+    if (paths_[f] == path) return f;
+  }
+  return std::nullopt;
+}
+
+const Index& Analysis::index() const {
+  if (!index_) index_ = std::make_unique<Index>(program(), model());
+  return *index_;
+}
+
+}  // namespace coplan::lsp

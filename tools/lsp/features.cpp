@@ -1,0 +1,246 @@
+// Diagnostics, hover, navigation, rename, formatting and quick fixes.
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "compiler/diagnostics/codes.hpp"
+#include "compiler/format/formatter.hpp"
+#include "compiler/parser/parser.hpp"
+#include "tools/lsp/server.hpp"
+#include "tools/lsp/text.hpp"
+
+namespace coplan::lsp {
+
+using nlohmann::json;
+
+namespace {
+
+json position_json(const SourceManager& sm, uint32_t file, uint32_t offset) {
+  auto [line, character] = sm.lsp_position(file, offset);
+  return {{"line", line}, {"character", character}};
+}
+
+json range_json(const SourceManager& sm, SourceRange r) {
+  return {{"start", position_json(sm, r.file, r.begin)},
+          {"end", position_json(sm, r.file, std::max(r.begin, r.end))}};
+}
+
+// Diagnostic ranges end where `coplan check` ends them: before trailing space and comments.
+json diagnostic_range(const SourceManager& sm, SourceRange r) {
+  return range_json(sm, {r.file, r.begin, sm.significant_end(r)});
+}
+
+json location_json(const Server& server, const Analysis& a, SourceRange r) {
+  return {{"uri", server.uri_of(a.path_of(r.file))}, {"range", range_json(a.sources(), r)}};
+}
+
+int severity_of(Severity s) {
+  switch (s) {
+    case Severity::Error:
+      return 1;
+    case Severity::Warning:
+      return 2;
+    case Severity::Note:
+      return 3;
+  }
+  return 1;
+}
+
+json diagnostic_json(const Server& server, const Analysis& a, const Diagnostic& d) {
+  const auto& sm = a.sources();
+  json related = json::array();
+  for (const auto& n : d.notes) {
+    SourceRange where = n.has_range ? n.range : d.range;
+    json loc = {{"uri", server.uri_of(a.path_of(where.file))},
+                {"range", diagnostic_range(sm, where)}};
+    related.push_back({{"location", loc}, {"message", n.message}});
+  }
+  json out = {{"range", diagnostic_range(sm, d.range)},
+              {"severity", severity_of(d.severity)},
+              {"code", d.code},
+              {"codeDescription", {{"href", diagnostic_doc_url(d.code)}}},
+              {"source", "coplan"},
+              {"message", d.message}};
+  if (!related.empty()) out["relatedInformation"] = related;
+  return out;
+}
+
+struct Cursor {
+  const Analysis* analysis = nullptr;
+  uint32_t offset = 0;
+  const Occurrence* occurrence = nullptr;
+};
+
+Cursor cursor_at(const Server& server, const json& params) {
+  Cursor c;
+  c.analysis = server.analysis(params.at("textDocument").at("uri").get<std::string>());
+  if (!c.analysis) return c;
+  const auto& p = params.at("position");
+  c.offset = c.analysis->sources().offset_of_lsp(c.analysis->file(), p.at("line").get<uint32_t>(),
+                                                 p.at("character").get<uint32_t>());
+  c.occurrence = c.analysis->index().at(c.analysis->file(), c.offset);
+  return c;
+}
+
+const Entity& entity_of(const Cursor& c) {
+  return c.analysis->index().entities()[c.occurrence->entity];
+}
+
+std::string hover_markdown(const Entity& e) {
+  std::string md = "```coplan\n" + e.signature + "\n```\n";
+  md += "*" + std::string(to_string(e.kind)) + "*";
+  if (!e.doc.empty()) md += "\n\n" + e.doc;
+  if (!e.detail.empty()) md += "\n\n" + e.detail;
+  return md;
+}
+
+// A name occurrence anywhere, identified by file and offset so that analyses agree.
+struct Place {
+  std::string path;
+  uint32_t begin;
+  bool operator<(const Place& o) const { return std::tie(path, begin) < std::tie(o.path, o.begin); }
+};
+
+struct Found {
+  std::string uri;
+  json range;
+  bool declaration;
+};
+
+// Every occurrence of the cursor's entity in the analyses of all open documents.
+std::map<Place, Found> occurrences_everywhere(const Server& server, const Cursor& c) {
+  const Entity& target = entity_of(c);
+  Place key{c.analysis->path_of(target.range.file), target.range.begin};
+  std::map<Place, Found> out;
+  for (const Document* doc : server.documents().all()) {
+    const Analysis* a = server.analysis(doc->uri);
+    if (!a || !a->depends().count(key.path)) continue;
+    const auto& entities = a->index().entities();
+    for (const auto& o : a->index().occurrences()) {
+      const Entity& e = entities[o.entity];
+      if (e.range.begin != key.begin || a->path_of(e.range.file) != key.path) continue;
+      Place where{a->path_of(o.range.file), o.range.begin};
+      out.try_emplace(where, Found{server.uri_of(where.path), range_json(a->sources(), o.range),
+                                   o.declaration});
+    }
+  }
+  return out;
+}
+
+json text_edit(json range, const std::string& text) {
+  return {{"range", std::move(range)}, {"newText", text}};
+}
+
+}  // namespace
+
+json diagnostics_json(const Server& server, const Analysis& a) {
+  json out = json::array();
+  for (const auto& d : a.diagnostics().diagnostics()) {
+    if (d.range.file == a.file()) out.push_back(diagnostic_json(server, a, d));
+  }
+  return out;
+}
+
+json hover(const Server& server, const json& params) {
+  Cursor c = cursor_at(server, params);
+  if (!c.occurrence) return nullptr;
+  return {{"contents", {{"kind", "markdown"}, {"value", hover_markdown(entity_of(c))}}},
+          {"range", range_json(c.analysis->sources(), c.occurrence->range)}};
+}
+
+json definition(const Server& server, const json& params) {
+  Cursor c = cursor_at(server, params);
+  if (!c.occurrence) return nullptr;
+  return location_json(server, *c.analysis, entity_of(c).range);
+}
+
+json references(const Server& server, const json& params) {
+  Cursor c = cursor_at(server, params);
+  json out = json::array();
+  if (!c.occurrence) return out;
+  bool with_decl = params.value("context", json::object()).value("includeDeclaration", true);
+  for (const auto& [place, found] : occurrences_everywhere(server, c)) {
+    if (found.declaration && !with_decl) continue;
+    out.push_back({{"uri", found.uri}, {"range", found.range}});
+  }
+  return out;
+}
+
+json highlights(const Server& server, const json& params) {
+  Cursor c = cursor_at(server, params);
+  json out = json::array();
+  if (!c.occurrence) return out;
+  for (const auto* o : c.analysis->index().references(c.occurrence->entity)) {
+    if (o->range.file != c.analysis->file()) continue;
+    out.push_back(
+        {{"range", range_json(c.analysis->sources(), o->range)}, {"kind", o->declaration ? 3 : 2}});
+  }
+  return out;
+}
+
+json prepare_rename(const Server& server, const json& params) {
+  Cursor c = cursor_at(server, params);
+  if (!c.occurrence) return nullptr;
+  return {{"range", range_json(c.analysis->sources(), c.occurrence->range)},
+          {"placeholder", entity_of(c).name}};
+}
+
+json rename(const Server& server, const json& params) {
+  std::string name = params.at("newName").get<std::string>();
+  if (!is_valid_name(name) || find_invalid_utf8(name)) {
+    throw RpcError{kRequestFailed, "'" + name + "' is not a valid Coplan name"};
+  }
+  Cursor c = cursor_at(server, params);
+  if (!c.occurrence) throw RpcError{kRequestFailed, "there is no name to rename here"};
+  json changes = json::object();
+  for (const auto& [place, found] : occurrences_everywhere(server, c)) {
+    changes[found.uri].push_back(text_edit(found.range, name));
+  }
+  return {{"changes", changes}};
+}
+
+json formatting(const Server& server, const json& params) {
+  const Document* doc =
+      server.documents().find(params.at("textDocument").at("uri").get<std::string>());
+  if (!doc || find_invalid_utf8(doc->text) || doc->text.find('\0') != std::string::npos) {
+    return json::array();
+  }
+  SourceManager sm;
+  uint32_t file = sm.add(doc->path, doc->text);
+  DiagnosticSink sink;
+  ast::Module module = parse_module(sm, file, sink);
+  if (sink.has_errors()) return json::array();  // never format a file that does not parse
+  std::string formatted = format_module(module, doc->text);
+  if (formatted == doc->text) return json::array();
+  Position end = position_at(doc->text, doc->text.size());
+  json range = {{"start", {{"line", 0}, {"character", 0}}},
+                {"end", {{"line", end.line}, {"character", end.character}}}};
+  return json::array({text_edit(range, formatted)});
+}
+
+json code_actions(const Server& server, const json& params) {
+  json out = json::array();
+  const Analysis* a = server.analysis(params.at("textDocument").at("uri").get<std::string>());
+  if (!a) return out;
+  const auto& r = params.at("range");
+  const auto& sm = a->sources();
+  uint32_t begin =
+      sm.offset_of_lsp(a->file(), r.at("start").at("line"), r.at("start").at("character"));
+  uint32_t end = sm.offset_of_lsp(a->file(), r.at("end").at("line"), r.at("end").at("character"));
+  for (const auto& d : a->diagnostics().diagnostics()) {
+    if (d.range.file != a->file() || d.fixits.empty()) continue;
+    if (sm.significant_end(d.range) < begin || d.range.begin > end) continue;
+    json edits = json::object();
+    for (const auto& f : d.fixits) {
+      edits[server.uri_of(a->path_of(f.range.file))].push_back(
+          text_edit(range_json(sm, f.range), f.replacement));
+    }
+    out.push_back({{"title", "Fix: " + d.message},
+                   {"kind", "quickfix"},
+                   {"diagnostics", json::array({diagnostic_json(server, *a, d)})},
+                   {"edit", {{"changes", edits}}}});
+  }
+  return out;
+}
+
+}  // namespace coplan::lsp

@@ -1,0 +1,202 @@
+#include "tools/lsp/server.hpp"
+
+#include <iostream>
+
+#include "tools/lsp/text.hpp"
+
+namespace coplan::lsp {
+
+using nlohmann::json;
+
+namespace {
+
+const std::string& uri_param(const json& params) {
+  return params.at("textDocument").at("uri").get_ref<const std::string&>();
+}
+
+json capabilities() {
+  return {
+      {"positionEncoding", "utf-16"},
+      {"textDocumentSync", {{"openClose", true}, {"change", 2}, {"save", false}}},
+      {"hoverProvider", true},
+      {"definitionProvider", true},
+      {"referencesProvider", true},
+      {"documentHighlightProvider", true},
+      {"documentSymbolProvider", true},
+      {"documentFormattingProvider", true},
+      {"codeActionProvider", {{"codeActionKinds", {"quickfix"}}}},
+      {"renameProvider", {{"prepareProvider", true}}},
+      {"completionProvider", {{"triggerCharacters", {".", ":", " ", "{"}}}},
+  };
+}
+
+using Feature = json (*)(const Server&, const json&);
+
+const std::map<std::string, Feature>& features() {
+  static const std::map<std::string, Feature> table = {
+      {"textDocument/hover", hover},
+      {"textDocument/definition", definition},
+      {"textDocument/references", references},
+      {"textDocument/documentHighlight", highlights},
+      {"textDocument/prepareRename", prepare_rename},
+      {"textDocument/rename", rename},
+      {"textDocument/formatting", formatting},
+      {"textDocument/codeAction", code_actions},
+      {"textDocument/documentSymbol", document_symbols},
+      {"textDocument/completion", completion},
+  };
+  return table;
+}
+
+}  // namespace
+
+Server::Server(Sink send, ServerOptions options)
+    : send_(std::move(send)), options_(std::move(options)) {}
+
+Server::~Server() = default;
+
+const Analysis* Server::analysis(const std::string& uri) const {
+  auto it = analyses_.find(uri);
+  return it == analyses_.end() ? nullptr : it->second.get();
+}
+
+std::string Server::uri_of(const std::string& path) const {
+  if (const Document* d = docs_.find_path(path)) return d->uri;
+  return path_to_uri(path);
+}
+
+void Server::handle(const std::string& body) {
+  json message;
+  try {
+    message = json::parse(body);
+  } catch (const json::exception& e) {
+    reply_error(nullptr, kParseError, std::string("invalid JSON: ") + e.what());
+    return;
+  }
+  handle(message);
+}
+
+void Server::handle(const json& message) {
+  if (!message.is_object() || !message.contains("method") || !message["method"].is_string()) {
+    // Responses to requests we never send are ignored; anything else is an invalid request.
+    if (message.is_object() && (message.contains("result") || message.contains("error"))) return;
+    json id = message.is_object() && message.contains("id") ? message["id"] : json();
+    reply_error(id, kInvalidRequest, "not a JSON-RPC request or notification");
+    return;
+  }
+  const std::string& method = message["method"].get_ref<const std::string&>();
+  json params = message.value("params", json::object());
+  if (!message.contains("id")) {
+    try {
+      notification(method, params);
+    } catch (const std::exception& e) {
+      std::cerr << "coplan lsp: " << method << ": " << e.what() << "\n";
+    }
+    return;
+  }
+  const json& id = message["id"];
+  try {
+    reply(id, request(method, params));
+  } catch (const RpcError& e) {
+    reply_error(id, e.code, e.message);
+  } catch (const json::exception& e) {
+    reply_error(id, kInvalidParams, std::string("invalid params: ") + e.what());
+  } catch (const std::exception& e) {
+    reply_error(id, kInternalError, e.what());
+  }
+}
+
+json Server::request(const std::string& method, const json& params) {
+  if (method == "initialize") return initialize(params);
+  if (!initialized_) throw RpcError{kServerNotInitialized, "the server is not initialized"};
+  if (method == "shutdown") {
+    shutdown_ = true;
+    return nullptr;
+  }
+  if (shutdown_) throw RpcError{kInvalidRequest, "the server is shutting down"};
+  auto it = features().find(method);
+  if (it == features().end()) throw RpcError{kMethodNotFound, "unknown method " + method};
+  if (!params.is_object()) throw RpcError{kInvalidParams, "params must be an object"};
+  return it->second(*this, params);
+}
+
+json Server::initialize(const json& params) {
+  if (initialized_) throw RpcError{kInvalidRequest, "initialize was already received"};
+  if (!params.is_object()) throw RpcError{kInvalidParams, "params must be an object"};
+  initialized_ = true;
+  return {{"capabilities", capabilities()},
+          {"serverInfo", {{"name", "coplan"}, {"version", COPLAN_LSP_VERSION}}}};
+}
+
+void Server::notification(const std::string& method, const json& params) {
+  if (method == "exit") {
+    exited_ = true;
+    return;
+  }
+  if (!initialized_ || shutdown_) return;
+  if (method == "textDocument/didOpen") did_open(params);
+  if (method == "textDocument/didChange") did_change(params);
+  if (method == "textDocument/didClose") did_close(params);
+}
+
+void Server::did_open(const json& params) {
+  const auto& td = params.at("textDocument");
+  const Document& doc = docs_.open(td.at("uri").get<std::string>(),
+                                   td.at("text").get<std::string>(), td.value("version", 0LL));
+  refresh(doc.path);
+}
+
+void Server::did_change(const json& params) {
+  const std::string& uri = uri_param(params);
+  long long version = params["textDocument"].value("version", 0LL);
+  const Document* doc = docs_.change(uri, params.at("contentChanges"), version);
+  if (doc) refresh(doc->path);
+}
+
+void Server::did_close(const json& params) {
+  std::string uri = uri_param(params);
+  const Document* doc = docs_.find(uri);
+  if (!doc) return;
+  std::string path = doc->path;
+  docs_.close(uri);
+  analyses_.erase(uri);
+  send_({{"jsonrpc", "2.0"},
+         {"method", "textDocument/publishDiagnostics"},
+         {"params", {{"uri", uri}, {"diagnostics", json::array()}}}});
+  refresh(path);
+}
+
+void Server::refresh(const std::string& path) {
+  for (const Document* doc : docs_.all()) {
+    const Analysis* a = analysis(doc->uri);
+    if (doc->path == path || !a || a->depends().count(path)) {
+      analyse(*doc);
+      publish(*doc);
+    }
+  }
+}
+
+void Server::analyse(const Document& doc) {
+  analyses_[doc.uri] = std::make_unique<Analysis>(docs_, doc, options_.load);
+}
+
+void Server::publish(const Document& doc) {
+  const Analysis* a = analysis(doc.uri);
+  if (!a) return;
+  send_({{"jsonrpc", "2.0"},
+         {"method", "textDocument/publishDiagnostics"},
+         {"params",
+          {{"uri", doc.uri},
+           {"version", doc.version},
+           {"diagnostics", diagnostics_json(*this, *a)}}}});
+}
+
+void Server::reply(const json& id, json result) {
+  send_({{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}});
+}
+
+void Server::reply_error(const json& id, int code, const std::string& message) {
+  send_({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", code}, {"message", message}}}});
+}
+
+}  // namespace coplan::lsp

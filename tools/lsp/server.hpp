@@ -1,0 +1,94 @@
+// The Coplan language server: one JSON-RPC message in, zero or more messages out. The server is
+// synchronous; the stdio loop (`coplan lsp`), the unit tests and the benchmark all drive it
+// through handle().
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "compiler/driver/loader.hpp"
+#include "tools/lsp/analysis.hpp"
+#include "tools/lsp/documents.hpp"
+
+namespace coplan::lsp {
+
+// JSON-RPC and LSP error codes.
+enum ErrorCode {
+  kParseError = -32700,
+  kInvalidRequest = -32600,
+  kMethodNotFound = -32601,
+  kInvalidParams = -32602,
+  kInternalError = -32603,
+  kServerNotInitialized = -32002,
+  kRequestFailed = -32803,
+};
+
+struct RpcError {
+  int code;
+  std::string message;
+};
+
+struct ServerOptions {
+  LoadOptions load;
+};
+
+class Server {
+ public:
+  using Sink = std::function<void(const nlohmann::json&)>;
+  explicit Server(Sink send, ServerOptions options = {});
+  ~Server();
+
+  // Handles one message body; a body that is not JSON gets a ParseError response.
+  void handle(const std::string& body);
+  void handle(const nlohmann::json& message);
+
+  bool exited() const { return exited_; }
+  int exit_code() const { return shutdown_ ? 0 : 1; }
+
+  // For features and tests.
+  const DocumentStore& documents() const { return docs_; }
+  const Analysis* analysis(const std::string& uri) const;
+  std::string uri_of(const std::string& path) const;
+
+ private:
+  nlohmann::json request(const std::string& method, const nlohmann::json& params);
+  void notification(const std::string& method, const nlohmann::json& params);
+  void reply(const nlohmann::json& id, nlohmann::json result);
+  void reply_error(const nlohmann::json& id, int code, const std::string& message);
+
+  nlohmann::json initialize(const nlohmann::json& params);
+  void did_open(const nlohmann::json& params);
+  void did_change(const nlohmann::json& params);
+  void did_close(const nlohmann::json& params);
+  // Re-analyses the open documents that are `path` or see it, and publishes their diagnostics.
+  void refresh(const std::string& path);
+  void analyse(const Document& doc);
+  void publish(const Document& doc);
+
+  Sink send_;
+  ServerOptions options_;
+  DocumentStore docs_;
+  std::map<std::string, std::unique_ptr<Analysis>> analyses_;  // by URI
+  bool initialized_ = false;
+  bool shutdown_ = false;
+  bool exited_ = false;
+};
+
+// The features, over the server's documents and analyses (features.cpp, symbols.cpp,
+// completion.cpp).
+nlohmann::json diagnostics_json(const Server& server, const Analysis& a);
+nlohmann::json hover(const Server& server, const nlohmann::json& params);
+nlohmann::json definition(const Server& server, const nlohmann::json& params);
+nlohmann::json references(const Server& server, const nlohmann::json& params);
+nlohmann::json highlights(const Server& server, const nlohmann::json& params);
+nlohmann::json prepare_rename(const Server& server, const nlohmann::json& params);
+nlohmann::json rename(const Server& server, const nlohmann::json& params);
+nlohmann::json formatting(const Server& server, const nlohmann::json& params);
+nlohmann::json code_actions(const Server& server, const nlohmann::json& params);
+nlohmann::json document_symbols(const Server& server, const nlohmann::json& params);
+nlohmann::json completion(const Server& server, const nlohmann::json& params);
+
+}  // namespace coplan::lsp
