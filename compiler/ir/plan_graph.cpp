@@ -1,0 +1,492 @@
+#include "compiler/ir/plan_graph.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace coplan::ir {
+
+using nlohmann::json;
+
+std::string to_string(EdgeKind k) {
+  switch (k) {
+    case EdgeKind::sequence:
+      return "sequence";
+    case EdgeKind::causal:
+      return "causal";
+    case EdgeKind::resource:
+      return "resource";
+    case EdgeKind::interference:
+      return "interference";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr EdgeKind kAllKinds[] = {EdgeKind::sequence, EdgeKind::causal, EdgeKind::resource,
+                                  EdgeKind::interference};
+
+std::vector<std::vector<int>> successors(const PlanGraph& g) {
+  std::vector<std::vector<int>> out(g.nodes.size());
+  for (const auto& e : g.edges) out[static_cast<std::size_t>(e.from)].push_back(e.to);
+  for (auto& s : out) std::sort(s.begin(), s.end());
+  return out;
+}
+
+// Marks (with `stamp`) every node reachable from `start` whose id is at most `bound`.
+void mark_reachable(const std::vector<std::vector<int>>& out, int start, int bound, int stamp,
+                    std::vector<int>& mark, std::vector<int>& stack) {
+  stack.assign(1, start);
+  mark[static_cast<std::size_t>(start)] = stamp;
+  while (!stack.empty()) {
+    int v = stack.back();
+    stack.pop_back();
+    for (int w : out[static_cast<std::size_t>(v)]) {
+      if (w > bound) break;
+      if (mark[static_cast<std::size_t>(w)] == stamp) continue;
+      mark[static_cast<std::size_t>(w)] = stamp;
+      stack.push_back(w);
+    }
+  }
+}
+
+void merge_duplicates(PlanGraph& g) {
+  std::sort(g.edges.begin(), g.edges.end(), [](const PlanEdge& a, const PlanEdge& b) {
+    return a.from != b.from ? a.from < b.from : a.to < b.to;
+  });
+  std::vector<PlanEdge> merged;
+  for (const auto& e : g.edges) {
+    if (!merged.empty() && merged.back().from == e.from && merged.back().to == e.to) {
+      merged.back().kinds |= e.kinds;
+    } else {
+      merged.push_back(e);
+    }
+  }
+  g.edges = std::move(merged);
+}
+
+}  // namespace
+
+// Edges go from lower to higher ids, so ids are a topological order. For each node the direct
+// successors are visited in id order; one already reachable through an earlier successor is
+// redundant.
+void reduce_edges(PlanGraph& g) {
+  merge_duplicates(g);
+  auto out = successors(g);
+  std::vector<int> mark(g.nodes.size(), -1), stack;
+  std::vector<PlanEdge> kept;
+  for (std::size_t first = 0; first < g.edges.size();) {
+    const int u = g.edges[first].from;
+    std::size_t last = first;
+    while (last < g.edges.size() && g.edges[last].from == u) ++last;
+    const int bound = g.edges[last - 1].to;
+    for (std::size_t i = first; i < last; ++i) {
+      const int w = g.edges[i].to;
+      if (mark[static_cast<std::size_t>(w)] == u) continue;
+      kept.push_back(g.edges[i]);
+      mark_reachable(out, w, bound, u, mark, stack);
+    }
+    first = last;
+  }
+  g.edges = std::move(kept);
+}
+
+void compute_derived(PlanGraph& g) {
+  const std::size_t n = g.nodes.size();
+  std::vector<double> start(n, 0);
+  std::vector<int> via(n, -1);
+  std::vector<PlanEdge> edges = g.edges;
+  std::sort(edges.begin(), edges.end(), [](const PlanEdge& a, const PlanEdge& b) {
+    return a.to != b.to ? a.to < b.to : a.from < b.from;
+  });
+  for (const auto& e : edges) {
+    double t = start[static_cast<std::size_t>(e.from)] +
+               g.nodes[static_cast<std::size_t>(e.from)].duration;
+    auto to = static_cast<std::size_t>(e.to);
+    if (via[to] == -1 || t > start[to]) {
+      start[to] = t;
+      via[to] = e.from;
+    }
+  }
+  g.makespan = 0;
+  int last = -1;
+  double total = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    double end = start[v] + g.nodes[v].duration;
+    total += g.nodes[v].duration * static_cast<double>(g.nodes[v].agents.size());
+    if (last == -1 || end > g.makespan) g.makespan = end, last = static_cast<int>(v);
+  }
+  g.critical_path.clear();
+  for (int v = last; v != -1; v = via[static_cast<std::size_t>(v)]) g.critical_path.push_back(v);
+  std::reverse(g.critical_path.begin(), g.critical_path.end());
+  for (auto& a : g.agents) a.busy = 0;
+  for (const auto& node : g.nodes) {
+    for (const auto& name : node.agents) {
+      for (auto& a : g.agents) {
+        if (a.name == name) a.busy += node.duration;
+      }
+    }
+  }
+  g.parallelism = g.makespan > 0 ? total / g.makespan : 0;
+}
+
+namespace {
+
+json facts_to_json(const std::vector<FactValue>& facts) {
+  json out = json::array();
+  for (const auto& f : facts) out.push_back({{"fact", f.fact}, {"value", f.value}});
+  return out;
+}
+
+json kinds_to_json(unsigned kinds) {
+  json out = json::array();
+  for (EdgeKind k : kAllKinds) {
+    if (kinds & static_cast<unsigned>(k)) out.push_back(to_string(k));
+  }
+  return out;
+}
+
+json node_to_json(const PlanNode& n) {
+  json params = json::array();
+  for (const auto& [name, value] : n.params) params.push_back({{"name", name}, {"value", value}});
+  json j = {{"id", n.id},
+            {"operator", n.op},
+            {"agents", n.agents},
+            {"params", params},
+            {"duration", n.duration},
+            {"attempts", n.attempts},
+            {"pre", facts_to_json(n.pre)},
+            {"effects", facts_to_json(n.effects)},
+            {"path", n.path}};
+  if (n.variant) {
+    j["variant"] = {{"network", n.variant->network},
+                    {"node", n.variant->node},
+                    {"value", n.variant->value},
+                    {"posterior", n.variant->posterior}};
+  }
+  return j;
+}
+
+}  // namespace
+
+json to_json(const PlanGraph& g) {
+  json agents = json::array(), nodes = json::array(), edges = json::array(), asks = json::array();
+  for (const auto& a : g.agents)
+    agents.push_back({{"name", a.name}, {"kind", a.kind}, {"busy", a.busy}});
+  for (const auto& n : g.nodes) nodes.push_back(node_to_json(n));
+  for (const auto& e : g.edges) {
+    edges.push_back({{"from", e.from}, {"to", e.to}, {"kinds", kinds_to_json(e.kinds)}});
+  }
+  for (const auto& a : g.ask_points) {
+    asks.push_back({{"task", a.task},
+                    {"network", a.network},
+                    {"node", a.node},
+                    {"chosen", a.chosen},
+                    {"threshold", a.threshold},
+                    {"candidates", a.candidates},
+                    {"path", a.path}});
+  }
+  return {{"format", kPlanGraphFormat},
+          {"version", kPlanGraphVersion},
+          {"domain", g.domain},
+          {"problem", g.problem},
+          {"agents", agents},
+          {"initial_state", facts_to_json(g.initial_state)},
+          {"nodes", nodes},
+          {"edges", edges},
+          {"ask_points", asks},
+          {"makespan", g.makespan},
+          {"critical_path", g.critical_path},
+          {"parallelism", g.parallelism}};
+}
+
+std::string write_plan_graph(const PlanGraph& g) {
+  return to_json(g).dump(2) + "\n";
+}
+
+// ---- Reading ------------------------------------------------------------------------------------
+
+namespace {
+
+struct ReadError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const json& field(const json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object()) throw ReadError(where + ": expected an object");
+  auto it = j.find(key);
+  if (it == j.end()) throw ReadError(where + ": missing field '" + key + "'");
+  return *it;
+}
+
+std::string get_string(const json& j, const std::string& key, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_string()) throw ReadError(where + "." + key + ": expected a string");
+  return v.get<std::string>();
+}
+
+double get_number(const json& j, const std::string& key, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_number()) throw ReadError(where + "." + key + ": expected a number");
+  return v.get<double>();
+}
+
+int get_int(const json& j, const std::string& key, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_number_integer()) throw ReadError(where + "." + key + ": expected an integer");
+  return v.get<int>();
+}
+
+const json& get_array(const json& j, const std::string& key, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_array()) throw ReadError(where + "." + key + ": expected an array");
+  return v;
+}
+
+std::vector<std::string> get_strings(const json& j, const std::string& key,
+                                     const std::string& where) {
+  std::vector<std::string> out;
+  const json& a = get_array(j, key, where);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a[i].is_string()) {
+      throw ReadError(where + "." + key + "[" + std::to_string(i) + "]: expected a string");
+    }
+    out.push_back(a[i].get<std::string>());
+  }
+  return out;
+}
+
+std::map<std::string, double> get_distribution(const json& j, const std::string& key,
+                                               const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_object()) throw ReadError(where + "." + key + ": expected an object");
+  std::map<std::string, double> out;
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    if (!it->is_number() || it->get<double>() < 0 || it->get<double>() > 1) {
+      throw ReadError(where + "." + key + "." + it.key() + ": expected a probability");
+    }
+    out[it.key()] = it->get<double>();
+  }
+  return out;
+}
+
+std::vector<FactValue> get_facts(const json& j, const std::string& key, const std::string& where) {
+  std::vector<FactValue> out;
+  const json& a = get_array(j, key, where);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    std::string at = where + "." + key + "[" + std::to_string(i) + "]";
+    out.push_back({get_string(a[i], "fact", at), get_string(a[i], "value", at)});
+  }
+  return out;
+}
+
+PlanNode read_node(const json& j, const std::string& at) {
+  PlanNode n;
+  n.id = get_int(j, "id", at);
+  n.op = get_string(j, "operator", at);
+  n.agents = get_strings(j, "agents", at);
+  const json& params = get_array(j, "params", at);
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    std::string p = at + ".params[" + std::to_string(i) + "]";
+    n.params.emplace_back(get_string(params[i], "name", p), get_string(params[i], "value", p));
+  }
+  n.duration = get_number(j, "duration", at);
+  n.attempts = get_int(j, "attempts", at);
+  n.pre = get_facts(j, "pre", at);
+  n.effects = get_facts(j, "effects", at);
+  n.path = get_strings(j, "path", at);
+  if (j.contains("variant")) {
+    const json& v = j["variant"];
+    std::string p = at + ".variant";
+    n.variant = Variant{get_string(v, "network", p), get_string(v, "node", p),
+                        get_string(v, "value", p), get_distribution(v, "posterior", p)};
+  }
+  return n;
+}
+
+PlanEdge read_edge(const json& j, const std::string& at) {
+  PlanEdge e{get_int(j, "from", at), get_int(j, "to", at), 0};
+  for (const std::string& k : get_strings(j, "kinds", at)) {
+    auto it = std::find_if(std::begin(kAllKinds), std::end(kAllKinds),
+                           [&](EdgeKind x) { return to_string(x) == k; });
+    if (it == std::end(kAllKinds)) throw ReadError(at + ".kinds: unknown edge kind '" + k + "'");
+    e.kinds |= static_cast<unsigned>(*it);
+  }
+  if (e.kinds == 0) throw ReadError(at + ".kinds: an edge needs at least one kind");
+  return e;
+}
+
+AskPoint read_ask(const json& j, const std::string& at) {
+  AskPoint a;
+  a.task = get_string(j, "task", at);
+  a.network = get_string(j, "network", at);
+  a.node = get_string(j, "node", at);
+  a.chosen = get_string(j, "chosen", at);
+  a.threshold = get_number(j, "threshold", at);
+  a.candidates = get_distribution(j, "candidates", at);
+  a.path = get_strings(j, "path", at);
+  return a;
+}
+
+PlanGraph read_graph(const json& j) {
+  if (!j.is_object()) throw ReadError("plan graph: expected a JSON object");
+  if (get_string(j, "format", "plan graph") != kPlanGraphFormat) {
+    throw ReadError("format: this is not a Coplan plan graph");
+  }
+  int version = get_int(j, "version", "plan graph");
+  if (version != kPlanGraphVersion) {
+    throw ReadError("version: plan graph version " + std::to_string(version) +
+                    " is not supported (this build reads version " +
+                    std::to_string(kPlanGraphVersion) + ")");
+  }
+  PlanGraph g;
+  g.domain = get_string(j, "domain", "plan graph");
+  g.problem = get_string(j, "problem", "plan graph");
+  const json& agents = get_array(j, "agents", "plan graph");
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    std::string at = "agents[" + std::to_string(i) + "]";
+    g.agents.push_back({get_string(agents[i], "name", at), get_string(agents[i], "kind", at),
+                        get_number(agents[i], "busy", at)});
+  }
+  g.initial_state = get_facts(j, "initial_state", "plan graph");
+  const json& nodes = get_array(j, "nodes", "plan graph");
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    g.nodes.push_back(read_node(nodes[i], "nodes[" + std::to_string(i) + "]"));
+  }
+  const json& edges = get_array(j, "edges", "plan graph");
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    g.edges.push_back(read_edge(edges[i], "edges[" + std::to_string(i) + "]"));
+  }
+  const json& asks = get_array(j, "ask_points", "plan graph");
+  for (std::size_t i = 0; i < asks.size(); ++i) {
+    g.ask_points.push_back(read_ask(asks[i], "ask_points[" + std::to_string(i) + "]"));
+  }
+  g.makespan = get_number(j, "makespan", "plan graph");
+  const json& path = get_array(j, "critical_path", "plan graph");
+  for (const auto& v : path) {
+    if (!v.is_number_integer()) throw ReadError("critical_path: expected node ids");
+    g.critical_path.push_back(v.get<int>());
+  }
+  g.parallelism = get_number(j, "parallelism", "plan graph");
+  return g;
+}
+
+std::string validate_node(const PlanGraph& g, std::size_t i) {
+  const PlanNode& n = g.nodes[i];
+  std::string at = "nodes[" + std::to_string(i) + "]";
+  if (n.id != static_cast<int>(i)) return at + ".id: expected " + std::to_string(i);
+  if (!(n.duration >= 0)) return at + ".duration: must be 0 or more";
+  if (n.attempts < 1) return at + ".attempts: must be at least 1";
+  if (n.agents.empty()) return at + ".agents: an action needs an agent";
+  for (const auto& name : n.agents) {
+    bool known = std::any_of(g.agents.begin(), g.agents.end(),
+                             [&](const AgentInfo& a) { return a.name == name; });
+    if (!known) return at + ".agents: unknown agent '" + name + "'";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string validate(const PlanGraph& g) {
+  for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+    if (std::string e = validate_node(g, i); !e.empty()) return e;
+  }
+  const int n = static_cast<int>(g.nodes.size());
+  for (std::size_t i = 0; i < g.edges.size(); ++i) {
+    const PlanEdge& e = g.edges[i];
+    std::string at = "edges[" + std::to_string(i) + "]";
+    if (e.from < 0 || e.from >= n || e.to < 0 || e.to >= n) {
+      return at + ": refers to a node that does not exist";
+    }
+    // Node ids are an execution order, so every edge points forward; this also rules out cycles.
+    if (e.from >= e.to) return at + ": edges must go from an earlier to a later node (cycle?)";
+  }
+  for (int v : g.critical_path) {
+    if (v < 0 || v >= n) return "critical_path: refers to a node that does not exist";
+  }
+  return "";
+}
+
+std::optional<PlanGraph> from_json(const json& j, std::string& error) {
+  try {
+    PlanGraph g = read_graph(j);
+    error = validate(g);
+    if (!error.empty()) return std::nullopt;
+    return g;
+  } catch (const ReadError& e) {
+    error = e.what();
+  } catch (const json::exception& e) {
+    error = e.what();
+  }
+  return std::nullopt;
+}
+
+std::optional<PlanGraph> read_plan_graph(const std::string& text, std::string& error) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) {
+    error = "not valid JSON";
+    return std::nullopt;
+  }
+  return from_json(j, error);
+}
+
+// ---- Graphviz -----------------------------------------------------------------------------------
+
+namespace {
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string node_label(const PlanNode& n) {
+  std::string label = std::to_string(n.id) + ": " + n.op + "(";
+  for (std::size_t i = 0; i < n.params.size(); ++i) {
+    label += (i ? ", " : "") + n.params[i].second;
+  }
+  label += ")";
+  if (n.variant) label += "\\n" + n.variant->value;
+  return label;
+}
+
+const char* edge_style(unsigned kinds) {
+  if (kinds & static_cast<unsigned>(EdgeKind::causal)) return "solid";
+  if (kinds & static_cast<unsigned>(EdgeKind::sequence)) return "dashed";
+  return "dotted";
+}
+
+}  // namespace
+
+std::string to_dot(const PlanGraph& g) {
+  std::string out = "digraph plan {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
+  for (std::size_t a = 0; a < g.agents.size(); ++a) {
+    out += "  subgraph cluster_" + std::to_string(a) +
+           " {\n    label=" + quoted(g.agents[a].name + " (" + g.agents[a].kind + ")") + ";\n";
+    for (const auto& n : g.nodes) {
+      if (n.agents.size() == 1 && n.agents[0] == g.agents[a].name) {
+        out += "    n" + std::to_string(n.id) + " [label=" + quoted(node_label(n)) + "];\n";
+      }
+    }
+    out += "  }\n";
+  }
+  for (const auto& n : g.nodes) {
+    if (n.agents.size() == 1) continue;
+    std::string who;
+    for (std::size_t i = 0; i < n.agents.size(); ++i) who += (i ? ", " : "") + n.agents[i];
+    out += "  n" + std::to_string(n.id) + " [label=" + quoted(node_label(n) + "\\n" + who) +
+           ", style=\"rounded,bold\"];\n";
+  }
+  for (const auto& e : g.edges) {
+    out += "  n" + std::to_string(e.from) + " -> n" + std::to_string(e.to) +
+           " [style=" + edge_style(e.kinds) + "];\n";
+  }
+  return out + "}\n";
+}
+
+}  // namespace coplan::ir

@@ -1,0 +1,238 @@
+// From a linear plan with its decomposition tree to the plan graph: sequence edges from the
+// method bodies' blocks, causal and interference edges from the facts each action read and wrote,
+// resource edges from each agent's order of work; then transitive reduction and derived figures.
+#include <algorithm>
+#include <unordered_map>
+
+#include "runtime/planner/search.hpp"
+
+namespace coplan::planner {
+
+namespace {
+
+using Edges = std::vector<ir::PlanEdge>;
+
+void add_edge(Edges& edges, int from, int to, ir::EdgeKind kind) {
+  if (from != to) edges.push_back({from, to, static_cast<unsigned>(kind)});
+}
+
+// Sources and sinks of every subtree; a sequence block orders the sinks of each non-empty child
+// before the sources of the next one; a parallel block adds no order between its children.
+void sequence_edges(const SearchResult& r, Edges& edges) {
+  const std::size_t n = r.tree.size();
+  std::vector<std::vector<int>> children(n), sources(n), sinks(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (r.tree[v].parent >= 0)
+      children[static_cast<std::size_t>(r.tree[v].parent)].push_back(static_cast<int>(v));
+  }
+  std::vector<int> action_of(n, -1);
+  for (std::size_t a = 0; a < r.actions.size(); ++a) {
+    action_of[static_cast<std::size_t>(r.actions[a].tree)] = static_cast<int>(a);
+  }
+  for (std::size_t v = n; v-- > 0;) {
+    if (action_of[v] >= 0) {
+      sources[v] = sinks[v] = {action_of[v]};
+      continue;
+    }
+    const bool seq = r.tree[v].kind != Step::Kind::Parallel;
+    int prev = -1;
+    for (int c : children[v]) {
+      auto cu = static_cast<std::size_t>(c);
+      if (sources[cu].empty()) continue;
+      if (seq && prev >= 0) {
+        for (int a : sinks[static_cast<std::size_t>(prev)]) {
+          for (int b : sources[cu]) add_edge(edges, a, b, ir::EdgeKind::sequence);
+        }
+      }
+      if (!seq || prev < 0)
+        sources[v].insert(sources[v].end(), sources[cu].begin(), sources[cu].end());
+      if (!seq) sinks[v].insert(sinks[v].end(), sinks[cu].begin(), sinks[cu].end());
+      prev = c;
+    }
+    if (seq && prev >= 0) sinks[v] = sinks[static_cast<std::size_t>(prev)];
+    for (int c : children[v]) {
+      sources[static_cast<std::size_t>(c)].clear();
+      sources[static_cast<std::size_t>(c)].shrink_to_fit();
+      sinks[static_cast<std::size_t>(c)].clear();
+      sinks[static_cast<std::size_t>(c)].shrink_to_fit();
+    }
+  }
+}
+
+struct FactUse {
+  int writer = -1;
+  std::vector<int> readers;
+};
+
+std::uint64_t fact_id(const FactRef& f) {
+  return f.key * 1315423911u ^ static_cast<std::uint64_t>(f.pred) * 0x9E3779B97F4A7C15ull;
+}
+
+// Read after write: causal. Write after read and write after write: interference, so that any
+// order the graph allows sees the same facts as the planned order.
+void data_edges(const SearchResult& r, Edges& edges) {
+  std::unordered_map<std::uint64_t, std::vector<std::pair<std::pair<int, std::uint64_t>, FactUse>>>
+      uses;
+  auto use = [&](const FactRef& f) -> FactUse& {
+    auto& bucket = uses[fact_id(f)];
+    for (auto& [k, u] : bucket) {
+      if (k.first == f.pred && k.second == f.key) return u;
+    }
+    bucket.push_back({{f.pred, f.key}, FactUse{}});
+    return bucket.back().second;
+  };
+  for (std::size_t i = 0; i < r.actions.size(); ++i) {
+    const int a = static_cast<int>(i);
+    for (const auto& f : r.actions[i].reads) {
+      FactUse& u = use(f);
+      if (u.writer >= 0) add_edge(edges, u.writer, a, ir::EdgeKind::causal);
+      if (u.readers.empty() || u.readers.back() != a) u.readers.push_back(a);
+    }
+    for (const auto& f : r.actions[i].writes) {
+      FactUse& u = use(f);
+      for (int reader : u.readers) add_edge(edges, reader, a, ir::EdgeKind::interference);
+      if (u.writer >= 0) add_edge(edges, u.writer, a, ir::EdgeKind::interference);
+      u.writer = a;
+      u.readers.clear();
+    }
+  }
+}
+
+void resource_edges(const Domain& d, const SearchResult& r, Edges& edges) {
+  std::vector<int> last(d.objects.size(), -1);
+  for (std::size_t i = 0; i < r.actions.size(); ++i) {
+    const Action& a = r.actions[i];
+    for (int p : d.operators[static_cast<std::size_t>(a.op)].performers) {
+      auto agent = static_cast<std::size_t>(r.pool[static_cast<std::size_t>(a.args_at + p)]);
+      if (last[agent] >= 0)
+        add_edge(edges, last[agent], static_cast<int>(i), ir::EdgeKind::resource);
+      last[agent] = static_cast<int>(i);
+    }
+  }
+}
+
+std::string value_text(const Domain& d, int pred, int value) {
+  if (!d.predicates[static_cast<std::size_t>(pred)].is_state)
+    return value == kAbsent ? "false" : "true";
+  return value == kAbsent ? "none" : d.objects[static_cast<std::size_t>(value)].name;
+}
+
+std::vector<int> decode(const Domain& d, int pred, std::uint64_t key) {
+  const std::uint64_t radix = std::max<std::uint64_t>(1, d.objects.size());
+  std::vector<int> args(
+      static_cast<std::size_t>(d.predicates[static_cast<std::size_t>(pred)].arity));
+  for (std::size_t i = args.size(); i-- > 0;) {
+    args[i] = static_cast<int>(key % radix);
+    key /= radix;
+  }
+  return args;
+}
+
+std::vector<ir::FactValue> fact_values(const Domain& d, const std::vector<FactRef>& facts) {
+  std::vector<ir::FactValue> out;
+  std::vector<std::pair<int, std::uint64_t>> seen;
+  for (const auto& f : facts) {
+    if (std::find(seen.begin(), seen.end(), std::make_pair(f.pred, f.key)) != seen.end()) continue;
+    seen.emplace_back(f.pred, f.key);
+    out.push_back({ground(d, f.pred, decode(d, f.pred, f.key)), value_text(d, f.pred, f.value)});
+  }
+  return out;
+}
+
+std::vector<std::string> path_of(const Domain& d, const SearchResult& r, int tree) {
+  std::vector<std::string> out;
+  for (int v = r.tree[static_cast<std::size_t>(tree)].parent; v >= 0;
+       v = r.tree[static_cast<std::size_t>(v)].parent) {
+    const TreeNode& t = r.tree[static_cast<std::size_t>(v)];
+    if (t.kind != Step::Kind::Call) continue;
+    if (t.method >= 0) out.push_back(d.methods[static_cast<std::size_t>(t.method)].name);
+    out.push_back(call_text(d, t, r.pool));
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i) {
+  const Action& a = r.actions[i];
+  const Operator& op = d.operators[static_cast<std::size_t>(a.op)];
+  ir::PlanNode n;
+  n.id = static_cast<int>(i);
+  n.op = op.name;
+  auto arg = [&](std::size_t p) {
+    return d.objects[static_cast<std::size_t>(r.pool[static_cast<std::size_t>(a.args_at) + p])]
+        .name;
+  };
+  for (int p : op.performers) n.agents.push_back(arg(static_cast<std::size_t>(p)));
+  for (std::size_t p = 0; p < op.param_names.size(); ++p)
+    n.params.emplace_back(op.param_names[p], arg(p));
+  n.duration = op.duration;
+  n.attempts = op.attempts;
+  n.pre = fact_values(d, a.reads);
+  n.effects = fact_values(d, a.writes);
+  n.path = path_of(d, r, a.tree);
+  if (op.variant) {
+    const bn::Network& net = d.networks[static_cast<std::size_t>(op.variant->network)];
+    const bn::Node& node = net.node(op.variant->node);
+    ir::Variant v{net.name(), node.name, node.values[static_cast<std::size_t>(a.variant)], {}};
+    std::vector<int> among = op.variant->among;
+    if (among.empty())
+      for (int k = 0; k < net.cardinality(op.variant->node); ++k) among.push_back(k);
+    for (std::size_t k = 0; k < among.size(); ++k) {
+      v.posterior[node.values[static_cast<std::size_t>(among[k])]] = a.posterior[k];
+    }
+    n.variant = std::move(v);
+  }
+  return n;
+}
+
+ir::AskPoint ask_point(const Domain& d, const SearchResult& r, const AskRecord& ask) {
+  const TreeNode& t = r.tree[static_cast<std::size_t>(ask.tree)];
+  const Query& q = *d.tasks[static_cast<std::size_t>(t.callee)].choose;
+  const bn::Network& net = d.networks[static_cast<std::size_t>(q.network)];
+  const bn::Node& node = net.node(q.node);
+  ir::AskPoint out;
+  out.task = call_text(d, t, r.pool);
+  out.network = net.name();
+  out.node = node.name;
+  out.chosen = node.values[static_cast<std::size_t>(ask.chosen)];
+  out.threshold = q.threshold;
+  for (std::size_t v = 0; v < ask.probabilities.size(); ++v)
+    out.candidates[node.values[v]] = ask.probabilities[v];
+  out.path = path_of(d, r, ask.tree);
+  return out;
+}
+
+void describe_state(const Domain& d, ir::PlanGraph& g) {
+  for (std::size_t o = 0; o < d.objects.size(); ++o) {
+    const Object& obj = d.objects[o];
+    bool listed =
+        obj.type >= 0 &&
+        std::find(d.types[static_cast<std::size_t>(obj.type)].objects.begin(),
+                  d.types[static_cast<std::size_t>(obj.type)].objects.end(),
+                  static_cast<int>(o)) != d.types[static_cast<std::size_t>(obj.type)].objects.end();
+    if (obj.is_agent && listed)
+      g.agents.push_back({obj.name, d.types[static_cast<std::size_t>(obj.type)].name, 0});
+  }
+  for (const auto& f : d.init) {
+    g.initial_state.push_back({ground(d, f.pred, f.args), value_text(d, f.pred, f.value)});
+  }
+}
+
+}  // namespace
+
+ir::PlanGraph build_graph(const Domain& d, const SearchResult& r) {
+  ir::PlanGraph g;
+  g.domain = d.domain_name;
+  g.problem = d.problem_name;
+  describe_state(d, g);
+  for (std::size_t i = 0; i < r.actions.size(); ++i) g.nodes.push_back(plan_node(d, r, i));
+  sequence_edges(r, g.edges);
+  data_edges(r, g.edges);
+  resource_edges(d, r, g.edges);
+  ir::reduce_edges(g);
+  for (const auto& ask : r.asks) g.ask_points.push_back(ask_point(d, r, ask));
+  ir::compute_derived(g);
+  return g;
+}
+
+}  // namespace coplan::planner

@@ -1,0 +1,686 @@
+#include "runtime/planner/search.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace coplan::planner {
+
+std::string ground(const Domain& d, int pred, const std::vector<int>& args) {
+  std::string s = d.predicates[static_cast<std::size_t>(pred)].name + "(";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    s += (i ? ", " : "") + d.objects[static_cast<std::size_t>(args[i])].name;
+  }
+  return s + ")";
+}
+
+std::string call_text(const Domain& d, const TreeNode& node, const std::vector<int>& pool) {
+  std::string s = node.is_operator ? d.operators[static_cast<std::size_t>(node.callee)].name
+                                   : d.tasks[static_cast<std::size_t>(node.callee)].name;
+  s += "(";
+  for (int i = 0; i < node.nargs; ++i) {
+    s += (i ? ", " : "") +
+         d.objects[static_cast<std::size_t>(pool[static_cast<std::size_t>(node.args_at + i)])].name;
+  }
+  return s + ")";
+}
+
+namespace {
+
+// A search that cannot go on (limit reached, BN query impossible, ambiguity under --ambiguity
+// fail); the diagnostic is already reported.
+struct Abort {};
+
+struct Item {
+  const Step* step;
+  int tree;
+};
+
+struct Cell {
+  Item item;
+  int next;
+};
+
+struct Marks {
+  std::size_t trail, cells, pool, tree, actions, asks;
+};
+
+// Why one method of a task did not work out.
+struct Attempt {
+  int method = -1;
+  int failed = -1;    // first precondition conjunct that failed, -1 if some binding held
+  std::string below;  // for methods that applied: the failure underneath
+  SourceRange below_range;
+};
+
+struct Choice {
+  int cell = -1;
+  Marks marks{};
+  std::vector<int> methods;
+  std::size_t at = 0;
+  bool started = false;
+  std::vector<std::vector<int>> cands;
+  std::vector<int> idx, env;
+  int failed = -1;
+  bool applied = false;
+  std::vector<Attempt> attempts;
+  std::string outcome;  // the BN outcome that selected the methods, for reports
+};
+
+struct Failure {
+  std::size_t progress = 0;
+  std::string task;
+  SourceRange range;
+  std::vector<Attempt> attempts;
+  std::string outcome;
+  int tree = -1;
+};
+
+class Search {
+ public:
+  Search(const Domain& d, const PlanOptions& o, DiagnosticSink& sink)
+      : d_(d), options_(o), sink_(sink) {}
+
+  std::optional<SearchResult> run();
+
+ private:
+  // ---- evaluation ----
+  int value(const Term& t, const std::vector<int>& env) const;
+  bool holds(const Formula& f, std::vector<int>& env, std::vector<FactRef>* reads) const;
+  bool quantified(const Formula& f, std::size_t i, std::vector<int>& env,
+                  std::vector<FactRef>* reads) const;
+  bool atom_key(int pred, const std::vector<Term>& args, const std::vector<int>& env,
+                std::uint64_t& key) const;
+  int read(int pred, std::uint64_t key, std::vector<FactRef>* reads) const;
+  void collect(const Effect& e, std::vector<int>& env, std::vector<FactRef>& out) const;
+  void collect_forall(const Effect& e, std::size_t i, std::vector<int>& env,
+                      std::vector<FactRef>& out) const;
+  std::vector<double> posterior(const Query& q, const std::vector<int>& env, SourceRange site);
+
+  // ---- agenda and tree ----
+  int new_tree(int parent, const Step& s, const std::vector<int>& env);
+  bool expand(const Step& body, int parent, const std::vector<int>& env, std::vector<Item>& out);
+  void push_front(const std::vector<Item>& items, int rest);
+  Marks marks() const;
+  void restore(const Marks& m);
+
+  // ---- steps ----
+  bool apply_operator(const Item& item);
+  bool performers_can(const Operator& op, const std::vector<int>& env, std::string& why) const;
+  void choose_variant(const Operator& op, const std::vector<int>& env, Action& a, SourceRange site);
+  void open_task(int cell);
+  std::vector<int> candidate_methods(const Task& task, const TreeNode& node, Choice& c);
+  bool advance(Choice& c);
+  bool next_binding(Choice& c, const Method& m);
+  bool level_holds(Choice& c, const Method& m, int level);
+  void start_binding(Choice& c, const Method& m);
+  bool backtrack();
+  void note_failure(const Choice& c);
+  void report_failure();
+  std::vector<int> ordered(int type) const;
+
+  const Domain& d_;
+  const PlanOptions& options_;
+  DiagnosticSink& sink_;
+  State state_;
+  SearchResult r_;
+  std::vector<Cell> cells_;
+  int agenda_ = -1;
+  std::vector<Choice> choices_;
+  std::vector<double> load_;
+  std::vector<int> scratch_;
+  long long steps_ = 0;
+  std::optional<Failure> best_;
+  std::string last_op_failure_;
+  SourceRange last_op_range_;
+};
+
+// ---- evaluation -------------------------------------------------------------------------------
+
+int Search::value(const Term& t, const std::vector<int>& env) const {
+  if (t.kind == Term::Kind::Const) return t.index;
+  if (t.kind == Term::Kind::Var) return env[static_cast<std::size_t>(t.index)];
+  int args[8];
+  if (t.args.size() > 8) return kAbsent;
+  for (std::size_t i = 0; i < t.args.size(); ++i) {
+    args[i] = value(t.args[i], env);
+    if (args[i] == kAbsent) return kAbsent;
+  }
+  return state_.get(t.index, state_.key({args, t.args.size()}));
+}
+
+bool Search::atom_key(int pred, const std::vector<Term>& args, const std::vector<int>& env,
+                      std::uint64_t& key) const {
+  int vals[8];
+  if (args.size() > 8) return false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    vals[i] = value(args[i], env);
+    if (vals[i] == kAbsent) return false;
+  }
+  (void)pred;
+  key = state_.key({vals, args.size()});
+  return true;
+}
+
+int Search::read(int pred, std::uint64_t key, std::vector<FactRef>* reads) const {
+  int v = state_.get(pred, key);
+  if (reads) reads->push_back({pred, key, v});
+  return v;
+}
+
+// Reads of state variables inside terms are recorded through the term's key.
+bool Search::holds(const Formula& f, std::vector<int>& env, std::vector<FactRef>* reads) const {
+  using K = Formula::Kind;
+  switch (f.kind) {
+    case K::True:
+      return true;
+    case K::False:
+      return false;
+    case K::Atom: {
+      std::uint64_t key;
+      if (!atom_key(f.pred, f.args, env, key)) return false;
+      return read(f.pred, key, reads) != kAbsent;
+    }
+    case K::Equal:
+    case K::NotEqual: {
+      auto side = [&](const Term& t) {
+        if (t.kind != Term::Kind::Apply) return value(t, env);
+        std::uint64_t key;
+        if (!atom_key(t.index, t.args, env, key)) return kAbsent;
+        return read(t.index, key, reads);
+      };
+      int a = side(f.lhs), b = side(f.rhs);
+      return (a == b) == (f.kind == K::Equal);
+    }
+    case K::Not:
+      return !holds(f.children[0], env, reads);
+    case K::And:
+      for (const auto& c : f.children) {
+        if (!holds(c, env, reads)) return false;
+      }
+      return true;
+    case K::Or:
+      for (const auto& c : f.children) {
+        if (holds(c, env, reads)) return true;
+      }
+      return false;
+    case K::Forall:
+    case K::Exists:
+      return quantified(f, 0, env, reads);
+  }
+  return false;
+}
+
+bool Search::quantified(const Formula& f, std::size_t i, std::vector<int>& env,
+                        std::vector<FactRef>* reads) const {
+  const bool all = f.kind == Formula::Kind::Forall;
+  if (i == f.slots.size()) return holds(f.children[0], env, reads);
+  int& slot = env[static_cast<std::size_t>(f.slots[i])];
+  bool result = all;
+  for (int o : d_.types[static_cast<std::size_t>(f.types[i])].objects) {
+    slot = o;
+    if (quantified(f, i + 1, env, reads) != all) {
+      result = !all;
+      break;
+    }
+  }
+  slot = kAbsent;
+  return result;
+}
+
+void Search::collect(const Effect& e, std::vector<int>& env, std::vector<FactRef>& out) const {
+  using K = Effect::Kind;
+  std::uint64_t key;
+  switch (e.kind) {
+    case K::Add:
+    case K::Delete:
+      if (atom_key(e.pred, e.args, env, key))
+        out.push_back({e.pred, key, e.kind == K::Add ? 1 : kAbsent});
+      return;
+    case K::Assign:
+      if (atom_key(e.pred, e.args, env, key)) out.push_back({e.pred, key, value(e.value, env)});
+      return;
+    case K::When:
+      if (!holds(e.condition, env, nullptr)) return;
+      for (const auto& b : e.body) collect(b, env, out);
+      return;
+    case K::Forall:
+      collect_forall(e, 0, env, out);
+      return;
+  }
+}
+
+void Search::collect_forall(const Effect& e, std::size_t i, std::vector<int>& env,
+                            std::vector<FactRef>& out) const {
+  if (i == e.slots.size()) {
+    for (const auto& b : e.body) collect(b, env, out);
+    return;
+  }
+  int& slot = env[static_cast<std::size_t>(e.slots[i])];
+  for (int o : d_.types[static_cast<std::size_t>(e.types[i])].objects) {
+    slot = o;
+    collect_forall(e, i + 1, env, out);
+  }
+  slot = kAbsent;
+}
+
+std::vector<double> Search::posterior(const Query& q, const std::vector<int>& env,
+                                      SourceRange site) {
+  const bn::Network& net = d_.networks[static_cast<std::size_t>(q.network)];
+  int values[16];
+  for (std::size_t i = 0; i < q.evidence_nodes.size() && i < 16; ++i) {
+    if (q.fixed[i] >= 0) {
+      values[i] = q.fixed[i];
+      continue;
+    }
+    int o = value(q.evidence[i], env);
+    values[i] = o == kAbsent ? -1 : q.maps[i][static_cast<std::size_t>(o)];
+    if (values[i] < 0) {
+      const auto& node = net.node(q.evidence_nodes[i]);
+      sink_
+          .report("E0605", site,
+                  "cannot ask " + net.name() + "." + net.node(q.node).name + ": " +
+                      (o == kAbsent ? std::string("the evidence for ") + node.name + " has no value"
+                                    : "'" + d_.objects[static_cast<std::size_t>(o)].name +
+                                          "' is not a value of " + node.name))
+          .note("the query is here", q.range);
+      throw Abort{};
+    }
+  }
+  auto span =
+      d_.queries[static_cast<std::size_t>(q.compiled)].posterior({values, q.evidence_nodes.size()});
+  std::vector<double> out(span.begin(), span.end());
+  if (std::all_of(out.begin(), out.end(), [](double p) { return p == 0; })) {
+    sink_.report("E0605", site, "the evidence of this BN query is impossible (probability 0)")
+        .note("the query is here", q.range);
+    throw Abort{};
+  }
+  return out;
+}
+
+// ---- agenda and tree --------------------------------------------------------------------------
+
+int Search::new_tree(int parent, const Step& s, const std::vector<int>& env) {
+  TreeNode n;
+  n.parent = parent;
+  n.kind = s.kind;
+  n.depth = parent < 0 ? 0 : r_.tree[static_cast<std::size_t>(parent)].depth + 1;
+  if (s.kind == Step::Kind::Call) {
+    n.is_operator = s.is_operator;
+    n.callee = s.callee;
+    n.args_at = static_cast<int>(r_.pool.size());
+    n.nargs = static_cast<int>(s.args.size());
+    for (const auto& a : s.args) r_.pool.push_back(value(a, env));
+  }
+  r_.tree.push_back(n);
+  return static_cast<int>(r_.tree.size()) - 1;
+}
+
+// Creates the tree of a body and lists its calls in execution order. False when an argument
+// has no value (a state variable without a value).
+bool Search::expand(const Step& s, int parent, const std::vector<int>& env,
+                    std::vector<Item>& out) {
+  int node = new_tree(parent, s, env);
+  if (s.kind == Step::Kind::Call) {
+    const TreeNode& t = r_.tree.back();
+    for (int i = 0; i < t.nargs; ++i) {
+      if (r_.pool[static_cast<std::size_t>(t.args_at + i)] == kAbsent) return false;
+    }
+    out.push_back({&s, node});
+    return true;
+  }
+  for (const auto& c : s.children) {
+    if (!expand(c, node, env, out)) return false;
+  }
+  return true;
+}
+
+void Search::push_front(const std::vector<Item>& items, int rest) {
+  int next = rest;
+  for (auto it = items.rbegin(); it != items.rend(); ++it) {
+    cells_.push_back({*it, next});
+    next = static_cast<int>(cells_.size()) - 1;
+  }
+  agenda_ = next;
+}
+
+Marks Search::marks() const {
+  return {state_.mark(),  cells_.size(),     r_.pool.size(),
+          r_.tree.size(), r_.actions.size(), r_.asks.size()};
+}
+
+void Search::restore(const Marks& m) {
+  state_.undo(m.trail);
+  cells_.resize(m.cells);
+  r_.pool.resize(m.pool);
+  r_.tree.resize(m.tree);
+  for (std::size_t a = m.actions; a < r_.actions.size(); ++a) {
+    const Action& act = r_.actions[a];
+    const Operator& op = d_.operators[static_cast<std::size_t>(act.op)];
+    for (int p : op.performers) {
+      load_[static_cast<std::size_t>(r_.pool[static_cast<std::size_t>(act.args_at + p)])] -=
+          op.duration;
+    }
+  }
+  r_.actions.resize(m.actions);
+  r_.asks.resize(m.asks);
+}
+
+// ---- operators --------------------------------------------------------------------------------
+
+bool Search::performers_can(const Operator& op, const std::vector<int>& env,
+                            std::string& why) const {
+  int self = static_cast<int>(&op - d_.operators.data());
+  for (int p : op.performers) {
+    const Object& a = d_.objects[static_cast<std::size_t>(env[static_cast<std::size_t>(p)])];
+    if (!a.is_agent) {
+      why = "'" + a.name + "' is not an agent";
+      return false;
+    }
+    if (!a.can_all && std::find(a.can.begin(), a.can.end(), self) == a.can.end()) {
+      why = "agent '" + a.name + "' cannot " + op.name;
+      return false;
+    }
+  }
+  return true;
+}
+
+void Search::choose_variant(const Operator& op, const std::vector<int>& env, Action& a,
+                            SourceRange site) {
+  const Query& q = *op.variant;
+  std::vector<double> post = posterior(q, env, site);
+  std::vector<int> allowed = q.among;
+  if (allowed.empty()) {
+    for (std::size_t v = 0; v < post.size(); ++v) allowed.push_back(static_cast<int>(v));
+  }
+  int best = allowed[0];
+  for (int v : allowed) {
+    a.posterior.push_back(post[static_cast<std::size_t>(v)]);
+    if (post[static_cast<std::size_t>(v)] > post[static_cast<std::size_t>(best)]) best = v;
+  }
+  a.variant = best;
+}
+
+bool Search::apply_operator(const Item& item) {
+  const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
+  const Operator& op = d_.operators[static_cast<std::size_t>(node.callee)];
+  std::vector<int>& env = scratch_;
+  env.assign(static_cast<std::size_t>(op.slots), kAbsent);
+  for (int i = 0; i < node.nargs; ++i)
+    env[static_cast<std::size_t>(i)] = r_.pool[static_cast<std::size_t>(node.args_at + i)];
+  std::string why;
+  Action a;
+  a.op = node.callee;
+  a.args_at = node.args_at;
+  a.tree = item.tree;
+  if (!performers_can(op, env, why)) {
+    last_op_failure_ = "operator " + call_text(d_, node, r_.pool) + ": " + why;
+    last_op_range_ = item.step->range;
+    return false;
+  }
+  for (const auto& c : op.pre) {
+    if (!holds(c, env, &a.reads)) {
+      last_op_failure_ = "operator " + call_text(d_, node, r_.pool) + ": precondition '" + c.text +
+                         "' does not hold";
+      last_op_range_ = c.range;
+      return false;
+    }
+  }
+  if (op.variant) choose_variant(op, env, a, item.step->range);
+  for (const auto& e : op.effects) collect(e, env, a.writes);
+  std::stable_partition(a.writes.begin(), a.writes.end(),
+                        [](const FactRef& w) { return w.value == kAbsent; });
+  for (const auto& w : a.writes) state_.set(w.pred, w.key, w.value);
+  for (int p : op.performers)
+    load_[static_cast<std::size_t>(env[static_cast<std::size_t>(p)])] += op.duration;
+  r_.actions.push_back(std::move(a));
+  return true;
+}
+
+// ---- tasks and methods ------------------------------------------------------------------------
+
+std::vector<int> Search::ordered(int type) const {
+  std::vector<int> objs = d_.types[static_cast<std::size_t>(type)].objects;
+  if (d_.types[static_cast<std::size_t>(type)].is_kind) {
+    // Least-loaded agents first, so that work spreads over arms that can run in parallel.
+    std::stable_sort(objs.begin(), objs.end(), [&](int a, int b) {
+      return load_[static_cast<std::size_t>(a)] < load_[static_cast<std::size_t>(b)];
+    });
+  }
+  return objs;
+}
+
+std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& node, Choice& c) {
+  if (!task.choose) return task.methods;
+  std::vector<int> env(r_.pool.begin() + node.args_at, r_.pool.begin() + node.args_at + node.nargs);
+  const Query& q = *task.choose;
+  const Step* call = cells_[static_cast<std::size_t>(c.cell)].item.step;
+  std::vector<double> post = posterior(q, env, call->range);
+  int best = static_cast<int>(std::max_element(post.begin(), post.end()) - post.begin());
+  const bn::Network& net = d_.networks[static_cast<std::size_t>(q.network)];
+  char p[32];
+  std::snprintf(p, sizeof p, "%.3f", post[static_cast<std::size_t>(best)]);
+  c.outcome = net.name() + "." + net.node(q.node).name + " = " +
+              net.node(q.node).values[static_cast<std::size_t>(best)] + " (p = " + p + ")";
+  if (post[static_cast<std::size_t>(best)] < q.threshold) {
+    if (options_.ambiguity == Ambiguity::fail) {
+      auto& diag =
+          sink_.report("E0604", call->range,
+                       "ambiguous choice for " + call_text(d_, node, r_.pool) + ": " + c.outcome +
+                           " is below the threshold " + std::to_string(q.threshold).substr(0, 4));
+      diag.note("the query is here", q.range);
+      diag.note("use --ambiguity ask to record an ask point, or best to go on silently");
+      throw Abort{};
+    }
+    if (options_.ambiguity == Ambiguity::ask) {
+      r_.asks.push_back({cells_[static_cast<std::size_t>(c.cell)].item.tree, best, post});
+    }
+  }
+  std::vector<int> out;
+  for (int m : task.methods) {
+    int cv = d_.methods[static_cast<std::size_t>(m)].case_value;
+    if (cv == -1 || cv == best) out.push_back(m);
+  }
+  return out;
+}
+
+void Search::open_task(int cell) {
+  const Item& item = cells_[static_cast<std::size_t>(cell)].item;
+  const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
+  if (node.depth > options_.max_depth) {
+    auto& diag = sink_.report("E0603", item.step->range,
+                              "decomposition deeper than " + std::to_string(options_.max_depth) +
+                                  " levels at task " + call_text(d_, node, r_.pool));
+    diag.note(
+        "a method probably calls its own task without making progress (or raise --max-depth)");
+    throw Abort{};
+  }
+  Choice c;
+  c.cell = cell;
+  choices_.push_back(std::move(c));
+  Choice& top = choices_.back();
+  top.marks = marks();
+  top.methods = candidate_methods(d_.tasks[static_cast<std::size_t>(node.callee)], node, top);
+  top.marks.asks = r_.asks.size();
+}
+
+void Search::start_binding(Choice& c, const Method& m) {
+  const Item& item = cells_[static_cast<std::size_t>(c.cell)].item;
+  const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
+  c.env.assign(static_cast<std::size_t>(m.slots), kAbsent);
+  for (int i = 0; i < node.nargs; ++i) {
+    c.env[static_cast<std::size_t>(i)] = r_.pool[static_cast<std::size_t>(node.args_at + i)];
+  }
+  c.cands.clear();
+  for (int t : m.var_types) c.cands.push_back(ordered(t));
+  c.idx.assign(m.var_slots.size(), -1);
+  c.failed = -1;
+  c.applied = false;
+}
+
+bool Search::level_holds(Choice& c, const Method& m, int level) {
+  for (std::size_t i = 0; i < m.pre.size(); ++i) {
+    if (m.level[i] != level) continue;
+    if (!holds(m.pre[i], c.env, nullptr)) {
+      if (c.failed == -1 || static_cast<int>(i) < c.failed) c.failed = static_cast<int>(i);
+      return false;
+    }
+  }
+  return true;
+}
+
+// The next binding of the method's variables, in candidate order, checking each precondition
+// conjunct as soon as the variables it needs are bound.
+bool Search::next_binding(Choice& c, const Method& m) {
+  const int k = static_cast<int>(m.var_slots.size());
+  int level;
+  if (!c.started) {
+    c.started = true;
+    start_binding(c, m);
+    if (!level_holds(c, m, -1)) return false;
+    if (k == 0) return true;
+    level = 0;
+  } else {
+    if (k == 0) return false;
+    level = k - 1;
+  }
+  while (level >= 0) {
+    auto l = static_cast<std::size_t>(level);
+    int& i = c.idx[l];
+    int& slot = c.env[static_cast<std::size_t>(m.var_slots[l])];
+    if (++i >= static_cast<int>(c.cands[l].size())) {
+      i = -1;
+      slot = kAbsent;
+      --level;
+      continue;
+    }
+    slot = c.cands[l][static_cast<std::size_t>(i)];
+    if (!level_holds(c, m, level)) continue;
+    if (level == k - 1) return true;
+    ++level;
+  }
+  return false;
+}
+
+bool Search::advance(Choice& c) {
+  const Cell cell = cells_[static_cast<std::size_t>(c.cell)];
+  while (c.at < c.methods.size()) {
+    const Method& m = d_.methods[static_cast<std::size_t>(c.methods[c.at])];
+    while (next_binding(c, m)) {
+      if (++steps_ > options_.max_steps) {
+        sink_
+            .report("E0603", cell.item.step->range,
+                    "search stopped after " + std::to_string(options_.max_steps) + " steps")
+            .note("the problem may have no plan; raise --max-steps to search longer");
+        throw Abort{};
+      }
+      c.applied = true;
+      r_.tree[static_cast<std::size_t>(cell.item.tree)].method = c.methods[c.at];
+      std::vector<Item> items;
+      if (expand(m.body, cell.item.tree, c.env, items)) {
+        push_front(items, cell.next);
+        return true;
+      }
+      restore(c.marks);
+    }
+    Attempt a{c.methods[c.at], c.applied ? -1 : c.failed, {}, {}};
+    if (c.applied) a.below = last_op_failure_, a.below_range = last_op_range_;
+    c.attempts.push_back(std::move(a));
+    ++c.at;
+    c.started = false;
+  }
+  return false;
+}
+
+void Search::note_failure(const Choice& c) {
+  const Item& item = cells_[static_cast<std::size_t>(c.cell)].item;
+  if (best_ && best_->progress >= c.marks.actions) return;
+  Failure f;
+  f.progress = c.marks.actions;
+  f.task = call_text(d_, r_.tree[static_cast<std::size_t>(item.tree)], r_.pool);
+  f.range = item.step->range;
+  f.attempts = c.attempts;
+  f.outcome = c.outcome;
+  best_ = std::move(f);
+}
+
+bool Search::backtrack() {
+  while (!choices_.empty()) {
+    Choice& c = choices_.back();
+    restore(c.marks);
+    if (advance(c)) return true;
+    note_failure(c);
+    choices_.pop_back();
+  }
+  return false;
+}
+
+void Search::report_failure() {
+  if (!best_) {
+    sink_.report("E0602", last_op_range_, "no plan: " + last_op_failure_);
+    return;
+  }
+  auto& diag = sink_.report("E0601", best_->range, "no way to do task " + best_->task);
+  if (!best_->outcome.empty()) {
+    diag.note("the methods tried are those for " + best_->outcome);
+  }
+  if (best_->attempts.empty()) diag.note("no method of the task handles this case");
+  for (const auto& a : best_->attempts) {
+    const Method& m = d_.methods[static_cast<std::size_t>(a.method)];
+    if (a.failed >= 0) {
+      const Formula& f = m.pre[static_cast<std::size_t>(a.failed)];
+      diag.note("method '" + m.name + "': precondition '" + f.text + "' does not hold", f.range);
+    } else if (!a.below.empty()) {
+      diag.note("method '" + m.name + "' applies, but its subtasks fail: " + a.below,
+                a.below_range);
+    } else {
+      diag.note("method '" + m.name + "' applies, but its subtasks fail", m.range);
+    }
+  }
+}
+
+std::optional<SearchResult> Search::run() {
+  std::vector<int> arities;
+  for (const auto& p : d_.predicates) arities.push_back(p.arity);
+  state_.init(arities, d_.objects.size());
+  load_.assign(d_.objects.size(), 0);
+  for (const auto& f : d_.init) state_.set(f.pred, state_.key(f.args), f.value);
+  std::vector<Item> items;
+  expand(d_.root, -1, {}, items);
+  push_front(items, -1);
+  try {
+    while (agenda_ != -1) {
+      const int cell = agenda_;
+      const Item item = cells_[static_cast<std::size_t>(cell)].item;
+      if (item.step->is_operator) {
+        if (apply_operator(item)) {
+          agenda_ = cells_[static_cast<std::size_t>(cell)].next;
+          continue;
+        }
+        if (!backtrack()) break;
+        continue;
+      }
+      open_task(cell);
+      if (advance(choices_.back())) continue;
+      note_failure(choices_.back());
+      choices_.pop_back();
+      if (!backtrack()) break;
+    }
+  } catch (const Abort&) {
+    return std::nullopt;
+  }
+  if (agenda_ != -1) {
+    report_failure();
+    return std::nullopt;
+  }
+  return std::move(r_);
+}
+
+}  // namespace
+
+std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
+                                   DiagnosticSink& sink) {
+  Search s(d, options, sink);
+  return s.run();
+}
+
+}  // namespace coplan::planner

@@ -1,0 +1,66 @@
+// The search behind planner::plan(): an explicit-stack depth-first decomposition (no recursion
+// over the plan, so long plans cannot overflow the stack) with choice points for methods and
+// bindings, and the records that plan_graph.cpp turns into the plan graph.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "runtime/planner/domain.hpp"
+#include "runtime/planner/planner.hpp"
+#include "runtime/planner/state.hpp"
+
+namespace coplan::planner {
+
+struct FactRef {
+  int pred;
+  std::uint64_t key;
+  int value;
+};
+
+// One node of the decomposition tree: a block of a method body or a call.
+struct TreeNode {
+  int parent = -1;
+  Step::Kind kind = Step::Kind::Call;
+  bool is_operator = false;
+  int callee = -1;
+  int args_at = 0, nargs = 0;
+  int method = -1;  // for task calls: the method applied
+  int depth = 0;
+};
+
+struct Action {
+  int op = -1;
+  int args_at = 0;
+  int tree = -1;
+  int variant = -1;
+  std::vector<double> posterior;  // over the operator's `among` values
+  std::vector<FactRef> reads, writes;
+};
+
+struct AskRecord {
+  int tree = -1;
+  int chosen = -1;
+  std::vector<double> probabilities;
+};
+
+// Everything the plan graph is built from.
+struct SearchResult {
+  std::vector<int> pool;  // arguments of tree nodes and actions
+  std::vector<TreeNode> tree;
+  std::vector<Action> actions;
+  std::vector<AskRecord> asks;
+};
+
+std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
+                                   DiagnosticSink& sink);
+
+// Builds the plan graph (edges, reduction, derived figures) from a successful search.
+ir::PlanGraph build_graph(const Domain& d, const SearchResult& r);
+
+// "name(a, b)" for a ground atom.
+std::string ground(const Domain& d, int pred, const std::vector<int>& args);
+std::string call_text(const Domain& d, const TreeNode& node, const std::vector<int>& pool);
+
+}  // namespace coplan::planner

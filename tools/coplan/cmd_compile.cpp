@@ -1,0 +1,101 @@
+// `coplan compile`: plans a problem and writes the plan graph (JSON) for the runtime.
+#include <unistd.h>
+
+#include <fstream>
+#include <iostream>
+
+#include "compiler/diagnostics/render.hpp"
+#include "runtime/planner/lower.hpp"
+#include "runtime/planner/planner.hpp"
+#include "tools/coplan/options.hpp"
+
+namespace coplan::cli {
+
+// Shared with `coplan plan`: the planning options, the pipeline and its diagnostics. Returns
+// the graph, or nullopt with `exit_code` set.
+std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& opts,
+                                          int& exit_code);
+
+namespace {
+
+const bool kTaskLoader = (planner::register_task_network_loader(), true);
+
+constexpr std::string_view kUsage =
+    "coplan compile [DOMAIN.task] PROBLEM.task -o PLAN.json [--ambiguity ask|best|fail] "
+    "[--problem NAME] [--max-depth N] [--max-steps N]";
+
+int run_compile(Args args);
+const Command kCompile{"compile", "", kUsage, nullptr};
+
+int run_compile(Args args) {
+  OptionParser opts(args);
+  std::optional<std::string> out = opts.value("-o");
+  if (!out) out = opts.value("--output");
+  int exit_code = kExitOk;
+  auto graph = run_planning(kCompile, opts, exit_code);
+  if (!graph) return exit_code;
+  std::string text = ir::write_plan_graph(*graph);
+  if (!out || *out == "-") {
+    std::cout << text;
+    return kExitOk;
+  }
+  std::ofstream file(*out, std::ios::binary);
+  file << text;
+  file.close();
+  if (!file) {
+    std::cerr << "coplan compile: cannot write " << *out << "\n";
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
+COPLAN_COMMAND("compile", "plan a problem and write its plan graph (JSON)", kUsage, run_compile);
+
+bool parse_number(const std::string& text, long long& out) {
+  try {
+    std::size_t used = 0;
+    out = std::stoll(text, &used);
+    return used == text.size() && out > 0;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
+
+std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& opts,
+                                          int& exit_code) {
+  (void)kTaskLoader;
+  planner::PlanOptions options;
+  std::string ambiguity = opts.value("--ambiguity").value_or("ask");
+  options.problem = opts.value("--problem").value_or("");
+  std::string depth = opts.value("--max-depth").value_or("10000");
+  std::string steps = opts.value("--max-steps").value_or("10000000");
+  auto files = opts.positional();
+  exit_code = kExitUsage;
+  if (!opts.error().empty()) return usage_error(command, opts.error()), std::nullopt;
+  if (files.empty() || files.size() > 2) {
+    return usage_error(command, "give PROBLEM.task, or DOMAIN.task and PROBLEM.task"), std::nullopt;
+  }
+  auto policy = planner::parse_ambiguity(ambiguity);
+  if (!policy) return usage_error(command, "--ambiguity must be ask, best or fail"), std::nullopt;
+  options.ambiguity = *policy;
+  long long d = 0, s = 0;
+  if (!parse_number(depth, d) || !parse_number(steps, s)) {
+    return usage_error(command, "--max-depth and --max-steps take positive whole numbers"),
+           std::nullopt;
+  }
+  options.max_depth = static_cast<int>(std::min<long long>(d, 1'000'000));
+  options.max_steps = s;
+  auto result = planner::compile_files(files, options);
+  result.front.diagnostics.sort();
+  render_text(result.front.program->sources, result.front.diagnostics, std::cerr,
+              TextStyle{isatty(STDERR_FILENO) != 0});
+  if (result.front.io_error) return std::nullopt;
+  exit_code = kExitErrors;
+  if (!result.graph) return std::nullopt;
+  exit_code = kExitOk;
+  return std::move(result.graph);
+}
+
+}  // namespace coplan::cli

@@ -1,0 +1,85 @@
+// `coplan plan`: plans a problem and prints the plan as a table (or the plan graph as JSON).
+#include <cstdio>
+#include <iostream>
+
+#include "compiler/ir/plan_graph.hpp"
+#include "tools/coplan/options.hpp"
+
+namespace coplan::cli {
+
+std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& opts,
+                                          int& exit_code);
+
+namespace {
+
+constexpr std::string_view kUsage =
+    "coplan plan [DOMAIN.task] PROBLEM.task [--format table|json] [--ambiguity ask|best|fail] "
+    "[--problem NAME] [--max-depth N] [--max-steps N]";
+
+int run_plan(Args args);
+const Command kPlan{"plan", "", kUsage, nullptr};
+
+std::string action_text(const ir::PlanNode& n) {
+  std::string s = n.op + "(";
+  for (std::size_t i = 0; i < n.params.size(); ++i) s += (i ? ", " : "") + n.params[i].second;
+  return s + ")";
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + items[i];
+  return s;
+}
+
+void print_table(const ir::PlanGraph& g) {
+  std::vector<std::vector<std::string>> rows = {
+      {"step", "agent", "action", "variant", "depends on"}};
+  for (const auto& n : g.nodes) {
+    std::vector<std::string> deps;
+    for (const auto& e : g.edges) {
+      if (e.to == n.id) deps.push_back(std::to_string(e.from));
+    }
+    rows.push_back({std::to_string(n.id), join(n.agents), action_text(n),
+                    n.variant ? n.variant->value : "-", deps.empty() ? "-" : join(deps)});
+  }
+  std::vector<std::size_t> width(5, 0);
+  for (const auto& r : rows) {
+    for (std::size_t c = 0; c < r.size(); ++c) width[c] = std::max(width[c], r[c].size());
+  }
+  for (const auto& r : rows) {
+    std::string line;
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      line += r[c] + (c + 1 < r.size() ? std::string(width[c] - r[c].size() + 2, ' ') : "");
+    }
+    std::cout << line << "\n";
+  }
+  for (const auto& a : g.ask_points) {
+    std::cout << "ask: " << a.task << ": " << a.network << "." << a.node << " chose " << a.chosen
+              << " below the threshold " << a.threshold << "\n";
+  }
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "makespan %.6g s, parallelism %.3g\n", g.makespan, g.parallelism);
+  std::cout << buf;
+}
+
+int run_plan(Args args) {
+  OptionParser opts(args);
+  std::string format = opts.value("--format").value_or("table");
+  if (format != "table" && format != "json") {
+    return usage_error(kPlan, "--format must be table or json");
+  }
+  int exit_code = kExitOk;
+  auto graph = run_planning(kPlan, opts, exit_code);
+  if (!graph) return exit_code;
+  if (format == "json") {
+    std::cout << ir::write_plan_graph(*graph);
+  } else {
+    print_table(*graph);
+  }
+  return kExitOk;
+}
+
+COPLAN_COMMAND("plan", "plan a problem and print the plan as a table", kUsage, run_plan);
+
+}  // namespace
+}  // namespace coplan::cli
