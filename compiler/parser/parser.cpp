@@ -573,13 +573,15 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   std::string_view text = f.text;
   ast::Module module;
   module.file = file;
+  module.decls.reserve(text.size() / 512 + 8);  // declarations are large: avoid moving them
   Builder builder(file);
   std::vector<Comment> comments = scan_comments(text);
   std::size_t next_comment = 0;
   std::size_t offset = 0;
   while (offset < text.size()) {
     SourceLocation loc = sm.location(file, static_cast<uint32_t>(offset));
-    pegtl::memory_input in(text.data() + offset, text.data() + text.size(), f.path, offset,
+    // An empty source name: every parse-tree node keeps a copy of it.
+    pegtl::memory_input in(text.data() + offset, text.data() + text.size(), "", offset,
                            loc.line, loc.column);
     try {
       pegtl::parse<g::skip>(in);
