@@ -4,11 +4,14 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 packages=(build-essential cmake ninja-build pkg-config tao-pegtl-dev nlohmann-json3-dev libeigen3-dev
-          libgtest-dev libbenchmark-dev libtinyxml2-dev nodejs npm neovim vim-nox python3)
+          libgtest-dev libbenchmark-dev libtinyxml2-dev python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Tools for the editor tests, by command: a machine may have node and npm from elsewhere.
+command -v npm >/dev/null || missing+=(nodejs npm)
+command -v nvim >/dev/null || missing+=(neovim)
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -ne 0 ]; then
     echo "bootstrap: missing packages: ${missing[*]}; run as root or install them with apt-get" >&2
