@@ -26,10 +26,16 @@ int run_lsp(Args args) {
   }
   auto style = style_name == "delimited" ? lsp::InputStyle::Delimited : lsp::InputStyle::Standard;
   std::ios::sync_with_stdio(false);
-  lsp::Server server([&](const nlohmann::json& message) {
-    std::string body = style == lsp::InputStyle::Delimited ? message.dump(2) : message.dump();
-    lsp::write_message(std::cout, body, style);
-  });
+  lsp::ServerOptions options;
+  options.log = [](const std::string& text) { std::cerr << "coplan lsp: " << text << "\n"; };
+  // Invalid UTF-8 in a document must not stop the output: such bytes are replaced.
+  auto replace = nlohmann::json::error_handler_t::replace;
+  lsp::Server server(
+      [&](const nlohmann::json& message) {
+        int indent = style == lsp::InputStyle::Delimited ? 2 : -1;
+        lsp::write_message(std::cout, message.dump(indent, ' ', false, replace), style);
+      },
+      options);
   while (!server.exited()) {
     auto body = lsp::read_message(std::cin, style);
     if (!body) break;

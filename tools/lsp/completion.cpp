@@ -1,6 +1,7 @@
 // textDocument/completion. The context comes from a lexical scan of the text before the cursor
 // (it works on half-typed files); the names come from the last analysis of the document.
 #include <cctype>
+#include <map>
 
 #include "compiler/parser/parser.hpp"
 #include "tools/lsp/server.hpp"
@@ -228,8 +229,8 @@ class Completer {
   }
 
   json formula(bool with_variables) {
-    symbols({sema::SymbolKind::Predicate, sema::SymbolKind::Object});
     if (with_variables) variables();
+    symbols({sema::SymbolKind::Predicate, sema::SymbolKind::Object});
     keywords({"not", "and", "or", "forall", "exists", "true", "false"});
     return items_;
   }
@@ -294,8 +295,8 @@ class Completer {
       keywords({"parallel", "sequence"});
       return items_;
     }
-    symbols({sema::SymbolKind::Object});
     variables();
+    symbols({sema::SymbolKind::Object});
     return items_;
   }
 
@@ -340,7 +341,11 @@ json completion(const Server& server, const json& params) {
     --offset;
   }
   Context c = context_of(tokenize(std::string_view(doc->text).substr(0, offset)));
-  list["items"] = Completer(*a, c).run();
+  json items = Completer(*a, c).run();
+  // A stable order, each label once (a variable hides an object of the same name).
+  std::map<std::string, json> by_label;
+  for (auto& item : items) by_label.try_emplace(item["label"].get<std::string>(), std::move(item));
+  for (auto& [label, item] : by_label) list["items"].push_back(std::move(item));
   return list;
 }
 

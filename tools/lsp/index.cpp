@@ -60,6 +60,25 @@ std::string names_text(const std::vector<Name>& names) {
   return out;
 }
 
+// The `///` lines right before an offset (for declarations the parser does not document).
+std::string doc_before(std::string_view text, uint32_t offset) {
+  std::string doc;
+  std::size_t end = std::min<std::size_t>(offset, text.size());
+  while (true) {
+    std::size_t last = text.find_last_not_of(" \t\r\n", end == 0 ? 0 : end - 1);
+    if (end == 0 || last == std::string_view::npos) break;
+    std::size_t start = text.rfind('\n', last);
+    start = start == std::string_view::npos ? 0 : start + 1;
+    std::string_view line = text.substr(start, last + 1 - start);
+    line.remove_prefix(std::min(line.size(), line.find_first_not_of(" \t")));
+    if (line.substr(0, 3) != "///") break;
+    line.remove_prefix(line.size() > 3 && line[3] == ' ' ? 4 : 3);
+    doc = std::string(line) + (doc.empty() ? "" : "\n" + doc);
+    end = start;
+  }
+  return doc;
+}
+
 }  // namespace
 
 // Walks the modules twice: first every declaration gets an entity, then every use of a name is
@@ -297,7 +316,9 @@ class IndexBuilder {
     std::string sig = "node " + bn.name.text + "." + n.name.text;
     sig += n.type ? " : " + n.type->text : " { " + names_text(n.values) + " }";
     if (!n.parents.empty()) sig += " given " + names_text(n.parents);
-    int id = add(EntityKind::Node, n.name, sig, n.doc);
+    std::string doc = n.doc;
+    if (doc.empty()) doc = doc_before(program_.sources.file(n.range.file).text, n.range.begin);
+    int id = add(EntityKind::Node, n.name, sig, doc);
     const sema::BnNode* node = node_named(network_of(&bn), n.name.text);
     std::string values;
     for (const auto& v : node ? node->values : std::vector<std::string>{}) {

@@ -1,7 +1,5 @@
 #include "tools/lsp/server.hpp"
 
-#include <iostream>
-
 #include "tools/lsp/text.hpp"
 
 namespace coplan::lsp {
@@ -90,7 +88,7 @@ void Server::handle(const json& message) {
     try {
       notification(method, params);
     } catch (const std::exception& e) {
-      std::cerr << "coplan lsp: " << method << ": " << e.what() << "\n";
+      if (options_.log) options_.log(method + ": " + e.what());
     }
     return;
   }

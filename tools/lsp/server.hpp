@@ -33,6 +33,8 @@ struct RpcError {
 
 struct ServerOptions {
   LoadOptions load;
+  // Where failures of notifications are reported (they have no response); empty: nowhere.
+  std::function<void(const std::string&)> log;
 };
 
 class Server {
