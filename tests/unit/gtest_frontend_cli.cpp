@@ -36,7 +36,7 @@ void spit(const fs::path& p, const std::string& text) {
 }
 
 // A fresh directory per test, removed at the end.
-class Cli : public testing::Test {
+class FrontendCli : public testing::Test {
  protected:
   void SetUp() override {
     static std::atomic<int> counter{0};
@@ -70,13 +70,13 @@ const char* const kClean =
 const char* const kError = "type Part;\npredicate loose(p: Prat);\n";
 const char* const kWarning = "type Part;\ntype Spare;\nobject bolt : Part;\n";
 
-TEST_F(Cli, CheckCleanFileExitsZeroSilently) {
+TEST_F(FrontendCli, CheckCleanFileExitsZeroSilently) {
   Result r = coplan("check " + file("ok.task", kClean).string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err, "");
 }
 
-TEST_F(Cli, CheckErrorExitsOneWithCaretDiagnostic) {
+TEST_F(FrontendCli, CheckErrorExitsOneWithCaretDiagnostic) {
   Result r = coplan("check --no-lints --color=never " + file("bad.task", kError).string());
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("bad.task:2:20: error[E0102]: unknown type 'Prat'"), std::string::npos)
@@ -88,7 +88,7 @@ TEST_F(Cli, CheckErrorExitsOneWithCaretDiagnostic) {
   EXPECT_NE(r.err.find("1 error, 0 warnings"), std::string::npos) << r.err;
 }
 
-TEST_F(Cli, WarningsPassUnlessWerror) {
+TEST_F(FrontendCli, WarningsPassUnlessWerror) {
   auto path = file("warn.task", kWarning).string();
   Result plain = coplan("check " + path);
   EXPECT_EQ(plain.status, 0);
@@ -102,7 +102,7 @@ TEST_F(Cli, WarningsPassUnlessWerror) {
   EXPECT_EQ(quiet.err, "");
 }
 
-TEST_F(Cli, UnreadableInputsExitTwo) {
+TEST_F(FrontendCli, UnreadableInputsExitTwo) {
   Result missing = coplan("check " + (dir_ / "nope.task").string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("error[E0002]"), std::string::npos) << missing.err;
@@ -113,7 +113,7 @@ TEST_F(Cli, UnreadableInputsExitTwo) {
   EXPECT_NE(folder.err.find("it is a directory"), std::string::npos) << folder.err;
 }
 
-TEST_F(Cli, BinaryAndNonUtf8FilesAreErrors) {
+TEST_F(FrontendCli, BinaryAndNonUtf8FilesAreErrors) {
   Result binary = coplan("check " + file("bin.task", std::string("type A;\0\x01", 9)).string());
   EXPECT_EQ(binary.status, 1);
   EXPECT_NE(binary.err.find("error[E0003]"), std::string::npos) << binary.err;
@@ -123,14 +123,14 @@ TEST_F(Cli, BinaryAndNonUtf8FilesAreErrors) {
   EXPECT_NE(latin1.err.find("l1.task:1:9: error[E0003]"), std::string::npos) << latin1.err;
 }
 
-TEST_F(Cli, UsageErrorsExitTwo) {
+TEST_F(FrontendCli, UsageErrorsExitTwo) {
   EXPECT_EQ(coplan("check").status, 2);
   Result bad_format = coplan("check --format=xml " + file("ok.task", kClean).string());
   EXPECT_EQ(bad_format.status, 2);
   EXPECT_NE(bad_format.err.find("unknown format 'xml'"), std::string::npos) << bad_format.err;
 }
 
-TEST_F(Cli, JsonHasTheDocumentedFields) {
+TEST_F(FrontendCli, JsonHasTheDocumentedFields) {
   Result r = coplan("check --no-lints --format=json " + file("bad.task", kError).string());
   EXPECT_EQ(r.status, 1);
   auto j = nlohmann::json::parse(r.out);
@@ -155,7 +155,7 @@ TEST_F(Cli, JsonHasTheDocumentedFields) {
   EXPECT_EQ(d["fixits"][0]["end_column"], 24);
 }
 
-TEST_F(Cli, JsonNotesWithSpansHavePositions) {
+TEST_F(FrontendCli, JsonNotesWithSpansHavePositions) {
   Result r =
       coplan("check --no-lints --format=json " + file("dup.task", "type A;\ntype A;\n").string());
   auto j = nlohmann::json::parse(r.out);
@@ -166,7 +166,7 @@ TEST_F(Cli, JsonNotesWithSpansHavePositions) {
   EXPECT_EQ(note["column"], 6);
 }
 
-TEST_F(Cli, SarifIsVersion210WithRulesAndResults) {
+TEST_F(FrontendCli, SarifIsVersion210WithRulesAndResults) {
   Result r = coplan("check --no-lints --format=sarif " + file("bad.task", kError).string());
   EXPECT_EQ(r.status, 1);
   auto j = nlohmann::json::parse(r.out);
@@ -184,7 +184,7 @@ TEST_F(Cli, SarifIsVersion210WithRulesAndResults) {
             "Part");
 }
 
-TEST_F(Cli, ExplainPrintsTheEmbeddedPage) {
+TEST_F(FrontendCli, ExplainPrintsTheEmbeddedPage) {
   Result r = coplan("explain E0102");
   EXPECT_EQ(r.status, 0);
   EXPECT_EQ(r.out, std::string(coplan::diagnostic_explanation("E0102")));
@@ -195,7 +195,7 @@ TEST_F(Cli, ExplainPrintsTheEmbeddedPage) {
   EXPECT_NE(unknown.err.find("unknown code 'E9999'"), std::string::npos) << unknown.err;
 }
 
-TEST_F(Cli, ExplainListsEveryCode) {
+TEST_F(FrontendCli, ExplainListsEveryCode) {
   Result r = coplan("explain --list");
   EXPECT_EQ(r.status, 0);
   for (const auto& c : coplan::all_diagnostic_codes()) {
@@ -207,7 +207,7 @@ TEST_F(Cli, ExplainListsEveryCode) {
 // Known bug: the parser cuts the token it quotes ("found '...'") after 40 bytes, which can split
 // a UTF-8 sequence; the JSON renderer then throws on the invalid message and check exits 3 with
 // "internal error". Enable when compiler/parser/parser.cpp (found_at) cuts on a code point.
-TEST_F(Cli, DISABLED_JsonSurvivesLongNonAsciiTokenInMessage) {
+TEST_F(FrontendCli, DISABLED_JsonSurvivesLongNonAsciiTokenInMessage) {
   std::string word = "a";
   for (int i = 0; i < 30; ++i) word += "\xC3\xA9";  // a followed by 30 times U+00E9
   Result r = coplan("check --format=json " + file("cut.task", word + ";\n").string());
@@ -220,7 +220,7 @@ TEST_F(Cli, DISABLED_JsonSurvivesLongNonAsciiTokenInMessage) {
 const char* const kUgly = "type   Part ;type Tool;\n";
 const char* const kCanonical = "type Part;\ntype Tool;\n";
 
-TEST_F(Cli, FmtCheckReportsUnformattedFiles) {
+TEST_F(FrontendCli, FmtCheckReportsUnformattedFiles) {
   Result good = coplan("fmt --check " + file("good.task", kCanonical).string());
   EXPECT_EQ(good.status, 0) << good.out << good.err;
   Result ugly = coplan("fmt --check " + file("ugly.task", kUgly).string());
@@ -229,7 +229,7 @@ TEST_F(Cli, FmtCheckReportsUnformattedFiles) {
   EXPECT_EQ(slurp(dir_ / "ugly.task"), kUgly) << "--check must not write";
 }
 
-TEST_F(Cli, FmtRewritesInPlace) {
+TEST_F(FrontendCli, FmtRewritesInPlace) {
   auto path = file("ugly.task", kUgly);
   Result r = coplan("fmt " + path.string());
   EXPECT_EQ(r.status, 0) << r.err;
@@ -241,7 +241,7 @@ TEST_F(Cli, FmtRewritesInPlace) {
   EXPECT_EQ(slurp(dir_ / "u2.task"), kUgly);
 }
 
-TEST_F(Cli, FmtRefusesFilesWithSyntaxErrors) {
+TEST_F(FrontendCli, FmtRefusesFilesWithSyntaxErrors) {
   auto path = file("broken.task", "type Part\n");
   Result r = coplan("fmt " + path.string());
   EXPECT_EQ(r.status, 1);
