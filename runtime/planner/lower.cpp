@@ -35,7 +35,17 @@ struct Scope {
 
 class Lowerer {
  public:
-  Lowerer(const sema::Model& m, const sema::Problem& p) : m_(m), problem_(p) {}
+  Lowerer(const sema::Model& m, const sema::Problem& p, const SourceManager& sources)
+      : m_(m), problem_(p), sources_(sources) {}
+
+  // The formula as written, for diagnostics.
+  std::string source_text(SourceRange r) const {
+    if (r.file >= sources_.size()) return {};
+    const std::string& text = sources_.file(r.file).text;
+    uint32_t end = std::max(r.begin, sources_.significant_end(r));
+    if (end > text.size()) return {};
+    return text.substr(r.begin, end - r.begin);
+  }
 
   int object(const ast::Name& name) const {
     if (auto it = problem_.objects.find(name.text); it != problem_.objects.end()) return it->second;
@@ -90,7 +100,8 @@ class Lowerer {
     Formula out;
     out.kind = static_cast<Formula::Kind>(f.kind);
     out.range = f.range;
-    out.text = ast::to_string(f);
+    out.text = source_text(f.range);
+    if (out.text.empty()) out.text = ast::to_string(f);
     if (f.kind == K::Atom) {
       out.pred = symbol(f.atom.head, sema::SymbolKind::Predicate);
       out.args = terms(f.atom.args, scope);
@@ -301,6 +312,7 @@ class Lowerer {
  private:
   const sema::Model& m_;
   const sema::Problem& problem_;
+  const SourceManager& sources_;
 };
 
 void lower_objects(const sema::Model& m, int problem, Domain& d) {
@@ -344,7 +356,7 @@ void lower_facts(const Lowerer& l, const sema::Model& m, const std::vector<const
 void lower_all(const FrontEndResult& front, int problem, Domain& d, double threshold) {
   const sema::Model& m = front.model;
   const sema::Problem& prob = m.problems[static_cast<std::size_t>(problem)];
-  Lowerer l(m, prob);
+  Lowerer l(m, prob, front.program->sources);
   d.problem_name = prob.decl->name.text;
   d.domain_name = prob.decl->domain.text;
   d.problem_range = prob.decl->name.range;

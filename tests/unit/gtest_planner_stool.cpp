@@ -1,0 +1,180 @@
+// The paper's stool task (Test 1, CASE I and II) through the plan compiler, and the effect of
+// the affordance tables on the plan.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "runtime/planner/planner.hpp"
+
+namespace coplan::planner {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kStool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/";
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+ir::PlanGraph compile_ok(const std::vector<std::string>& files, PlanOptions options = {}) {
+  auto r = compile_files(files, options);
+  for (const auto& d : r.front.diagnostics.diagnostics())
+    ADD_FAILURE() << d.code << " " << d.message;
+  EXPECT_TRUE(r.graph.has_value());
+  return r.graph ? *r.graph : ir::PlanGraph{};
+}
+
+std::string text(const ir::PlanNode& n) {
+  std::string s = n.op + "(";
+  for (std::size_t i = 0; i < n.params.size(); ++i) s += (i ? "," : "") + n.params[i].second;
+  return s + ")";
+}
+
+int find(const ir::PlanGraph& g, const std::string& action) {
+  for (const auto& n : g.nodes) {
+    if (text(n) == action) return n.id;
+  }
+  ADD_FAILURE() << "no action " << action;
+  return -1;
+}
+
+// Reachability over the plan graph's edges.
+bool before(const ir::PlanGraph& g, int a, int b) {
+  std::vector<bool> seen(g.nodes.size());
+  std::vector<int> stack{a};
+  while (!stack.empty()) {
+    int v = stack.back();
+    stack.pop_back();
+    for (const auto& e : g.edges) {
+      if (e.from == v && !seen[static_cast<std::size_t>(e.to)]) {
+        if (e.to == b) return true;
+        seen[static_cast<std::size_t>(e.to)] = true;
+        stack.push_back(e.to);
+      }
+    }
+  }
+  return false;
+}
+
+// A copy of the stool domain with one line of a table replaced, and the given problem.
+std::string edited_copy(const std::string& from, const std::string& to,
+                        const std::string& problem) {
+  fs::path dir = fs::temp_directory_path() / ("coplan_stool_" + std::to_string(::getpid()) + "_" +
+                                              std::to_string(std::hash<std::string>{}(to)));
+  fs::create_directories(dir);
+  std::string domain = read(kStool + "stool.task");
+  auto at = domain.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) domain.replace(at, from.size(), to);
+  std::ofstream(dir / "stool.task") << domain;
+  fs::copy_file(kStool + problem, dir / problem, fs::copy_options::overwrite_existing);
+  return (dir / problem).string();
+}
+
+TEST(PlannerStool, CaseOneRobotGetsEveryPartAndHoldsTheFrame) {
+  auto g = compile_ok({kStool + "test1_case1.task"});
+  for (const char* p : {"CF", "LL", "RL", "TO"}) {
+    EXPECT_GE(find(g, std::string("get(left_arm,") + p + ")"), 0) << p;
+  }
+  int handover = find(g, "hand_over(left_arm,right_arm,CF)");
+  int hold = find(g, "hold(right_arm,CF)");
+  EXPECT_TRUE(before(g, handover, hold));
+  for (const char* p : {"LL", "RL", "TO"}) {
+    int pass = find(g, std::string("pass(left_arm,human,") + p + ")");
+    int mount = find(g, std::string("mount(human,") + p + ",CF)");
+    EXPECT_TRUE(before(g, pass, mount));
+    EXPECT_TRUE(before(g, hold, mount));
+  }
+  int release = find(g, "release(right_arm,CF)");
+  EXPECT_TRUE(before(g, find(g, "mount(human,TO,CF)"), release));
+  for (const auto& n : g.nodes) {
+    if (n.op == "mount" || n.op == "orient") EXPECT_EQ(n.agents, std::vector<std::string>{"human"});
+    EXPECT_NE(n.op, "take");
+  }
+  // The legs come in parallel branches: the arm gets the right leg while the person mounts the
+  // left one.
+  int mount_left = find(g, "mount(human,LL,CF)"), get_right = find(g, "get(left_arm,RL)");
+  EXPECT_FALSE(before(g, mount_left, get_right));
+  EXPECT_FALSE(before(g, get_right, mount_left));
+  EXPECT_GT(g.parallelism, 1.0);
+  EXPECT_TRUE(g.ask_points.empty());
+}
+
+TEST(PlannerStool, CaseTwoHumanTakesTheLegs) {
+  auto g = compile_ok({kStool + "test1_case2.task"});
+  EXPECT_GE(find(g, "take(human,LL)"), 0);
+  EXPECT_GE(find(g, "take(human,RL)"), 0);
+  EXPECT_GE(find(g, "hold(right_arm,CF)"), 0);
+  EXPECT_GE(find(g, "pass(left_arm,human,TO)"), 0);
+  for (const auto& n : g.nodes) {
+    bool leg = false;
+    for (const auto& p : n.params) leg = leg || p.second == "LL" || p.second == "RL";
+    if (leg) EXPECT_EQ(n.agents, std::vector<std::string>{"human"}) << text(n);
+  }
+}
+
+TEST(PlannerStool, VariantsComeFromTheRobotModel) {
+  auto g = compile_ok({kStool + "test1_case1.task"});
+  const auto& hold = g.nodes[static_cast<std::size_t>(find(g, "hold(right_arm,CF)"))];
+  ASSERT_TRUE(hold.variant);
+  EXPECT_EQ(hold.variant->value, "HoldSide");
+  EXPECT_EQ(hold.variant->posterior.size(), 2u);
+  EXPECT_GT(hold.variant->posterior.at("HoldSide"), hold.variant->posterior.at("HoldCenter"));
+  EXPECT_EQ(g.nodes[static_cast<std::size_t>(find(g, "get(left_arm,LL)"))].variant->value,
+            "GrabLeft");
+}
+
+TEST(PlannerStool, PreferenceChangeChangesOnlyTheVariant) {
+  auto base = compile_ok({kStool + "test1_case1.task"});
+  auto path = edited_copy("CF, Held: 1, 1, 1, 1, 1, 14, 4;", "CF, Held: 1, 1, 1, 1, 1, 4, 14;",
+                          "test1_case1.task");
+  auto changed = compile_ok({path});
+  ASSERT_EQ(base.nodes.size(), changed.nodes.size());
+  int hold = find(base, "hold(right_arm,CF)");
+  for (std::size_t i = 0; i < base.nodes.size(); ++i) {
+    EXPECT_EQ(text(base.nodes[i]), text(changed.nodes[i]));
+    if (static_cast<int>(i) == hold) {
+      EXPECT_EQ(changed.nodes[i].variant->value, "HoldCenter");
+    } else if (base.nodes[i].variant) {
+      EXPECT_EQ(base.nodes[i].variant->value, changed.nodes[i].variant->value);
+    }
+  }
+  EXPECT_EQ(ir::to_json(base)["edges"], ir::to_json(changed)["edges"]);
+}
+
+TEST(PlannerStool, AmbiguousHumanModelGivesAnAskPoint) {
+  auto path = edited_copy("LL, table, Got: 2, 18;", "LL, table, Got: 9, 10;", "test1_case1.task");
+  auto g = compile_ok({path});
+  ASSERT_EQ(g.ask_points.size(), 1u);
+  EXPECT_EQ(g.ask_points[0].task, "bring(LL)");
+  EXPECT_EQ(g.ask_points[0].chosen, "Support");
+  EXPECT_NEAR(g.ask_points[0].candidates.at("Support"), 10.0 / 19.0, 1e-9);
+  PlanOptions best;
+  best.ambiguity = Ambiguity::best;
+  auto r = compile_files({path}, best);
+  ASSERT_TRUE(r.graph);
+  EXPECT_TRUE(r.graph->ask_points.empty());
+  PlanOptions fail;
+  fail.ambiguity = Ambiguity::fail;
+  auto f = compile_files({path}, fail);
+  EXPECT_FALSE(f.graph);
+  ASSERT_EQ(f.front.diagnostics.diagnostics().size(), 1u);
+  EXPECT_EQ(f.front.diagnostics.diagnostics()[0].code, "E0604");
+}
+
+TEST(PlannerStool, OutputIsByteIdentical) {
+  auto a = ir::write_plan_graph(compile_ok({kStool + "test1_case1.task"}));
+  auto b = ir::write_plan_graph(compile_ok({kStool + "stool.task", kStool + "test1_case1.task"}));
+  EXPECT_EQ(a, b);
+}
+
+}  // namespace
+}  // namespace coplan::planner
