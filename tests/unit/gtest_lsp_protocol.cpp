@@ -215,6 +215,25 @@ TEST(LspRobustness, HalfTypedFilesGetAnswers) {
   }
 }
 
+TEST(LspRobustness, HugeAndDeeplyNestedFilesAreAnswered) {
+  Client c;
+  c.start();
+  std::string deep = "type T;\npredicate p(x: T);\noperator o(x: T) by x {\n  pre " +
+                     std::string(200000, '(') + "p(x)" + std::string(200000, ')') + ";\n}\n";
+  c.open("file:///deep.task", deep);
+  json d = c.diagnostics("file:///deep.task");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0]["code"], "E0001");
+  std::string huge;
+  std::mt19937 rng(7);
+  const std::string alphabet = "ab(){};:,. \n=/\"*";
+  for (int i = 0; i < 1'000'000; ++i) huge += alphabet[rng() % alphabet.size()];
+  c.open("file:///huge.task", huge);
+  EXPECT_TRUE(c.diagnostics("file:///huge.task").is_array());
+  json r = c.request("textDocument/completion", coplan::lsp::at("file:///huge.task", 100, 3));
+  EXPECT_TRUE(r.contains("result"));
+}
+
 TEST(LspRobustness, RequestsForUnknownDocumentsGiveEmptyResults) {
   Client c;
   c.start();

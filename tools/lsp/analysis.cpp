@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "compiler/parser/parser.hpp"
 #include "tools/lsp/text.hpp"
 
 namespace coplan::lsp {
@@ -61,15 +62,54 @@ class LoadOrder {
   std::vector<std::pair<std::string, std::string>> order_;
 };
 
+// Brackets nested deeper than this are refused before parsing: the recursive-descent parser
+// would run out of stack long before a person could write such a file.
+constexpr std::size_t kMaxNesting = 1000;
+
+// The offset of the first bracket nested deeper than kMaxNesting, if any.
+std::optional<uint32_t> too_deep(std::string_view text) {
+  auto comments = scan_comments(text);
+  std::size_t depth = 0, c = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (c < comments.size() && comments[c].begin == i) {
+      i = std::max<std::size_t>(comments[c++].end, i + 1) - 1;
+    } else if (text[i] == '(' || text[i] == '{') {
+      if (++depth > kMaxNesting) return static_cast<uint32_t>(i);
+    } else if ((text[i] == ')' || text[i] == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::nullopt;
+}
+
+// The result for a document that is not parsed: its text and one syntax error.
+FrontEndResult refused(const std::string& path, const std::string& text, uint32_t at) {
+  FrontEndResult r;
+  Program& p = *r.program;
+  uint32_t file = p.sources.add(path, text);
+  p.modules.push_back(ast::Module{file, {}, {}});
+  p.imports.emplace_back();
+  p.roots.push_back(0);
+  p.failed_roots.push_back(false);
+  p.visible = {{true}};
+  r.diagnostics.report("E0001", {file, at, at + 1},
+                       "brackets are nested more than " + std::to_string(kMaxNesting) +
+                           " levels deep here; the file is not parsed");
+  return r;
+}
+
 }  // namespace
 
 Analysis::Analysis(const DocumentStore& docs, const Document& doc, const LoadOptions& options) {
   std::string stdlib = options.stdlib_dir.empty() ? default_stdlib_dir() : options.stdlib_dir;
   auto files = LoadOrder(docs, stdlib).from(doc);
   if (files.empty() || files.back().first != doc.path) files.emplace_back(doc.path, doc.text);
+  // An imported open document that is too deep is read from disk instead.
+  std::erase_if(files, [&](const auto& f) { return f.first != doc.path && too_deep(f.second); });
   FrontEndOptions fe;
   fe.load = options;
-  result_ = run_front_end_texts(files, fe);
+  auto deep = too_deep(doc.text);
+  result_ = deep ? refused(doc.path, doc.text, *deep) : run_front_end_texts(files, fe);
   module_ = result_.program->roots.back();
   file_ = result_.program->modules[module_].file;
   for (uint32_t f = 0; f < sources().size(); ++f) {
