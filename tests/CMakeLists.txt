@@ -21,3 +21,9 @@ add_test(NAME editors.grammar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/r
 set_tests_properties(editors.grammar PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS editors)
 add_test(NAME editors.vim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/run-vim-tests.sh)
 set_tests_properties(editors.vim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS editors)
+
+# Language server: delimited-mode transcripts, and Neovim as a real client (77 = skipped).
+add_test(NAME lsp.transcripts COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lsp/run-transcripts.sh $<TARGET_FILE:coplan> ${PROJECT_SOURCE_DIR})
+set_tests_properties(lsp.transcripts PROPERTIES TIMEOUT 120 LABELS lsp)
+add_test(NAME lsp.nvim COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lsp/run-nvim-test.sh $<TARGET_FILE:coplan>)
+set_tests_properties(lsp.nvim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS "lsp;editors")

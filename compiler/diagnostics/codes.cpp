@@ -36,6 +36,12 @@ constexpr std::array kCodes{
     DiagnosticCode{"E0502", "invalid operator clause"},
     DiagnosticCode{"E0503", "invalid problem"},
     DiagnosticCode{"E0504", "invalid initial fact"},
+    DiagnosticCode{"E0601", "no decomposition for a task"},
+    DiagnosticCode{"E0602", "operator precondition does not hold"},
+    DiagnosticCode{"E0603", "search limit reached"},
+    DiagnosticCode{"E0604", "ambiguous choice"},
+    DiagnosticCode{"E0605", "BN query cannot be evaluated"},
+    DiagnosticCode{"E0606", "no problem to plan"},
     DiagnosticCode{"W0101", "unused declaration"},
     DiagnosticCode{"W0102", "shadowed name"},
     DiagnosticCode{"W0201", "task with no method"},
@@ -57,6 +63,10 @@ std::optional<DiagnosticCode> find_diagnostic_code(std::string_view code) {
     if (c.code == code) return c;
   }
   return std::nullopt;
+}
+
+bool is_planning_code(std::string_view code) {
+  return code.rfind("E06", 0) == 0;
 }
 
 std::string_view diagnostic_explanation(std::string_view code) {

@@ -15,6 +15,9 @@ struct DiagnosticCode {
 
 std::span<const DiagnosticCode> all_diagnostic_codes();
 std::optional<DiagnosticCode> find_diagnostic_code(std::string_view code);
+// Codes the planner reports (E06xx): they depend on the state a plan reaches, so `coplan check`
+// never produces them; `coplan compile` and `coplan plan` do.
+bool is_planning_code(std::string_view code);
 // The long explanation (the docs/errors page), or empty when the code is unknown.
 std::string_view diagnostic_explanation(std::string_view code);
 // The URL of the code's documentation page.

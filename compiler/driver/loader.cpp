@@ -39,29 +39,31 @@ Loader::Loader(Program& program, DiagnosticSink& sink, LoadOptions options)
   if (options_.stdlib_dir.empty()) options_.stdlib_dir = default_stdlib_dir();
 }
 
-bool Loader::read(const std::string& path, SourceRange site, std::string& text) {
+bool Loader::read(const std::string& full_path, SourceRange site, std::string& text) {
+  const std::string& path = full_path;
+  std::string shown = display_path(full_path);
   std::error_code ec;
   auto status = fs::status(path, ec);
   auto fail = [&](const char* code, std::string message) {
     sink_.report(code, site, std::move(message));
     return false;
   };
-  if (ec || !fs::exists(status)) return fail("E0002", "cannot read '" + path + "': no such file");
+  if (ec || !fs::exists(status)) return fail("E0002", "cannot read '" + shown + "': no such file");
   if (fs::is_directory(status)) {
-    return fail("E0002", "cannot read '" + path + "': it is a directory, not a task file");
+    return fail("E0002", "cannot read '" + shown + "': it is a directory, not a task file");
   }
   auto size = fs::file_size(path, ec);
   if (!ec && size > options_.max_file_bytes) {
-    return fail("E0004", "'" + path + "' is " + std::to_string(size) + " bytes; the limit is " +
+    return fail("E0004", "'" + shown + "' is " + std::to_string(size) + " bytes; the limit is " +
                              std::to_string(options_.max_file_bytes) + " bytes");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("E0002", "cannot read '" + path + "': permission denied or unreadable");
+  if (!in) return fail("E0002", "cannot read '" + shown + "': permission denied or unreadable");
   std::ostringstream buffer;
   buffer << in.rdbuf();
   text = buffer.str();
   if (text.size() > options_.max_file_bytes) {
-    return fail("E0004", "'" + path + "' is larger than the limit of " +
+    return fail("E0004", "'" + shown + "' is larger than the limit of " +
                              std::to_string(options_.max_file_bytes) + " bytes");
   }
   return true;

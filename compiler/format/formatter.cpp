@@ -251,8 +251,11 @@ class Printer {
 
   void step(int depth, const ast::Step& s, bool first) {
     if (s.kind == ast::Step::Kind::Call) {
-      line(depth, s.task.text + "(" + terms_text(s.args) + ");", s.range.begin, end_of(s.range),
-           first);
+      // A call's range ends before its ';': trailing comments come after it.
+      uint32_t end = end_of(s.range);
+      auto semi = src_.find(';', end);
+      uint32_t after = semi == std::string_view::npos ? end : static_cast<uint32_t>(semi + 1);
+      line(depth, s.task.text + "(" + terms_text(s.args) + ");", s.range.begin, after, first);
       return;
     }
     open(depth, s.kind == ast::Step::Kind::Parallel ? "parallel" : "sequence", s.range.begin,

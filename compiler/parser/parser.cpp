@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <optional>
 #include <tao/pegtl/contrib/parse_tree.hpp>
 
 #include "grammar/coplan/errors.hpp"
@@ -32,7 +33,49 @@ using selector = pt::selector<
         g::cpt_target, g::probabilities_kind, g::counts_kind, g::cpt_row, g::row_key, g::row_values,
         g::fact, g::init_block, g::tasks_block, g::problem_decl>>;
 
-using Node = pt::node;
+// Parse-tree nodes live only while one declaration is converted; they come from a free list
+// so that building and dropping them costs no trip through malloc.
+struct Node : pt::basic_node<Node> {
+  static void* operator new(std::size_t size);
+  static void operator delete(void* p, std::size_t size) noexcept;
+};
+
+namespace {
+
+struct NodePool {
+  std::vector<void*> free;
+  std::vector<std::unique_ptr<unsigned char[]>> chunks;
+  ~NodePool() = default;
+};
+
+NodePool& node_pool() {
+  thread_local NodePool pool;
+  return pool;
+}
+
+}  // namespace
+
+void* Node::operator new(std::size_t size) {
+  if (size != sizeof(Node)) return ::operator new(size);
+  NodePool& pool = node_pool();
+  if (pool.free.empty()) {
+    constexpr std::size_t kPerChunk = 1024;
+    pool.chunks.push_back(std::make_unique<unsigned char[]>(kPerChunk * sizeof(Node)));
+    unsigned char* base = pool.chunks.back().get();
+    for (std::size_t i = kPerChunk; i-- > 0;) pool.free.push_back(base + i * sizeof(Node));
+  }
+  void* p = pool.free.back();
+  pool.free.pop_back();
+  return p;
+}
+
+void Node::operator delete(void* p, std::size_t size) noexcept {
+  if (size != sizeof(Node)) {
+    ::operator delete(p);
+    return;
+  }
+  node_pool().free.push_back(p);
+}
 
 namespace {
 
@@ -492,6 +535,10 @@ std::string found_at(std::string_view text, std::size_t at) {
   };
   if (word_char(text[at])) {
     while (end < text.size() && word_char(text[end]) && end - at < 40) ++end;
+    // Never cut inside a UTF-8 sequence.
+    while (end < text.size() && end > at + 1 &&
+           (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80)
+      --end;
   } else {
     end = at + 1;
   }
@@ -568,6 +615,34 @@ std::vector<Comment> scan_comments(std::string_view text) {
   return out;
 }
 
+namespace {
+
+constexpr int kMaxNesting = 256;
+
+// The offset where brackets first nest deeper than kMaxNesting (outside comments and strings),
+// if they do: the recursive-descent parser must not run out of stack on such input.
+std::optional<std::size_t> too_deep(std::string_view text) {
+  int depth = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
+      while (i < text.size() && text[i] != '\n') ++i;
+    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '*') {
+      auto end = text.find("*/", i + 2);
+      i = end == std::string_view::npos ? text.size() : end + 1;
+    } else if (c == '"') {
+      while (++i < text.size() && text[i] != '"' && text[i] != '\n') i += text[i] == '\\';
+    } else if (c == '(' || c == '{') {
+      if (++depth > kMaxNesting) return i;
+    } else if ((c == ')' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink& sink) {
   const SourceFile& f = sm.file(file);
   std::string_view text = f.text;
@@ -575,14 +650,21 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   module.file = file;
   module.decls.reserve(text.size() / 512 + 8);  // declarations are large: avoid moving them
   Builder builder(file);
+  if (auto deep = too_deep(text)) {
+    auto at = static_cast<uint32_t>(*deep);
+    sink.report("E0001", {file, at, at + 1},
+                "brackets nest deeper than " + std::to_string(kMaxNesting) + " levels here")
+        .note("split the expression or the block into smaller pieces");
+    return module;
+  }
   std::vector<Comment> comments = scan_comments(text);
   std::size_t next_comment = 0;
   std::size_t offset = 0;
   while (offset < text.size()) {
     SourceLocation loc = sm.location(file, static_cast<uint32_t>(offset));
     // An empty source name: every parse-tree node keeps a copy of it.
-    pegtl::memory_input in(text.data() + offset, text.data() + text.size(), "", offset,
-                           loc.line, loc.column);
+    pegtl::memory_input in(text.data() + offset, text.data() + text.size(), "", offset, loc.line,
+                           loc.column);
     try {
       pegtl::parse<g::skip>(in);
       if (in.empty()) break;
@@ -595,6 +677,15 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
       offset = in.byte();
     } catch (const pegtl::parse_error& e) {
       std::size_t at = e.positions().empty() ? offset : e.positions().front().byte;
+      std::string_view what = e.message();
+      // Unterminated comments and strings are reported where they open.
+      if (what.rfind("unterminated block comment", 0) == 0) {
+        auto open = text.rfind("/*", at);
+        if (open != std::string_view::npos && open >= offset) at = open;
+      } else if (what.rfind("unterminated string", 0) == 0) {
+        auto open = text.rfind('"', at > 0 ? at - 1 : 0);
+        if (open != std::string_view::npos && open >= offset) at = open;
+      }
       SourceRange r{file, static_cast<uint32_t>(at), static_cast<uint32_t>(at)};
       std::string message(e.message());
       if (message.rfind("unterminated", 0) != 0) message += ", found " + found_at(text, at);
@@ -607,6 +698,7 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
       bool at_declaration =
           at > offset && (at == 0 || text[at - 1] == '\n') && starts_declaration(text, at);
       offset = at_declaration ? at : resync_point(text, std::max(at, offset));
+      if (what.rfind("unterminated block comment", 0) == 0) offset = text.size();  // all comment
     }
   }
   return module;

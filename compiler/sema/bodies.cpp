@@ -342,7 +342,8 @@ void Analyzer::check_method(Method& method) {
       sink_
           .report("E0201", d.task.range,
                   "task '" + d.task.text + "' takes " + std::to_string(task.param_types.size()) +
-                      " arguments, but the method names " + std::to_string(d.args.size()))
+                      (task.param_types.size() == 1 ? " argument" : " arguments") +
+                      ", but the method names " + std::to_string(d.args.size()))
           .note("the task is declared here", task.decl->name.range);
     }
     for (std::size_t i = 0; i < d.args.size(); ++i) {

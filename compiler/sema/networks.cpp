@@ -156,6 +156,11 @@ void Analyzer::attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* own
 void Analyzer::check_cpt(const Network& net, const BnNode& node) {
   const ast::CptDecl& cpt = *node.cpt;
   std::size_t k = node.parents.size();
+  // A node or parent without values has been reported already (E0405); it has no rows.
+  if (node.values.empty()) return;
+  for (int p : node.parents) {
+    if (net.nodes[p].values.empty()) return;
+  }
   std::size_t rows = 1;
   for (int p : node.parents) {
     rows *= std::max<std::size_t>(1, net.nodes[p].values.size());

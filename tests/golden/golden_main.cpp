@@ -336,8 +336,23 @@ TEST(Coverage, EveryCodeIsProducedByACheckCase) {
     expected_outputs += read_file(path + ".expected");
     for (const auto& e : inline_expectations(path, read_file(path))) inline_codes += e.code + " ";
   }
+  // Planning codes come from `coplan compile`: the compile goldens or the planner's unit tests.
+  std::string planning;
+  for (const char* dir : {"tests/golden/compile", "tests/unit"}) {
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      std::string name = entry.path().filename().string();
+      bool compile_case = name.size() > 14 && name.substr(name.size() - 14) == ".expected.json";
+      if (compile_case || name.rfind("gtest_planner_", 0) == 0)
+        planning += read_file(entry.path().string());
+    }
+  }
   for (const auto& c : coplan::all_diagnostic_codes()) {
     std::string code(c.code);
+    if (coplan::is_planning_code(code)) {
+      EXPECT_NE(planning.find("\"" + code + "\""), std::string::npos)
+          << code << " (" << c.title << ") is produced by no compile case or planner test";
+      continue;
+    }
     EXPECT_NE(expected_outputs.find("[" + code + "]: "), std::string::npos)
         << code << " (" << c.title << ") is produced by no check case";
     EXPECT_NE(inline_codes.find(code), std::string::npos)

@@ -74,11 +74,22 @@ struct BnCliFiles : ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 };
 
-TEST_F(BnCliFiles, TaskFilesReportTheyAreNotSupportedYet) {
+TEST_F(BnCliFiles, TaskFileNetworksAreQueriedWithTheirImports) {
+  const std::string stool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/stool.task";
+  CliRun r = coplan(
+      "bn query " + stool +
+      " --bn Human --evidence ObjectId=CF,ObjectPosition=table,Effect=Got --format json Action");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["Action"]["Support"].get<double>(), 19.0 / 20.0, 1e-12);
+  EXPECT_NEAR(j["Action"]["Act"].get<double>(), 1.0 / 20.0, 1e-12);
+}
+
+TEST_F(BnCliFiles, BrokenTaskFileIsAnInputError) {
   std::ofstream(dir / "x.task") << "task\n";
-  CliRun r = coplan("bn query " + (dir / "x.task").string() + " --bn human");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("not supported yet"), std::string::npos) << r.out;
+  CliRun r = coplan("bn query " + (dir / "x.task").string() + " --bn Human Action");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("x.task:"), std::string::npos) << r.out;
 }
 
 TEST_F(BnCliFiles, ExportWritesBifThatReadsBack) {

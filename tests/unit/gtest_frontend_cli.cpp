@@ -207,7 +207,7 @@ TEST_F(FrontendCli, ExplainListsEveryCode) {
 // Known bug: the parser cuts the token it quotes ("found '...'") after 40 bytes, which can split
 // a UTF-8 sequence; the JSON renderer then throws on the invalid message and check exits 3 with
 // "internal error". Enable when compiler/parser/parser.cpp (found_at) cuts on a code point.
-TEST_F(FrontendCli, DISABLED_JsonSurvivesLongNonAsciiTokenInMessage) {
+TEST_F(FrontendCli, JsonSurvivesLongNonAsciiTokenInMessage) {
   std::string word = "a";
   for (int i = 0; i < 30; ++i) word += "\xC3\xA9";  // a followed by 30 times U+00E9
   Result r = coplan("check --format=json " + file("cut.task", word + ";\n").string());

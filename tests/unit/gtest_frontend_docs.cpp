@@ -56,10 +56,14 @@ TEST(FrontendDocs, EveryPageHasTitleExampleAndCorrection) {
 }
 
 TEST(FrontendDocs, ExamplesProduceTheirCodeAndCorrectionsFixIt) {
-  int checked = 0;
+  int checked = 0, planning = 0;
   for (const auto& c : coplan::all_diagnostic_codes()) {
     std::string code(c.code);
     if (kNeedFiles.count(code)) continue;
+    if (coplan::is_planning_code(code)) {
+      ++planning;
+      continue;
+    }
     auto blocks = coplan_blocks(coplan::diagnostic_explanation(code));
     ASSERT_GE(blocks.size(), 2u) << code;
     EXPECT_GE(codes_of(blocks[0]).count(code), 1u) << code << " example:\n" << blocks[0];
@@ -68,7 +72,8 @@ TEST(FrontendDocs, ExamplesProduceTheirCodeAndCorrectionsFixIt) {
     EXPECT_FALSE(has_error(fixed)) << code << " correction has errors:\n" << blocks[1];
     ++checked;
   }
-  EXPECT_EQ(checked + static_cast<int>(kNeedFiles.size()),
+  EXPECT_GT(planning, 0);
+  EXPECT_EQ(checked + planning + static_cast<int>(kNeedFiles.size()),
             static_cast<int>(coplan::all_diagnostic_codes().size()));
 }
 

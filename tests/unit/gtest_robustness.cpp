@@ -284,20 +284,13 @@ TEST(Robustness, SeededMutantsOfTheLibraryAndDomain) {
   auto sources = corpus();
   ASSERT_GE(sources.size(), 8u);
   auto ms = mutants(sources);
-  int with_errors = 0, known_crashes = 0;
+  int with_errors = 0;
   for (const auto& m : ms) with_errors += has_syntax_errors(m.path, m.text);
-  std::string first_known;
   for (std::size_t next = 0; next < ms.size();) {
     Outcome o = run_isolated(ms, next, std::min(ms.size(), next + 100));
     next = o.last + 1;
     if (o.last >= ms.size() || (!o.signal && o.problem.empty())) continue;
     const Mutant& m = ms[o.last];
-    // Known bug: check_cpt divides by zero listing the missing rows of a table whose parent
-    // node has no values (compiler/sema/networks.cpp); counted and reported below.
-    if (o.signal == SIGFPE) {
-      if (known_crashes++ == 0) first_known = describe(o.last, m);
-      continue;
-    }
     ASSERT_NE(o.signal, SIGALRM) << "hang (no result in 10 s), " << describe(o.last, m);
     ASSERT_EQ(o.signal, 0) << "crash with signal " << o.signal << ", " << describe(o.last, m);
     ASSERT_EQ(o.problem, "") << describe(o.last, m);
@@ -305,19 +298,14 @@ TEST(Robustness, SeededMutantsOfTheLibraryAndDomain) {
   // The mutations must actually exercise error paths, not only harmless edits.
   EXPECT_GT(with_errors, kMutants / 3);
   EXPECT_LT(with_errors, kMutants);
-  if (known_crashes > 0) {
-    GTEST_SKIP() << known_crashes << " mutants hit the known division by zero in "
-                 << "Analyzer::check_cpt (SIGFPE); the first was " << first_known;
-  }
 }
 
 TEST(Robustness, CheckCptSurvivesAParentWithoutValues) {
-  // The minimal input of the known SIGFPE above; run isolated so the crash is reported here.
+  // A table whose parent has no values once divided by zero listing the missing rows.
   std::vector<Mutant> ms{{"fpe.task", "none",
                           "type Part;\nbn H {\n  node O : Part;\n  node A { x, y } given O;\n"
                           "  cpt A probabilities { }\n}\n"}};
   Outcome o = run_isolated(ms, 0, 1);
-  if (o.signal == SIGFPE) GTEST_SKIP() << "known bug: SIGFPE in Analyzer::check_cpt";
   EXPECT_EQ(o.signal, 0);
   EXPECT_EQ(o.problem, "");
   EXPECT_EQ(o.last, 1u);
