@@ -1,0 +1,502 @@
+#include "runtime/sim/backend.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "runtime/backends/scripted.hpp"
+#include "runtime/kinematics/urdf.hpp"
+
+namespace coplan::sim {
+
+namespace {
+
+Micros to_micros(double seconds) {
+  return static_cast<Micros>(std::llround(seconds * 1e6));
+}
+
+bool listed(const std::vector<int>& attempts, int attempt) {
+  return attempts.empty() || std::find(attempts.begin(), attempts.end(), attempt) != attempts.end();
+}
+
+// Lifts a position by `dz`.
+Eigen::Vector3d above(Eigen::Vector3d p, double dz) {
+  p.z() += dz;
+  return p;
+}
+
+}  // namespace
+
+SimBackend::SimBackend(Scene scene, SimFaults faults, std::uint64_t seed)
+    : scene_(std::move(scene)),
+      faults_(std::move(faults)),
+      rng_(seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL) {
+  kinematics::UrdfModel model =
+      kinematics::load_urdf(kinematics::resolve_robot_description(scene_.robot));
+  for (const ArmSpec& spec : scene_.arms) {
+    ArmSpec s = spec;
+    if (faults_.grasp_miss) s.gripper.miss_probability = *faults_.grasp_miss;
+    arms_[s.agent].arm = std::make_unique<SimArm>(model, s, scene_.speed_ratio);
+  }
+}
+
+double SimBackend::uniform() {
+  std::uint64_t z = (rng_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+double SimBackend::gaussian() {
+  double u = std::max(uniform(), 1e-12);
+  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * M_PI * uniform());
+}
+
+double SimBackend::now_s() const {
+  return static_cast<double>(loop_->now()) * 1e-6;
+}
+
+SimArm* SimBackend::arm(const std::string& agent) {
+  auto it = arms_.find(agent);
+  return it == arms_.end() ? nullptr : it->second.arm.get();
+}
+
+std::string SimBackend::param(const exec::Operator& op, std::size_t i) const {
+  return i < op.params.size() ? op.params[i].second : std::string();
+}
+
+double SimBackend::gripper_time(const std::string& agent, bool close) const {
+  const GripperSpec& g = arms_.at(agent).arm->spec().gripper;
+  return close ? g.close_time : g.open_time;
+}
+
+Eigen::Vector3d SimBackend::perceive(const PartState& p) {
+  const PartSpec* spec = scene_.part(p.id);
+  Eigen::Vector3d pos = spec->slots.at(p.place);
+  double sigma = scene_.perception.position_noise;
+  for (int i = 0; i < 3; ++i) pos[i] += sigma * gaussian();
+  return pos;
+}
+
+bool SimBackend::reaches(const std::string& agent, const std::string& part,
+                         const std::string& place) {
+  SimArm* a = arm(agent);
+  const PartSpec* p = scene_.part(part);
+  if (!a || !p || !p->slots.count(place)) return false;
+  return a->reaches(downward(above(p->slots.at(place), scene_.grasp_height)));
+}
+
+void SimBackend::init_world(const exec::Plan& plan) {
+  world_.parts.clear();
+  for (const PartSpec& spec : scene_.parts) {
+    PartState p;
+    p.id = spec.id;
+    p.place = spec.slots.begin()->first;
+    p.broken = faults_.broken.count(spec.id) > 0;
+    world_.parts[spec.id] = p;
+  }
+  for (const exec::Atom& a : plan.initial) {
+    const std::string& fact = plan.facts[static_cast<std::size_t>(a.fact)];
+    if (!fact.starts_with("position(") || !fact.ends_with(")")) continue;
+    PartState* p = world_.part(fact.substr(9, fact.size() - 10));
+    const std::string& place = plan.values[static_cast<std::size_t>(a.value)];
+    if (p && scene_.part(p->id)->slots.count(place)) p->place = place;
+  }
+  for (auto& [id, p] : world_.parts) p.origin = p.place;
+}
+
+std::string SimBackend::open(exec::EventLoop& loop, const exec::Plan& plan) {
+  loop_ = &loop;
+  plan_ = &plan;
+  for (const std::string& agent : plan.agents) {
+    if (!plan.is_human(plan.find_agent(agent)) && !arms_.count(agent)) {
+      return "sim: the plan's agent '" + agent + "' is not an arm of the scene";
+    }
+  }
+  init_world(plan);
+  for (const backends::ScriptedEvent& e : faults_.script.events) {
+    if (e.at < 0 || !e.on_start.empty()) continue;
+    exec::WorldEvent w = e.event;
+    if (!e.op.empty()) w.op = plan.find_op(e.op);
+    loop.post_at(to_micros(e.at), exec::world_event(std::move(w)));
+  }
+  for (const VacuumOpen& v : faults_.vacuum) {
+    if (v.at >= 0 && v.on_start.empty()) add_vacuum(v.arm, v.at, v.detected);
+  }
+  if (faults_.kill_at >= 0) {
+    loop.post_at(to_micros(faults_.kill_at), exec::backend_lost("sim: kill button pressed"));
+  }
+  return "";
+}
+
+void SimBackend::add_vacuum(const std::string& agent, double at, bool detected) {
+  auto it = arms_.find(agent);
+  if (it == arms_.end() || it->second.arm->spec().gripper.type != GripperType::vacuum) return;
+  auto& v = it->second.vacuum;
+  v.push_back({at, detected});
+  std::sort(v.begin(), v.end(),
+            [](const VacuumTime& a, const VacuumTime& b) { return a.at < b.at; });
+}
+
+void SimBackend::schedule_script_events(const exec::Operator& op, int attempt) {
+  for (const backends::ScriptedEvent& e : faults_.script.events) {
+    if (e.on_start.empty() || e.on_attempt != attempt || !backends::matches(e.on_start, op)) {
+      continue;
+    }
+    exec::WorldEvent w = e.event;
+    if (!e.op.empty()) w.op = plan_->find_op(e.op);
+    loop_->post_after(to_micros(e.delay), exec::world_event(std::move(w)));
+  }
+}
+
+void SimBackend::schedule_vacuum(const exec::Operator& op, int attempt) {
+  for (const VacuumOpen& v : faults_.vacuum) {
+    if (!v.on_start.empty() && listed(v.attempts, attempt) && backends::matches(v.on_start, op)) {
+      add_vacuum(v.arm, now_s() + v.delay, v.detected);
+    }
+  }
+}
+
+const backends::ScriptedFailure* SimBackend::scripted_failure(const exec::Operator& op,
+                                                              int attempt) const {
+  for (const backends::ScriptedFailure& f : faults_.script.failures) {
+    if (backends::matches(f.op, op) && listed(f.attempts, attempt)) return &f;
+  }
+  return nullptr;
+}
+
+void SimBackend::press_button(const std::string& agent, int op, double at) {
+  exec::WorldEvent w;
+  w.kind = exec::WorldKind::error_button;
+  w.agent = agent;
+  w.op = op;
+  loop_->post_at(to_micros(at), exec::world_event(std::move(w)));
+}
+
+void SimBackend::start(const exec::Operator& op, int attempt) {
+  schedule_script_events(op, attempt);
+  schedule_vacuum(op, attempt);
+  World before = world_;
+  Outcome out = perform(op);
+  if (const backends::ScriptedFailure* f = scripted_failure(op, attempt)) {
+    world_ = std::move(before);
+    if (f->hang) return;
+    if (f->after >= 0) out.duration = f->after;
+    out.reason = f->reason;
+  } else if (out.reason.empty()) {
+    apply_vacuum(op, out);
+  }
+  bool robot = !plan_->is_human(op.agents.empty() ? -1 : op.agents.front());
+  if (robot && out.reason.empty() && faults_.failure_probability > 0 &&
+      uniform() < faults_.failure_probability) {
+    world_ = std::move(before);
+    out.reason = "action-failed";
+  }
+  bool ok = out.reason.empty();
+  running_[op.id] =
+      loop_->post_after(to_micros(out.duration), exec::completion(op.id, attempt, ok, out.reason));
+}
+
+void SimBackend::cancel(int op, int) {
+  auto it = running_.find(op);
+  if (it == running_.end()) return;
+  loop_->cancel(it->second);
+  running_.erase(it);
+}
+
+void SimBackend::ask(const exec::AskPoint& ask) {
+  exec::WorldEvent w;
+  w.kind = exec::WorldKind::answer;
+  w.task = ask.task;
+  auto it = faults_.script.answers.find(ask.task);
+  w.value = it != faults_.script.answers.end() ? it->second : ask.chosen;
+  loop_->post_after(to_micros(faults_.script.answer_delay), exec::world_event(std::move(w)));
+}
+
+SimBackend::Outcome SimBackend::perform(const exec::Operator& op) {
+  if (op.name == "get") return get(op);
+  if (op.name == "hand_over") return hand_over(op);
+  if (op.name == "pass") return pass(op);
+  if (op.name == "hold") return hold(op);
+  if (op.name == "release") return release(op);
+  if (op.name == "take" || op.name == "orient" || op.name == "mount") {
+    return human_action(op, op.name);
+  }
+  Outcome out;
+  out.duration = static_cast<double>(op.duration) * 1e-6;
+  return out;
+}
+
+// --- vacuum --------------------------------------------------------------------------------
+
+void SimBackend::drop(const std::string& agent) {
+  PartState* p = world_.held_by(agent);
+  if (p) world_.put_on_slot(*p, p->origin);
+}
+
+void SimBackend::apply_vacuum(const exec::Operator& op, Outcome& out) {
+  for (const ArmUse& use : out.arms) check_arm_vacuum(op, use, out);
+}
+
+void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out) {
+  ArmState& s = arms_.at(use.agent);
+  double start = now_s();
+  if (s.idle_button.valid()) {
+    loop_->cancel(s.idle_button);  // the part is still held: the openings below decide
+    s.idle_button = {};
+  }
+  auto& v = s.vacuum;
+  while (!v.empty() && v.front().at < start) v.erase(v.begin());  // nothing was held then
+  if (v.empty()) return;
+  VacuumTime t = v.front();
+  double rel = t.at - start;
+  bool during = rel >= use.hold_from && rel <= use.hold_to && rel < out.duration;
+  if (!during && !(use.holds_after && rel >= out.duration)) return;
+  v.erase(v.begin());
+  PartState* p = world_.held_by(use.agent);
+  if (!p) return;
+  int grasp_op = p->grasp_op >= 0 ? p->grasp_op : op.id;
+  drop(use.agent);
+  if (during && t.detected) {
+    out.duration = rel;
+    out.reason = "grasp-lost";
+    return;
+  }
+  double at = t.at + scene_.human.notice_delay;
+  if (during) {
+    press_button(use.agent, grasp_op, at);
+  } else {
+    exec::WorldEvent w;
+    w.kind = exec::WorldKind::error_button;
+    w.agent = use.agent;
+    w.op = grasp_op;
+    s.idle_button = loop_->post_at(to_micros(at), exec::world_event(std::move(w)));
+  }
+}
+
+// --- robot operators -----------------------------------------------------------------------
+
+double SimBackend::put_back(SimArm& a, PartState& p) {
+  Eigen::Vector3d slot = scene_.part(p.id)->slots.at(p.origin);
+  Move m = a.move_to(downward(above(slot, scene_.grasp_height)));
+  world_.put_on_slot(p, p.origin);
+  return m.duration + gripper_time(a.spec().agent, false);
+}
+
+SimBackend::Outcome SimBackend::get(const exec::Operator& op) {
+  Outcome out;
+  std::string agent = param(op, 0);
+  SimArm* a = arm(agent);
+  PartState* p = world_.part(param(op, 1));
+  out.duration = scene_.perception.detect_time;
+  if (!a || !p || p->holder != Holder::slot) {
+    out.reason = "part-not-found";
+    return out;
+  }
+  if (PartState* other = world_.held_by(agent)) out.duration += put_back(*a, *other);
+  Eigen::Vector3d at = perceive(*p);
+  if (op.variant == "GrabLeft") at.y() += scene_.variant_offset;
+  if (op.variant == "GrabRight") at.y() -= scene_.variant_offset;
+  Eigen::Vector3d grasp = above(at, scene_.grasp_height);
+  for (const Eigen::Vector3d& target : {above(grasp, scene_.approach_height), grasp}) {
+    Move m = a->move_to(downward(target));
+    if (!m.ok) {
+      out.reason = "ik-failed";
+      return out;
+    }
+    out.duration += m.duration;
+  }
+  out.duration += gripper_time(agent, true);
+  double grasped = out.duration;
+  out.duration += a->move_to(downward(above(grasp, scene_.approach_height))).duration;
+  if (uniform() < a->spec().gripper.miss_probability) {
+    out.reason = "grasp-missed";
+    return out;
+  }
+  p->holder = Holder::arm;
+  p->by = agent;
+  p->grasp_arm = agent;
+  p->grasp_op = op.id;
+  out.arms.push_back({agent, grasped, out.duration, true});
+  return out;
+}
+
+SimBackend::Outcome SimBackend::hand_over(const exec::Operator& op) {
+  Outcome out;
+  std::string from = param(op, 0), to = param(op, 1);
+  SimArm* a = arm(from);
+  SimArm* b = arm(to);
+  PartState* p = world_.part(param(op, 2));
+  if (!a || !b || !p || p->holder != Holder::arm || p->by != from) {
+    out.reason = "not-holding";
+    return out;
+  }
+  const Pose* pa = scene_.pose("hand_over." + from);
+  const Pose* pb = scene_.pose("hand_over." + to);
+  if (!pa || !pb) {
+    out.reason = "no-pose";
+    return out;
+  }
+  Move ma = a->move_to(*pa);
+  Move mb = b->move_to(*pb);
+  if (!ma.ok || !mb.ok) {
+    out.reason = "ik-failed";
+    return out;
+  }
+  double meet = std::max(ma.duration, mb.duration);
+  double closed = meet + gripper_time(to, true);
+  out.duration = closed + gripper_time(from, false);
+  p->by = to;
+  out.arms.push_back({from, 0, closed, false});
+  out.arms.push_back({to, closed, out.duration, true});
+  return out;
+}
+
+SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
+  Outcome out;
+  std::string agent = param(op, 0);
+  SimArm* a = arm(agent);
+  PartState* p = world_.part(param(op, 2));
+  const Pose* target = scene_.pose("pass." + op.variant);
+  if (!target) target = scene_.pose("pass");
+  if (!a || !p || p->holder != Holder::arm || p->by != agent || !target) {
+    out.reason = a && target ? "not-holding" : "no-pose";
+    return out;
+  }
+  Move m = a->move_to(*target);
+  if (!m.ok) {
+    out.reason = "ik-failed";
+    out.duration = 0;
+    return out;
+  }
+  double pulled = m.duration + scene_.human.pull_delay;
+  exec::WorldEvent w;
+  w.kind = exec::WorldKind::force;
+  w.agent = agent;
+  w.value = "release";
+  loop_->post_after(to_micros(pulled), exec::world_event(std::move(w)));
+  out.duration = pulled + gripper_time(agent, false);
+  p->holder = Holder::human;
+  p->by = param(op, 1);
+  out.arms.push_back({agent, 0, pulled, false});
+  return out;
+}
+
+SimBackend::Outcome SimBackend::hold(const exec::Operator& op) {
+  Outcome out;
+  std::string agent = param(op, 0);
+  SimArm* a = arm(agent);
+  PartState* p = world_.part(param(op, 1));
+  const Pose* target = scene_.pose("hold." + op.variant);
+  if (!target) target = scene_.pose("hold");
+  if (!a || !p || p->holder != Holder::arm || p->by != agent || !target) {
+    out.reason = a && target ? "not-holding" : "no-pose";
+    return out;
+  }
+  Move m = a->move_to(*target);
+  if (!m.ok) {
+    out.reason = "ik-failed";
+    return out;
+  }
+  out.duration = m.duration;
+  p->held = true;
+  out.arms.push_back({agent, 0, out.duration, true});
+  return out;
+}
+
+SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
+  Outcome out;
+  std::string agent = param(op, 0);
+  SimArm* a = arm(agent);
+  PartState* p = world_.part(param(op, 1));
+  if (!a || !p || p->holder != Holder::arm || p->by != agent) {
+    out.reason = "not-holding";
+    return out;
+  }
+  const PartSpec* spec = scene_.part(p->id);
+  auto slot = spec->slots.find("workspace");
+  if (slot == spec->slots.end()) {
+    out.reason = "no-pose";
+    return out;
+  }
+  Eigen::Vector3d down = above(slot->second, scene_.grasp_height);
+  Move m = a->move_to(downward(down));
+  if (!m.ok) {
+    out.reason = "ik-failed";
+    return out;
+  }
+  double opened = m.duration + gripper_time(agent, false);
+  out.duration = opened + a->move_to(downward(above(down, scene_.approach_height))).duration;
+  world_.put_on_slot(*p, "workspace");
+  out.arms.push_back({agent, 0, opened, false});
+  return out;
+}
+
+// --- human ---------------------------------------------------------------------------------
+
+void SimBackend::notice_broken(const exec::Operator& op, const std::string& part) {
+  PartState* p = world_.part(part);
+  if (!p || !p->broken) return;
+  if (!p->grasp_arm.empty()) {
+    press_button(p->grasp_arm, p->grasp_op, now_s() + scene_.human.notice_delay);
+  }
+  // The person sets the broken part aside; a good one lies where the broken one started.
+  p->broken = false;
+  p->grasp_arm.clear();
+  p->grasp_op = -1;
+  world_.put_on_slot(*p, p->origin);
+  (void)op;
+}
+
+SimBackend::Outcome SimBackend::human_action(const exec::Operator& op, const std::string& action) {
+  Outcome out;
+  auto t = scene_.human.times.find(action);
+  out.duration =
+      t != scene_.human.times.end() ? t->second : static_cast<double>(op.duration) * 1e-6;
+  std::string human = param(op, 0);
+  PartState* p = world_.part(param(op, 1));
+  if (!p) return out;
+  if (action == "take") {
+    const PartSpec* spec = scene_.part(p->id);
+    double d =
+        p->holder == Holder::slot ? (spec->slots.at(p->place) - scene_.human.position).norm() : 1e9;
+    if (d > scene_.human.reach) {
+      out.reason = "out-of-reach";
+      return out;
+    }
+    p->holder = Holder::human;
+    p->by = human;
+  }
+  bool broken = p->broken;
+  notice_broken(op, p->id);
+  if (broken) return out;
+  if (action == "mount") {
+    p->holder = Holder::mounted;
+    p->by.clear();
+  }
+  return out;
+}
+
+// --- factory -------------------------------------------------------------------------------
+
+std::unique_ptr<exec::Backend> make_sim_backend(const std::string& faults_text, std::uint64_t seed,
+                                                std::string& error) {
+  auto faults = parse_sim_faults(faults_text, error);
+  if (!faults) return nullptr;
+  std::string scene_name = "stool";
+  auto j = nlohmann::json::parse(faults_text.empty() ? "{}" : faults_text, nullptr, false, true);
+  if (j.is_object() && j.contains("sim") && j["sim"].contains("scene")) {
+    scene_name = j["sim"]["scene"].get<std::string>();
+  }
+  auto scene = load_scene(resolve_scene(scene_name), error);
+  if (!scene) return nullptr;
+  try {
+    return std::make_unique<SimBackend>(std::move(*scene), std::move(*faults), seed);
+  } catch (const std::exception& e) {
+    error = std::string("sim: ") + e.what();
+    return nullptr;
+  }
+}
+
+}  // namespace coplan::sim

@@ -1,0 +1,110 @@
+// The Baxter simulator behind the executor's Backend interface (`--backend sim`). Each robot
+// operator becomes arm motions (IK seeded from the current joints, trapezoidal joint-space
+// trajectories within the velocity limits times the speed ratio) and gripper actions, so its
+// duration and failures (ik-failed, grasp-missed, grasp-lost) come from the robot. The human
+// takes, orients and mounts with the scene's action times, pulls parts out of the gripper
+// during a pass (force event) and presses an arm's error button when a part is broken or fell.
+// Everything runs on the loop's timers and one seeded generator, so virtual-clock runs are
+// deterministic.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/executor/backend.hpp"
+#include "runtime/sim/arm.hpp"
+#include "runtime/sim/faults.hpp"
+#include "runtime/sim/scene.hpp"
+#include "runtime/sim/world.hpp"
+
+namespace coplan::sim {
+
+using exec::Micros;
+
+class SimBackend : public exec::Backend {
+ public:
+  // Throws kinematics::UrdfError / KinematicsError when the robot description cannot be used.
+  SimBackend(Scene scene, SimFaults faults, std::uint64_t seed);
+
+  std::string name() const override { return "sim"; }
+  bool supports_virtual_clock() const override { return true; }
+  std::string open(exec::EventLoop& loop, const exec::Plan& plan) override;
+  void start(const exec::Operator& op, int attempt) override;
+  void cancel(int op, int attempt) override;
+  void ask(const exec::AskPoint& ask) override;
+
+  const Scene& scene() const { return scene_; }
+  const World& world() const { return world_; }
+  SimArm* arm(const std::string& agent);
+  // Whether `agent` can reach the part's slot at `place` (IK from the arm's current joints).
+  bool reaches(const std::string& agent, const std::string& part, const std::string& place);
+  // Perceived position of a part on its slot (marker pose with the scene's noise).
+  Eigen::Vector3d perceive(const PartState& p);
+
+ private:
+  // How an arm takes part in an operator: it holds a part during [hold_from, hold_to] seconds
+  // after the start, and still holds it at the end when `holds_after`.
+  struct ArmUse {
+    std::string agent;
+    double hold_from = 0, hold_to = 0;
+    bool holds_after = false;
+  };
+  struct Outcome {
+    double duration = 0;
+    std::string reason;  // empty: success
+    std::vector<ArmUse> arms;
+  };
+  struct VacuumTime {
+    double at = 0;  // s
+    bool detected = true;
+  };
+  struct ArmState {
+    std::unique_ptr<SimArm> arm;
+    std::vector<VacuumTime> vacuum;  // pending openings, sorted
+    exec::TimerId idle_button;       // error button for a part lost while idle
+  };
+
+  Outcome perform(const exec::Operator& op);
+  Outcome get(const exec::Operator& op);
+  Outcome hand_over(const exec::Operator& op);
+  Outcome pass(const exec::Operator& op);
+  Outcome hold(const exec::Operator& op);
+  Outcome release(const exec::Operator& op);
+  Outcome human_action(const exec::Operator& op, const std::string& action);
+  double put_back(SimArm& arm, PartState& p);
+  void notice_broken(const exec::Operator& op, const std::string& part);
+  void apply_vacuum(const exec::Operator& op, Outcome& out);
+  void check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out);
+  void drop(const std::string& agent);
+  void add_vacuum(const std::string& agent, double at, bool detected);
+  void schedule_script_events(const exec::Operator& op, int attempt);
+  void schedule_vacuum(const exec::Operator& op, int attempt);
+  const backends::ScriptedFailure* scripted_failure(const exec::Operator& op, int attempt) const;
+  void press_button(const std::string& agent, int op, double at);
+  void init_world(const exec::Plan& plan);
+  double gripper_time(const std::string& agent, bool close) const;
+  std::string param(const exec::Operator& op, std::size_t i) const;
+  double now_s() const;
+  double uniform();
+  double gaussian();
+
+  Scene scene_;
+  SimFaults faults_;
+  std::uint64_t rng_;
+  std::map<std::string, ArmState> arms_;
+  World world_;
+  exec::EventLoop* loop_ = nullptr;
+  const exec::Plan* plan_ = nullptr;
+  std::map<int, exec::TimerId> running_;
+};
+
+// The backend for `coplan run --backend sim`: the scene is named by the fault script's
+// "sim.scene" (a stdlib scene name or a path; default "stool"). Returns nullptr with `error`
+// set when the scene or the fault script is bad.
+std::unique_ptr<exec::Backend> make_sim_backend(const std::string& faults_text, std::uint64_t seed,
+                                                std::string& error);
+
+}  // namespace coplan::sim

@@ -1,0 +1,235 @@
+#include "runtime/sim/scene.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "runtime/kinematics/robot.hpp"
+
+namespace coplan::sim {
+
+using nlohmann::json;
+
+namespace {
+
+struct SceneError : std::runtime_error {
+  SceneError(const std::string& where, const std::string& what)
+      : std::runtime_error(where + ": " + what) {}
+};
+
+const json& need(const json& j, const char* key, const std::string& at) {
+  if (!j.is_object() || !j.contains(key))
+    throw SceneError(at, std::string("missing '") + key + "'");
+  return j[key];
+}
+
+double number(const json& j, const char* key, const std::string& at, double fallback) {
+  if (!j.contains(key)) return fallback;
+  if (!j[key].is_number()) throw SceneError(at + "." + key, "expected a number");
+  return j[key].get<double>();
+}
+
+double non_negative(const json& j, const char* key, const std::string& at, double fallback) {
+  double v = number(j, key, at, fallback);
+  if (v < 0) throw SceneError(at + "." + key, "expected a number >= 0");
+  return v;
+}
+
+std::string text(const json& j, const char* key, const std::string& at) {
+  const json& v = need(j, key, at);
+  if (!v.is_string()) throw SceneError(at + "." + key, "expected a string");
+  return v.get<std::string>();
+}
+
+Eigen::Vector3d vec3(const json& j, const std::string& at) {
+  if (!j.is_array() || j.size() != 3) throw SceneError(at, "expected [x, y, z]");
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) throw SceneError(at, "expected [x, y, z]");
+    v[i] = j[i].get<double>();
+  }
+  return v;
+}
+
+Pose read_pose(const json& j, const std::string& at) {
+  Eigen::Vector3d xyz = vec3(need(j, "xyz", at), at + ".xyz");
+  Eigen::Vector3d rpy =
+      j.contains("rpy") ? vec3(j["rpy"], at + ".rpy") : Eigen::Vector3d(M_PI, 0, 0);
+  return Pose::from_xyz_rpy(xyz, rpy);
+}
+
+GripperSpec read_gripper(const json& j, const std::string& at) {
+  GripperSpec g;
+  std::string type = text(j, "type", at);
+  if (type != "electric" && type != "vacuum") {
+    throw SceneError(at + ".type", "expected \"electric\" or \"vacuum\", got \"" + type + "\"");
+  }
+  g.type = type == "vacuum" ? GripperType::vacuum : GripperType::electric;
+  g.close_time = non_negative(j, "close_time", at, g.close_time);
+  g.open_time = non_negative(j, "open_time", at, g.open_time);
+  g.miss_probability = non_negative(j, "miss_probability", at, 0);
+  if (g.miss_probability > 1) throw SceneError(at + ".miss_probability", "expected 0..1");
+  return g;
+}
+
+ArmSpec read_arm(const json& j, const std::string& at) {
+  ArmSpec a;
+  a.agent = text(j, "agent", at);
+  a.side = text(j, "side", at);
+  if (!kinematics::parse_side(a.side)) {
+    throw SceneError(at + ".side", "expected \"left\" or \"right\", got \"" + a.side + "\"");
+  }
+  a.gripper = read_gripper(need(j, "gripper", at), at + ".gripper");
+  if (j.contains("home")) {
+    if (!j["home"].is_array() || j["home"].size() != 7) {
+      throw SceneError(at + ".home", "expected 7 joint positions");
+    }
+    for (const json& q : j["home"]) a.home.push_back(q.get<double>());
+  }
+  return a;
+}
+
+PartSpec read_part(const json& j, const std::string& at) {
+  PartSpec p;
+  p.id = text(j, "id", at);
+  const json& marker = need(j, "marker", at);
+  if (!marker.is_number_integer()) throw SceneError(at + ".marker", "expected an integer");
+  p.marker = marker.get<int>();
+  const json& slots = need(j, "slots", at);
+  if (!slots.is_object() || slots.empty()) throw SceneError(at + ".slots", "expected an object");
+  for (auto& [place, v] : slots.items()) p.slots[place] = vec3(v, at + ".slots." + place);
+  return p;
+}
+
+HumanSpec read_human(const json& j, const std::string& at) {
+  HumanSpec h;
+  if (j.contains("agent")) h.agent = text(j, "agent", at);
+  if (j.contains("position")) h.position = vec3(j["position"], at + ".position");
+  h.reach = non_negative(j, "reach", at, h.reach);
+  h.pull_delay = non_negative(j, "pull_delay", at, h.pull_delay);
+  h.notice_delay = non_negative(j, "notice_delay", at, h.notice_delay);
+  if (j.contains("times")) {
+    for (auto& [name, v] : j["times"].items()) {
+      if (!v.is_number() || v.get<double>() < 0) {
+        throw SceneError(at + ".times." + name, "expected a number >= 0");
+      }
+      h.times[name] = v.get<double>();
+    }
+  }
+  return h;
+}
+
+template <typename T, typename Read>
+std::vector<T> read_list(const json& j, const char* key, Read read) {
+  const json& a = need(j, key, "scene");
+  if (!a.is_array() || a.empty()) throw SceneError(key, "expected a non-empty list");
+  std::vector<T> out;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    out.push_back(read(a[i], std::string(key) + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+void check_unique(const Scene& s) {
+  std::set<std::string> ids, agents;
+  std::set<int> markers;
+  for (std::size_t i = 0; i < s.parts.size(); ++i) {
+    std::string at = "parts[" + std::to_string(i) + "]";
+    if (!ids.insert(s.parts[i].id).second) throw SceneError(at + ".id", "duplicate part id");
+    if (!markers.insert(s.parts[i].marker).second)
+      throw SceneError(at + ".marker", "duplicate marker");
+  }
+  for (std::size_t i = 0; i < s.arms.size(); ++i) {
+    if (!agents.insert(s.arms[i].agent).second) {
+      throw SceneError("arms[" + std::to_string(i) + "].agent", "duplicate arm agent");
+    }
+  }
+}
+
+Scene read_scene(const json& j) {
+  if (!j.is_object()) throw SceneError("scene", "expected an object");
+  Scene s;
+  if (j.contains("robot")) s.robot = text(j, "robot", "scene");
+  s.speed_ratio = number(j, "speed_ratio", "scene", s.speed_ratio);
+  if (s.speed_ratio <= 0 || s.speed_ratio > 1) throw SceneError("speed_ratio", "expected (0, 1]");
+  s.approach_height = non_negative(j, "approach_height", "scene", s.approach_height);
+  s.grasp_height = non_negative(j, "grasp_height", "scene", s.grasp_height);
+  s.variant_offset = non_negative(j, "variant_offset", "scene", s.variant_offset);
+  s.arms = read_list<ArmSpec>(j, "arms", read_arm);
+  s.parts = read_list<PartSpec>(j, "parts", read_part);
+  if (j.contains("poses")) {
+    for (auto& [name, v] : j["poses"].items()) s.poses[name] = read_pose(v, "poses." + name);
+  }
+  if (j.contains("human")) s.human = read_human(j["human"], "human");
+  if (j.contains("perception")) {
+    const json& p = j["perception"];
+    s.perception.position_noise = non_negative(p, "position_noise", "perception", 0.002);
+    s.perception.detect_time = non_negative(p, "detect_time", "perception", 0.2);
+  }
+  check_unique(s);
+  return s;
+}
+
+}  // namespace
+
+const ArmSpec* Scene::arm(std::string_view agent) const {
+  for (const ArmSpec& a : arms) {
+    if (a.agent == agent) return &a;
+  }
+  return nullptr;
+}
+
+const PartSpec* Scene::part(std::string_view id) const {
+  for (const PartSpec& p : parts) {
+    if (p.id == id) return &p;
+  }
+  return nullptr;
+}
+
+const Pose* Scene::pose(std::string_view name) const {
+  auto it = poses.find(std::string(name));
+  return it == poses.end() ? nullptr : &it->second;
+}
+
+std::optional<Scene> parse_scene(std::string_view text, std::string& error) {
+  json j = json::parse(text, nullptr, false, true);
+  if (j.is_discarded()) {
+    error = "scene: not valid JSON";
+    return std::nullopt;
+  }
+  try {
+    return read_scene(j);
+  } catch (const std::exception& e) {
+    error = e.what();
+    return std::nullopt;
+  }
+}
+
+std::optional<Scene> load_scene(const std::string& path, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = path + ": cannot read";
+    return std::nullopt;
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  auto scene = parse_scene(buffer.str(), error);
+  if (!scene) error = path + ": " + error;
+  return scene;
+}
+
+std::string resolve_scene(const std::string& name) {
+  bool is_path = name.find('/') != std::string::npos || name.ends_with(".json");
+  if (is_path) return name;
+  auto stdlib = kinematics::find_stdlib();
+  if (!stdlib) return name;
+  return (*stdlib / "scenes" / (name + ".json")).string();
+}
+
+Pose downward(const Eigen::Vector3d& position) {
+  return Pose::from_xyz_rpy(position, Eigen::Vector3d(M_PI, 0, 0));
+}
+
+}  // namespace coplan::sim
