@@ -1,0 +1,7 @@
+# Execution backends behind the executor's Backend interface: scripted (fault scripts) and
+# process (an external program speaking newline-delimited JSON).
+file(GLOB COPLAN_BACKENDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(coplan_backends STATIC ${COPLAN_BACKENDS_SOURCES})
+target_include_directories(coplan_backends PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(coplan_backends PUBLIC coplan_executor nlohmann_json::nlohmann_json)
+set_property(GLOBAL APPEND PROPERTY COPLAN_LIBRARIES coplan_backends)

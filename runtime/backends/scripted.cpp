@@ -1,0 +1,103 @@
+#include "runtime/backends/scripted.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace coplan::backends {
+
+bool matches(const std::string& pattern, const exec::Operator& op) {
+  return pattern == "*" || pattern == op.label || pattern == op.name ||
+         pattern == std::to_string(op.id);
+}
+
+namespace {
+
+Micros to_micros(double seconds) {
+  return static_cast<Micros>(std::llround(seconds * 1e6));
+}
+
+}  // namespace
+
+ScriptedBackend::ScriptedBackend(FaultScript script, std::uint64_t seed)
+    : script_(std::move(script)), rng_(seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL) {}
+
+double ScriptedBackend::uniform() {
+  // splitmix64: the same numbers on every platform.
+  std::uint64_t z = (rng_ += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+std::string ScriptedBackend::open(exec::EventLoop& loop, const exec::Plan& plan) {
+  loop_ = &loop;
+  plan_ = &plan;
+  for (const ScriptedEvent& e : script_.events) {
+    if (e.at >= 0 && e.on_start.empty()) schedule(e, to_micros(e.at));
+  }
+  return "";
+}
+
+void ScriptedBackend::schedule(const ScriptedEvent& e, Micros at) {
+  exec::WorldEvent w = e.event;
+  if (!e.op.empty()) w.op = plan_->find_op(e.op);
+  loop_->post_at(at, exec::world_event(std::move(w)));
+}
+
+Micros ScriptedBackend::duration_of(const exec::Operator& op) {
+  Micros d = op.duration;
+  if (auto it = script_.durations.find(op.label); it != script_.durations.end()) {
+    d = to_micros(it->second);
+  } else if (auto by_name = script_.durations.find(op.name); by_name != script_.durations.end()) {
+    d = to_micros(by_name->second);
+  }
+  if (script_.jitter > 0) {
+    double f = 1.0 + script_.jitter * (2.0 * uniform() - 1.0);
+    d = static_cast<Micros>(std::llround(static_cast<double>(d) * f));
+  }
+  return std::max<Micros>(d, 0);
+}
+
+const ScriptedFailure* ScriptedBackend::failure_for(const exec::Operator& op, int attempt) const {
+  for (const ScriptedFailure& f : script_.failures) {
+    if (!matches(f.op, op)) continue;
+    if (f.attempts.empty() ||
+        std::find(f.attempts.begin(), f.attempts.end(), attempt) != f.attempts.end()) {
+      return &f;
+    }
+  }
+  return nullptr;
+}
+
+void ScriptedBackend::start(const exec::Operator& op, int attempt) {
+  Micros now = loop_->now();
+  for (const ScriptedEvent& e : script_.events) {
+    if (!e.on_start.empty() && e.on_attempt == attempt && matches(e.on_start, op)) {
+      schedule(e, now + to_micros(e.delay));
+    }
+  }
+  Micros d = duration_of(op);
+  const ScriptedFailure* f = failure_for(op, attempt);
+  if (!f) {
+    loop_->post_at(now + d, exec::completion(op.id, attempt, true));
+  } else if (!f->hang) {
+    Micros at = f->after >= 0 ? to_micros(f->after) : d;
+    loop_->post_at(now + at, exec::completion(op.id, attempt, false, f->reason));
+  }
+}
+
+void ScriptedBackend::cancel(int, int) {
+  ++cancelled_;
+}
+
+void ScriptedBackend::ask(const exec::AskPoint& ask) {
+  exec::WorldEvent w;
+  w.kind = exec::WorldKind::answer;
+  w.task = ask.task;
+  auto it = script_.answers.find(ask.task);
+  w.value = it != script_.answers.end() ? it->second : ask.chosen;
+  loop_->post_after(to_micros(script_.answer_delay), exec::world_event(std::move(w)));
+}
+
+}  // namespace coplan::backends

@@ -1,0 +1,138 @@
+#include "runtime/backends/session.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "runtime/backends/process.hpp"
+#include "runtime/backends/scripted.hpp"
+#include "runtime/bn/model_file.hpp"
+#include "runtime/bn/paper_models.hpp"
+
+namespace coplan::backends {
+
+using nlohmann::json;
+
+namespace {
+
+std::string clock_name(exec::ClockMode c) {
+  return c == exec::ClockMode::virtual_time ? "virtual" : "real";
+}
+
+json options_json(const exec::ExecutorOptions& o) {
+  return {{"timeout_factor", o.timeout_factor},
+          {"min_timeout_us", o.min_timeout},
+          {"max_attempts", o.max_attempts},
+          {"on_exhausted", o.on_exhausted == exec::OnExhausted::replan ? "replan" : "fail"}};
+}
+
+std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& error) {
+  if (c.backend == "scripted") {
+    FaultScript script;
+    if (!c.faults_text.empty()) {
+      auto parsed = parse_fault_script(c.faults_text, error);
+      if (!parsed) return nullptr;
+      script = *parsed;
+    }
+    return std::make_unique<ScriptedBackend>(script, c.seed);
+  }
+  if (c.backend == "process") {
+    if (c.process_command.empty()) {
+      error = "the process backend needs a command (--process CMD)";
+      return nullptr;
+    }
+    return std::make_unique<ProcessBackend>(c.process_command);
+  }
+  error = "unknown backend '" + c.backend + "' (scripted, process)";
+  return nullptr;
+}
+
+void load_models(exec::PreferenceLearner& prefs, const std::string& dir) {
+  for (bn::Network net : {bn::human_affordance_model(), bn::robot_affordance_model()}) {
+    std::string path;
+    if (!dir.empty()) {
+      path = (std::filesystem::path(dir) / (net.name() + ".json")).string();
+      if (std::filesystem::exists(path)) (void)bn::load_model(net, path);
+    }
+    prefs.add(std::move(net), path);
+  }
+}
+
+}  // namespace
+
+std::string config_line(const RunConfig& c) {
+  json plan = json::parse(c.plan_text, nullptr, false);
+  json faults =
+      c.faults_text.empty() ? json(nullptr) : json::parse(c.faults_text, nullptr, false, true);
+  json j = {{"t", 0},
+            {"event", "run"},
+            {"backend", c.backend},
+            {"process", c.process_command},
+            {"seed", c.seed},
+            {"clock", clock_name(c.clock)},
+            {"options", options_json(c.options)},
+            {"models", c.models_dir},
+            {"plan", plan},
+            {"faults", faults}};
+  return j.dump() + "\n";
+}
+
+std::optional<RunConfig> config_from_line(const std::string& line, std::string& error) {
+  json j = json::parse(line, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("event", "") != "run") {
+    error = "the first line is not a run header";
+    return std::nullopt;
+  }
+  try {
+    RunConfig c;
+    c.backend = j.at("backend").get<std::string>();
+    c.process_command = j.value("process", "");
+    c.seed = j.at("seed").get<std::uint64_t>();
+    c.clock = j.at("clock") == "real" ? exec::ClockMode::real_time : exec::ClockMode::virtual_time;
+    const json& o = j.at("options");
+    c.options.timeout_factor = o.at("timeout_factor").get<double>();
+    c.options.min_timeout = o.at("min_timeout_us").get<exec::Micros>();
+    c.options.max_attempts = o.at("max_attempts").get<int>();
+    c.options.on_exhausted =
+        o.at("on_exhausted") == "replan" ? exec::OnExhausted::replan : exec::OnExhausted::fail;
+    c.models_dir = j.value("models", "");
+    c.plan_text = j.at("plan").dump();
+    c.faults_text = j.at("faults").is_null() ? "" : j.at("faults").dump();
+    return c;
+  } catch (const std::exception& e) {
+    error = std::string("bad run header: ") + e.what();
+    return std::nullopt;
+  }
+}
+
+SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
+                          const std::function<void(exec::Executor*)>& on_executor) {
+  SessionResult out;
+  auto plan = exec::parse_plan(config.plan_text, out.error);
+  if (!plan) return out;
+  auto backend = make_backend(config, out.error);
+  if (!backend) return out;
+  if (config.clock == exec::ClockMode::virtual_time && !backend->supports_virtual_clock()) {
+    out.error = "the " + backend->name() + " backend needs the real clock (--clock real)";
+    return out;
+  }
+  exec::EventLoop loop(config.clock);
+  out.error = backend->open(loop, *plan);
+  if (!out.error.empty()) return out;
+  exec::Trace trace;
+  exec::PreferenceLearner prefs;
+  load_models(prefs, config.models_dir);
+  {
+    exec::Executor executor(*plan, *backend, loop, trace, config.options);
+    executor.set_replanner(replanner);
+    executor.set_preferences(&prefs);
+    if (on_executor) on_executor(&executor);
+    out.run = executor.run();
+    if (on_executor) on_executor(nullptr);
+  }
+  backend->close();
+  out.trace = config_line(config) + trace.text();
+  return out;
+}
+
+}  // namespace coplan::backends

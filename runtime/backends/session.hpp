@@ -1,0 +1,41 @@
+// One run of a plan as `coplan run` and `coplan replay` perform it: builds the event loop, the
+// backend and the executor from a RunConfig, and records the configuration (with the plan and
+// fault script texts) as the first trace line so that the trace can be replayed.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "runtime/executor/executor.hpp"
+
+namespace coplan::backends {
+
+struct RunConfig {
+  std::string plan_text;    // plan-graph JSON
+  std::string faults_text;  // fault script JSON ("" = none)
+  std::string backend = "scripted";
+  std::string process_command;  // process backend: shell command
+  std::uint64_t seed = 1;
+  exec::ClockMode clock = exec::ClockMode::virtual_time;
+  exec::ExecutorOptions options;
+  std::string models_dir;  // preference models: DIR/human.json, DIR/robot.json ("" = in memory)
+};
+
+struct SessionResult {
+  std::string error;  // set when the run could not start (bad plan, backend)
+  exec::RunResult run;
+  std::string trace;
+};
+
+// The first trace line for a configuration, and back.
+std::string config_line(const RunConfig& config);
+std::optional<RunConfig> config_from_line(const std::string& line, std::string& error);
+
+// Runs to the end. `on_executor` is called with the executor before it runs (e.g. to let a
+// signal handler stop it) and with nullptr afterwards.
+SessionResult run_session(const RunConfig& config, exec::Replanner* replanner = nullptr,
+                          const std::function<void(exec::Executor*)>& on_executor = {});
+
+}  // namespace coplan::backends

@@ -1,0 +1,34 @@
+// The interface between the executor and whatever performs the operators (docs/backends.md).
+//
+// The executor calls start/cancel/ask from its own thread. A backend reports back only by
+// posting events on the EventLoop it was opened with (from any thread): a completion for every
+// started (op, attempt) -- success, or failure with a reason code such as "ik-failed",
+// "grasp-lost", "killed" -- and world events from its channels (error buttons, force
+// interaction, preference feedback, answers). Completions for an attempt that is no longer
+// running (cancelled, timed out) are ignored by the executor, so cancel may be best effort.
+#pragma once
+
+#include <string>
+
+#include "runtime/executor/event_loop.hpp"
+#include "runtime/executor/plan.hpp"
+
+namespace coplan::exec {
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::string name() const = 0;
+  // Whether the backend runs on the loop's timers only (then the virtual clock may be used).
+  virtual bool supports_virtual_clock() const { return false; }
+  // Called once before the run. Returns an error message, or "" when ready.
+  virtual std::string open(EventLoop& loop, const Plan& plan) = 0;
+  virtual void start(const Operator& op, int attempt) = 0;
+  virtual void cancel(int op, int attempt) = 0;
+  // Asks the human at an ask point; the answer comes back as a WorldKind::answer event.
+  virtual void ask(const AskPoint& ask) = 0;
+  // Called once after the run (also after an interruption).
+  virtual void close() {}
+};
+
+}  // namespace coplan::exec

@@ -1,0 +1,626 @@
+#include "runtime/executor/executor.hpp"
+
+#include <algorithm>
+
+namespace coplan::exec {
+
+std::string to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::completed:
+      return "completed";
+    case RunStatus::failed:
+      return "failed";
+    case RunStatus::interrupted:
+      return "interrupted";
+  }
+  return "?";
+}
+
+Executor::Executor(Plan plan, Backend& backend, EventLoop& loop, Trace& trace,
+                   ExecutorOptions options)
+    : plan_(std::move(plan)), backend_(backend), loop_(loop), trace_(trace), options_(options) {
+  std::size_t agents = plan_.agents.size();
+  agent_op_.assign(agents, -1);
+  agent_busy_.assign(agents, 0);
+  claimed_.assign(agents, 0);
+  asks_.assign(plan_.asks.size(), AskPhase::open);
+  for (const Operator& o : plan_.ops) {
+    add_op_state(o);
+    pending_.push_back(o.id);
+  }
+  state_.assign(plan_.facts.size(), plan_.false_value());
+  writer_.assign(plan_.facts.size(), -1);
+  for (const Atom& a : plan_.initial) state_[static_cast<std::size_t>(a.fact)] = a.value;
+}
+
+void Executor::add_op_state(const Operator& o) {
+  OpState s;
+  for (std::size_t k = 0; k < plan_.asks.size() && s.ask < 0; ++k) {
+    if (std::find(o.path.begin(), o.path.end(), plan_.asks[k].task) != o.path.end()) {
+      s.ask = static_cast<int>(k);
+    }
+  }
+  ops_.push_back(std::move(s));
+}
+
+void Executor::stop() {
+  Event e;
+  e.kind = EventKind::stop;
+  loop_.post(std::move(e));
+}
+
+int Executor::max_attempts(int id) const {
+  return options_.max_attempts > 0 ? options_.max_attempts : op(id).attempts;
+}
+
+std::vector<std::string> Executor::agent_names(const Operator& o) const {
+  std::vector<std::string> out;
+  for (int a : o.agents) out.push_back(plan_.agents[static_cast<std::size_t>(a)]);
+  return out;
+}
+
+RunResult Executor::run() {
+  trace_.add(line("plan_loaded")
+                 .num("operators", static_cast<std::int64_t>(plan_.ops.size()))
+                 .strs("agents", plan_.agents));
+  dispatch();
+  while (!finished_) {
+    if (pending_.empty() && running_ == 0 && asks_waiting_ == 0) break;
+    if (running_ == 0 && asks_waiting_ == 0 && !loop_.has_timers()) {
+      fail_plan(blocked_report());
+      break;
+    }
+    std::optional<Event> event = loop_.next();
+    if (!event) {
+      fail_plan(blocked_report());
+      break;
+    }
+    handle(*event);
+    if (!finished_) dispatch();
+  }
+  finish_summary(result_);
+  return result_;
+}
+
+// --- dispatch (Fig. 3 steps 2-5, 8) -----------------------------------------------------------
+
+void Executor::dispatch() {
+  std::fill(claimed_.begin(), claimed_.end(), 0);
+  std::size_t blocked = 0;
+  for (int op_on : agent_op_) blocked += op_on >= 0;
+  std::size_t agents = agent_op_.size();
+  for (std::size_t i = 0; i < pending_.size() && blocked < agents;) {
+    int id = pending_[i];
+    const Operator& o = op(id);
+    if (ready(o)) {
+      pending_.erase(pending_.begin() + static_cast<std::ptrdiff_t>(i));
+      start(id);
+      blocked += o.agents.size();
+      continue;
+    }
+    for (int a : o.agents) {
+      auto ai = static_cast<std::size_t>(a);
+      if (!claimed_[ai] && agent_op_[ai] < 0) ++blocked;
+      claimed_[ai] = 1;
+    }
+    ++i;
+  }
+}
+
+bool Executor::ready(const Operator& o) {
+  for (int a : o.agents) {
+    auto ai = static_cast<std::size_t>(a);
+    if (agent_op_[ai] >= 0 || claimed_[ai]) return false;
+  }
+  for (int d : o.deps) {
+    if (st(d).phase != Phase::done && st(d).phase != Phase::dropped) return false;
+  }
+  if (!preconditions_hold(o)) return false;
+  return gate_on_ask(o);
+}
+
+bool Executor::preconditions_hold(const Operator& o) const {
+  for (const Atom& a : o.pre) {
+    auto f = static_cast<std::size_t>(a.fact);
+    int value = f < state_.size() ? state_[f] : plan_.false_value();
+    if (value != a.value) return false;
+  }
+  return true;
+}
+
+bool Executor::gate_on_ask(const Operator& o) {
+  int k = st(o.id).ask;
+  if (k < 0) return true;
+  AskPhase& phase = asks_[static_cast<std::size_t>(k)];
+  if (phase == AskPhase::answered) return true;
+  if (phase == AskPhase::open) {
+    const AskPoint& ask = plan_.asks[static_cast<std::size_t>(k)];
+    phase = AskPhase::waiting;
+    ++asks_waiting_;
+    trace_.add(line("ask")
+                   .str("task", ask.task)
+                   .str("network", ask.network)
+                   .str("node", ask.node)
+                   .str("chosen", ask.chosen));
+    backend_.ask(ask);
+  }
+  return false;
+}
+
+void Executor::start(int id) {
+  const Operator& o = op(id);
+  OpState& s = st(id);
+  s.phase = Phase::running;
+  ++s.attempt;
+  ++result_.summary.attempts;
+  s.started = loop_.now();
+  s.tainted = false;
+  s.supporters.clear();
+  for (const Atom& a : o.pre) {
+    int w = writer_[static_cast<std::size_t>(a.fact)];
+    if (w >= 0 && std::find(s.supporters.begin(), s.supporters.end(), w) == s.supporters.end()) {
+      s.supporters.push_back(w);
+    }
+  }
+  ++running_;
+  auto names = agent_names(o);
+  trace_.add(line("operator_started")
+                 .num("op", id)
+                 .str("label", o.label)
+                 .strs("agents", names)
+                 .num("attempt", s.attempt));
+  for (int a : o.agents) {
+    agent_op_[static_cast<std::size_t>(a)] = id;
+    trace_.add(
+        line("agent_busy").str("agent", plan_.agents[static_cast<std::size_t>(a)]).num("op", id));
+  }
+  auto timeout = static_cast<Micros>(static_cast<double>(o.duration) * options_.timeout_factor);
+  Event e;
+  e.kind = EventKind::timeout;
+  e.op = id;
+  e.attempt = s.attempt;
+  s.timeout = loop_.post_after(std::max(timeout, options_.min_timeout), std::move(e));
+  backend_.start(o, s.attempt);
+}
+
+// --- events (steps 5-7) -----------------------------------------------------------------------
+
+void Executor::handle(const Event& event) {
+  switch (event.kind) {
+    case EventKind::completed:
+      on_completed(event);
+      break;
+    case EventKind::timeout:
+      on_timeout(event);
+      break;
+    case EventKind::world:
+      on_world(event.world);
+      break;
+    case EventKind::backend_lost:
+      on_backend_lost(event.reason);
+      break;
+    case EventKind::stop:
+      trace_.add(line("stop_requested"));
+      cancel_running("interrupted");
+      finished_ = true;
+      result_.status = RunStatus::interrupted;
+      result_.report = "interrupted";
+      break;
+  }
+}
+
+void Executor::on_completed(const Event& e) {
+  if (e.op < 0 || e.op >= static_cast<int>(ops_.size())) return;
+  const OpState& s = st(e.op);
+  if (s.phase != Phase::running || s.attempt != e.attempt) return;
+  end_running(e.op);
+  if (e.ok) {
+    succeeded(e.op);
+  } else {
+    failed(e.op, e.reason.empty() ? "failed" : e.reason);
+  }
+}
+
+void Executor::on_timeout(const Event& e) {
+  const OpState& s = st(e.op);
+  if (s.phase != Phase::running || s.attempt != e.attempt) return;
+  backend_.cancel(e.op, e.attempt);
+  end_running(e.op);
+  failed(e.op, "timeout");
+}
+
+void Executor::end_running(int id) {
+  OpState& s = st(id);
+  loop_.cancel(s.timeout);
+  s.timeout = TimerId{};
+  s.phase = Phase::pending;
+  --running_;
+  Micros now = loop_.now();
+  for (int a : op(id).agents) {
+    auto ai = static_cast<std::size_t>(a);
+    agent_op_[ai] = -1;
+    agent_busy_[ai] += now - s.started;
+    trace_.add(line("agent_free").str("agent", plan_.agents[ai]));
+  }
+}
+
+void Executor::succeeded(int id) {
+  OpState& s = st(id);
+  if (s.tainted) {
+    trace_.add(line("operator_retracted")
+                   .num("op", id)
+                   .str("label", op(id).label)
+                   .num("cause", s.cause)
+                   .str("why", "relied on a retracted operator"));
+    ++result_.summary.retractions;
+    insert_after_cause(id, s.cause);
+    return;
+  }
+  s.phase = Phase::done;
+  done_order_.push_back(id);
+  trace_.add(line("operator_succeeded")
+                 .num("op", id)
+                 .str("label", op(id).label)
+                 .num("attempt", s.attempt));
+  apply_effects(id);
+}
+
+void Executor::failed(int id, const std::string& reason) {
+  OpState& s = st(id);
+  ++s.failures;
+  ++result_.summary.failures;
+  s.reasons.push_back(reason);
+  trace_.add(line("operator_failed")
+                 .num("op", id)
+                 .str("label", op(id).label)
+                 .num("attempt", s.attempt)
+                 .str("reason", reason)
+                 .num("failures", s.failures)
+                 .num("max_attempts", max_attempts(id)));
+  if (s.failures < max_attempts(id)) {
+    reschedule(id);
+  } else {
+    exhausted(id);
+  }
+}
+
+void Executor::reschedule(int id) {
+  st(id).phase = Phase::pending;
+  pending_.insert(pending_.begin(), id);
+  trace_.add(
+      line("operator_rescheduled").num("op", id).str("label", op(id).label).num("position", 0));
+}
+
+void Executor::exhausted(int id) {
+  const std::string& reason = st(id).reasons.back();
+  if (options_.on_exhausted == OnExhausted::replan && try_replan(id, reason)) return;
+  const Operator& o = op(id);
+  std::string report = "operator " + std::to_string(id) + " " + o.label + " on ";
+  auto names = agent_names(o);
+  for (std::size_t i = 0; i < names.size(); ++i) report += (i ? "+" : "") + names[i];
+  report += " failed " + std::to_string(st(id).failures) + " of " +
+            std::to_string(max_attempts(id)) + " attempts (";
+  for (std::size_t i = 0; i < st(id).reasons.size(); ++i) {
+    report += (i ? ", " : "") + st(id).reasons[i];
+  }
+  fail_plan(report + ")");
+}
+
+// --- replanning -------------------------------------------------------------------------------
+
+bool Executor::try_replan(int id, const std::string& reason) {
+  if (!replanner_ || result_.summary.replans >= options_.max_replans) return false;
+  ReplanRequest request{plan_, id, state_, pending_, op(id).path, reason};
+  if (!request.subtask.empty()) request.subtask.pop_back();
+  std::optional<Replacement> r = replanner_->replan(request);
+  if (!r) {
+    trace_.add(line("replan_failed").num("op", id).str("label", op(id).label));
+    return false;
+  }
+  st(id).phase = Phase::dropped;
+  pending_.erase(std::remove(pending_.begin(), pending_.end(), id), pending_.end());
+  ++result_.summary.replans;
+  trace_.add(line("replanned")
+                 .num("op", id)
+                 .str("label", op(id).label)
+                 .strs("subtask", request.subtask)
+                 .num("dropped", static_cast<std::int64_t>(r->drop.size()))
+                 .num("added", static_cast<std::int64_t>(r->add.size())));
+  apply_replacement(std::move(*r));
+  return true;
+}
+
+void Executor::apply_replacement(Replacement r) {
+  for (int d : r.drop) {
+    if (d < 0 || d >= static_cast<int>(ops_.size()) || st(d).phase != Phase::pending) continue;
+    st(d).phase = Phase::dropped;
+    pending_.erase(std::remove(pending_.begin(), pending_.end(), d), pending_.end());
+    trace_.add(line("operator_dropped").num("op", d).str("label", op(d).label));
+  }
+  std::vector<int> added;
+  for (Operator& o : r.add) {
+    o.id = static_cast<int>(plan_.ops.size());
+    if (o.label.empty()) o.label = make_label(o.name, o.params);
+    plan_.ops.push_back(o);
+    add_op_state(plan_.ops.back());
+    added.push_back(o.id);
+    trace_.add(line("operator_added")
+                   .num("op", o.id)
+                   .str("label", o.label)
+                   .strs("agents", agent_names(o)));
+  }
+  pending_.insert(pending_.begin(), added.begin(), added.end());
+  state_.resize(plan_.facts.size(), plan_.false_value());
+  writer_.resize(plan_.facts.size(), -1);
+}
+
+// --- world state ------------------------------------------------------------------------------
+
+void Executor::apply_effects(int id) {
+  for (const Atom& a : op(id).effects) set_fact(a.fact, a.value, id, -1);
+}
+
+void Executor::set_fact(int fact, int value, int writer, int cause) {
+  auto f = static_cast<std::size_t>(fact);
+  if (f >= state_.size()) {
+    state_.resize(f + 1, plan_.false_value());
+    writer_.resize(f + 1, -1);
+  }
+  writer_[f] = writer;
+  if (state_[f] == value) return;
+  state_[f] = value;
+  TraceLine l = line("world");
+  l.str("fact", plan_.facts[f]).str("value", plan_.values[static_cast<std::size_t>(value)]);
+  if (cause >= 0) {
+    l.num("retracted_by", cause);
+  } else {
+    l.num("op", writer);
+  }
+  trace_.add(std::move(l));
+}
+
+// --- late failures (an operator that succeeded is reported wrong) ----------------------------
+
+void Executor::on_error_button(const WorldEvent& w) {
+  int agent = plan_.find_agent(w.agent);
+  int target = w.op;
+  if (target < 0 && agent >= 0) target = running_on(agent);
+  if (target < 0 && agent >= 0) target = last_done_by(agent);
+  TraceLine l = line("error_button");
+  l.str("agent", w.agent).num("op", target);
+  trace_.add(std::move(l));
+  if (target < 0 || target >= static_cast<int>(ops_.size())) return;
+  if (st(target).phase == Phase::running) {
+    backend_.cancel(target, st(target).attempt);
+    end_running(target);
+    failed(target, "human-error");
+  } else if (st(target).phase == Phase::done) {
+    late_failure(target);
+  }
+}
+
+int Executor::running_on(int agent) const {
+  return agent_op_[static_cast<std::size_t>(agent)];
+}
+
+int Executor::last_done_by(int agent) const {
+  for (auto it = done_order_.rbegin(); it != done_order_.rend(); ++it) {
+    const auto& agents = op(*it).agents;
+    if (std::find(agents.begin(), agents.end(), agent) != agents.end()) return *it;
+  }
+  return -1;
+}
+
+std::vector<int> Executor::dependents_of(int id) const {
+  std::vector<int> group{id};
+  auto in_group = [&](int x) { return std::find(group.begin(), group.end(), x) != group.end(); };
+  auto it = std::find(done_order_.begin(), done_order_.end(), id);
+  for (++it; it < done_order_.end(); ++it) {
+    const auto& sup = st(*it).supporters;
+    if (std::any_of(sup.begin(), sup.end(), in_group)) group.push_back(*it);
+  }
+  return group;
+}
+
+void Executor::late_failure(int id) {
+  std::vector<int> group = dependents_of(id);
+  auto in_group = [&](int x) { return std::find(group.begin(), group.end(), x) != group.end(); };
+  for (int r : group) {
+    st(r).phase = Phase::pending;
+    st(r).cause = r == id ? -1 : id;
+    ++result_.summary.retractions;
+    trace_.add(line("operator_retracted")
+                   .num("op", r)
+                   .str("label", op(r).label)
+                   .num("cause", id)
+                   .str("why", r == id ? "reported wrong" : "relied on a retracted operator"));
+  }
+  for (std::size_t i = 0; i < ops_.size(); ++i) {
+    OpState& s = ops_[i];
+    if (s.phase == Phase::running &&
+        std::any_of(s.supporters.begin(), s.supporters.end(), in_group)) {
+      s.tainted = true;
+      s.cause = id;
+    }
+  }
+  done_order_.erase(std::remove_if(done_order_.begin(), done_order_.end(), in_group),
+                    done_order_.end());
+  rebuild_world(id);
+  std::sort(group.begin() + 1, group.end());
+  for (auto it = group.rbegin(); it + 1 != group.rend(); ++it) {
+    pending_.insert(pending_.begin(), *it);
+  }
+  failed(id, "human-error");
+}
+
+void Executor::rebuild_world(int cause) {
+  std::vector<int> target(state_.size(), plan_.false_value());
+  std::vector<int> writers(state_.size(), -1);
+  for (const Atom& a : plan_.initial) target[static_cast<std::size_t>(a.fact)] = a.value;
+  for (int d : done_order_) {
+    for (const Atom& a : op(d).effects) {
+      target[static_cast<std::size_t>(a.fact)] = a.value;
+      writers[static_cast<std::size_t>(a.fact)] = d;
+    }
+  }
+  for (std::size_t f = 0; f < state_.size(); ++f) {
+    set_fact(static_cast<int>(f), target[f], writers[f], cause);
+  }
+}
+
+void Executor::insert_after_cause(int id, int cause) {
+  st(id).phase = Phase::pending;
+  auto pos = std::find(pending_.begin(), pending_.end(), cause);
+  if (pos == pending_.end()) {
+    pending_.insert(pending_.begin(), id);
+    return;
+  }
+  ++pos;
+  while (pos != pending_.end() && st(*pos).cause == cause && *pos < id) ++pos;
+  pending_.insert(pos, id);
+}
+
+// --- world events: error channel, preferences, answers, backend loss --------------------------
+
+void Executor::on_world(const WorldEvent& w) {
+  switch (w.kind) {
+    case WorldKind::error_button:
+      on_error_button(w);
+      break;
+    case WorldKind::preference:
+      on_preference(w);
+      break;
+    case WorldKind::answer:
+      on_answer(w);
+      break;
+    case WorldKind::force:
+      trace_.add(line("force").str("agent", w.agent).str("pattern", w.value));
+      break;
+    case WorldKind::note:
+      trace_.add(line("note").str("text", w.value));
+      break;
+  }
+}
+
+void Executor::on_preference(const WorldEvent& w) {
+  std::string given;
+  for (const auto& [k, v] : w.given) given += (given.empty() ? "" : ",") + k + "=" + v;
+  trace_.add(line("feedback")
+                 .str("network", w.network)
+                 .str("node", w.node)
+                 .str("given", given)
+                 .str("preferred", w.value));
+  if (!preferences_) {
+    trace_.add(line("bn_update").str("network", w.network).str("error", "no models loaded"));
+    return;
+  }
+  PreferenceUpdate u = preferences_->apply(w);
+  TraceLine l = line("bn_update");
+  l.str("network", w.network).str("node", w.node).num("row", u.row).flag("saved", u.saved);
+  if (!u.error.empty()) l.str("error", u.error);
+  trace_.add(std::move(l));
+}
+
+void Executor::on_answer(const WorldEvent& w) {
+  for (std::size_t k = 0; k < plan_.asks.size(); ++k) {
+    const AskPoint& ask = plan_.asks[k];
+    if (ask.task != w.task || asks_[k] != AskPhase::waiting) continue;
+    asks_[k] = AskPhase::answered;
+    --asks_waiting_;
+    trace_.add(line("answer")
+                   .str("task", ask.task)
+                   .str("value", w.value)
+                   .flag("as_planned", w.value == ask.chosen));
+    return;
+  }
+  trace_.add(line("note").str("text", "answer for no open ask point: " + w.task));
+}
+
+void Executor::on_backend_lost(const std::string& message) {
+  trace_.add(line("backend_lost").str("message", message));
+  std::vector<int> lost;
+  for (std::size_t i = 0; i < ops_.size(); ++i) {
+    if (ops_[i].phase == Phase::running) lost.push_back(static_cast<int>(i));
+  }
+  for (int id : lost) {
+    if (st(id).phase != Phase::running || finished_) continue;
+    end_running(id);
+    failed(id, "backend-lost");
+  }
+}
+
+// --- end of the run ---------------------------------------------------------------------------
+
+void Executor::cancel_running(const std::string& why) {
+  for (std::size_t i = 0; i < ops_.size(); ++i) {
+    if (ops_[i].phase != Phase::running) continue;
+    int id = static_cast<int>(i);
+    backend_.cancel(id, ops_[i].attempt);
+    trace_.add(line("operator_cancelled").num("op", id).str("label", op(id).label).str("why", why));
+    end_running(id);
+  }
+}
+
+void Executor::fail_plan(const std::string& report) {
+  if (finished_) return;
+  cancel_running("plan failed");
+  finished_ = true;
+  result_.status = RunStatus::failed;
+  result_.report = report;
+  trace_.add(line("plan_failed").str("report", report));
+}
+
+std::string Executor::blocked_report() const {
+  if (pending_.empty()) return "nothing can run";
+  int id = pending_.front();
+  const Operator& o = op(id);
+  std::string out = "blocked: operator " + std::to_string(id) + " " + o.label + " waits for";
+  for (const Atom& a : o.pre) {
+    auto f = static_cast<std::size_t>(a.fact);
+    int value = f < state_.size() ? state_[f] : plan_.false_value();
+    if (value == a.value) continue;
+    out += " " + plan_.facts[f] + "=" + plan_.values[static_cast<std::size_t>(a.value)] + " (is " +
+           plan_.values[static_cast<std::size_t>(value)] + ")";
+  }
+  for (int d : o.deps) {
+    if (st(d).phase != Phase::done && st(d).phase != Phase::dropped) {
+      out += " operator " + std::to_string(d);
+    }
+  }
+  return out;
+}
+
+void Executor::finish_summary(RunResult& result) {
+  Summary& s = result.summary;
+  s.makespan = loop_.now();
+  s.operators_done = static_cast<int>(done_order_.size());
+  s.agents.clear();
+  s.human_idle = 0;
+  for (std::size_t a = 0; a < plan_.agents.size(); ++a) {
+    double u =
+        s.makespan > 0 ? static_cast<double>(agent_busy_[a]) / static_cast<double>(s.makespan) : 0;
+    s.agents.push_back({plan_.agents[a], agent_busy_[a], u});
+    if (plan_.is_human(static_cast<int>(a))) s.human_idle += s.makespan - agent_busy_[a];
+  }
+  std::string utilisation = "{";
+  for (std::size_t a = 0; a < s.agents.size(); ++a) {
+    if (a) utilisation += ",";
+    append_json_string(utilisation, s.agents[a].name);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, ":%.4f", s.agents[a].utilisation);
+    utilisation += buf;
+  }
+  utilisation += "}";
+  trace_.add(line("summary")
+                 .str("status", to_string(result.status))
+                 .seconds("makespan", s.makespan)
+                 .raw("utilisation", utilisation)
+                 .num("operators_done", s.operators_done)
+                 .num("attempts", s.attempts)
+                 .num("failures", s.failures)
+                 .num("retractions", s.retractions)
+                 .num("replans", s.replans)
+                 .seconds("human_idle", s.human_idle));
+}
+
+}  // namespace coplan::exec

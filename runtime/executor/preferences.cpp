@@ -1,0 +1,58 @@
+#include "runtime/executor/preferences.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "runtime/bn/learning.hpp"
+#include "runtime/bn/model_file.hpp"
+
+namespace coplan::exec {
+
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+}  // namespace
+
+void PreferenceLearner::add(bn::Network net, std::string path) {
+  std::string key = lower(net.name());
+  models_.insert_or_assign(key, Model{std::move(net), std::move(path)});
+}
+
+const bn::Network* PreferenceLearner::find(const std::string& name) const {
+  auto it = models_.find(lower(name));
+  return it == models_.end() ? nullptr : &it->second.net;
+}
+
+PreferenceUpdate PreferenceLearner::apply(const WorldEvent& fb) {
+  PreferenceUpdate out;
+  auto it = models_.find(lower(fb.network));
+  if (it == models_.end()) {
+    out.error = "no model named '" + fb.network + "'";
+    return out;
+  }
+  bn::Network& net = it->second.net;
+  auto node = net.node_id(fb.node);
+  if (!node) return {node.error().describe(), -1, false};
+  auto evidence = bn::make_evidence(net, fb.given);
+  if (!evidence) return {evidence.error().describe(), -1, false};
+  auto preferred = net.value_index(*node, fb.value);
+  if (!preferred) return {preferred.error().describe(), -1, false};
+  std::vector<int> assignment(static_cast<std::size_t>(net.size()), 0);
+  for (const bn::Observation& o : *evidence) assignment[static_cast<std::size_t>(o.node)] = o.value;
+  auto status = bn::feedback(net, *node, *evidence, *preferred, weight_);
+  if (!status) return {status.error().describe(), -1, false};
+  out.row = net.row_of(*node, assignment);
+  if (!it->second.path.empty()) {
+    auto saved = bn::save_model(net, it->second.path);
+    if (!saved) out.error = saved.error().describe();
+    out.saved = saved.ok();
+  }
+  return out;
+}
+
+}  // namespace coplan::exec

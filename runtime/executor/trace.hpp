@@ -1,0 +1,57 @@
+// The run trace: JSON lines, one event per line (schema in docs/trace.md). Lines are built
+// directly as text (fixed key order, integers and shortest decimal forms) so that equal runs
+// give byte-identical traces. The trace is kept in memory and written atomically at the end.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "runtime/executor/plan.hpp"
+
+namespace coplan::exec {
+
+class TraceLine {
+ public:
+  TraceLine(Micros t, std::string_view event);
+  TraceLine& num(std::string_view key, std::int64_t value);
+  TraceLine& real(std::string_view key, double value);
+  TraceLine& seconds(std::string_view key, Micros value);
+  TraceLine& str(std::string_view key, std::string_view value);
+  TraceLine& flag(std::string_view key, bool value);
+  TraceLine& strs(std::string_view key, const std::vector<std::string>& values);
+  TraceLine& raw(std::string_view key, std::string_view json);  // an already-encoded JSON value
+  std::string finish() &&;
+
+ private:
+  void key(std::string_view k);
+  std::string text_;
+};
+
+void append_json_string(std::string& out, std::string_view s);
+std::string format_seconds(Micros us);  // 12500000 -> "12.5"
+
+class Trace {
+ public:
+  void add(TraceLine line);
+  void set_enabled(bool on) { enabled_ = on; }
+  bool enabled() const { return enabled_; }
+  void set_echo(std::ostream* out) { echo_ = out; }  // also print each line as it is added
+  const std::string& text() const { return text_; }
+  std::size_t lines() const { return lines_; }
+  // Temporary file in the same directory, flushed and renamed over `path`. "" or an error.
+  std::string save(const std::string& path) const;
+
+ private:
+  std::string text_;
+  std::size_t lines_ = 0;
+  bool enabled_ = true;
+  std::ostream* echo_ = nullptr;
+};
+
+// Writes `data` to `path` atomically (temp file + fsync + rename). "" or an error message.
+std::string write_file_atomic(const std::string& path, std::string_view data);
+
+}  // namespace coplan::exec

@@ -1,0 +1,69 @@
+// `coplan replay`: re-runs a recorded virtual-clock trace and reports the first divergence.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "runtime/backends/session.hpp"
+#include "tools/coplan/options.hpp"
+
+namespace coplan::cli {
+
+namespace {
+
+constexpr std::string_view kUsage = "coplan replay TRACE.jsonl";
+const Command kReplay{"replay", "", kUsage, nullptr};
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+int run_replay(Args args) {
+  OptionParser opts(args);
+  auto files = opts.positional();
+  if (!opts.error().empty()) return usage_error(kReplay, opts.error());
+  if (files.size() != 1) return usage_error(kReplay, "expected one trace file");
+  std::ifstream in(files[0], std::ios::binary);
+  if (!in) return usage_error(kReplay, files[0] + ": cannot read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::vector<std::string> recorded = split_lines(buffer.str());
+  if (recorded.empty()) return usage_error(kReplay, files[0] + ": empty trace");
+  std::string error;
+  auto config = backends::config_from_line(recorded[0], error);
+  if (!config) return usage_error(kReplay, files[0] + ":1: " + error);
+  if (config->clock != exec::ClockMode::virtual_time) {
+    std::cerr << "coplan replay: warning: the trace was recorded on the real clock; times will "
+                 "differ\n";
+  }
+  backends::SessionResult result = backends::run_session(*config);
+  if (!result.error.empty()) {
+    std::cerr << "coplan replay: " << result.error << "\n";
+    return kExitUsage;
+  }
+  std::vector<std::string> replayed = split_lines(result.trace);
+  std::size_t n = std::min(recorded.size(), replayed.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (recorded[i] == replayed[i]) continue;
+    std::cout << files[0] << ":" << i + 1 << ": first divergence\n  recorded: " << recorded[i]
+              << "\n  replayed: " << replayed[i] << "\n";
+    return kExitErrors;
+  }
+  if (recorded.size() != replayed.size()) {
+    std::cout << files[0] << ":" << n + 1 << ": first divergence: the "
+              << (recorded.size() > replayed.size() ? "recorded" : "replayed")
+              << " trace has more lines (" << recorded.size() << " recorded, " << replayed.size()
+              << " replayed)\n";
+    return kExitErrors;
+  }
+  std::cout << files[0] << ": identical (" << recorded.size() << " lines)\n";
+  return kExitOk;
+}
+
+COPLAN_COMMAND("replay", "re-run a recorded trace and report the first divergence", kUsage,
+               run_replay);
+
+}  // namespace
+}  // namespace coplan::cli

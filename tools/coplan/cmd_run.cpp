@@ -1,0 +1,159 @@
+// `coplan run`: executes a plan on a backend and writes the trace (docs/runtime.md).
+#include <pthread.h>
+#include <signal.h>
+
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "runtime/backends/session.hpp"
+#include "tools/coplan/options.hpp"
+
+namespace coplan::cli {
+
+namespace {
+
+constexpr std::string_view kUsage =
+    "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process] [--process CMD] "
+    "[--seed N] [--faults F] [--trace OUT.jsonl] [--clock virtual|real] "
+    "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
+    "[--max-attempts N] [--models DIR] [--quiet]";
+
+const Command kRun{"run", "", kUsage, nullptr};
+
+bool read_text(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  out = buffer.str();
+  return true;
+}
+
+// SIGINT is blocked in every thread and taken by one thread with sigwait, which asks the
+// executor to stop; the run then cancels what is running and the trace is still written.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &set_, &old_);
+    thread_ = std::thread([this] { wait(); });
+  }
+  ~InterruptGuard() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    pthread_kill(thread_.native_handle(), SIGINT);
+    thread_.join();
+    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+  }
+  void attach(exec::Executor* executor) {
+    std::lock_guard lock(mutex_);
+    executor_ = executor;
+  }
+
+ private:
+  void wait() {
+    for (;;) {
+      int sig = 0;
+      sigwait(&set_, &sig);
+      std::lock_guard lock(mutex_);
+      if (done_) return;
+      if (executor_) executor_->stop();
+    }
+  }
+  sigset_t set_, old_;
+  std::thread thread_;
+  std::mutex mutex_;
+  exec::Executor* executor_ = nullptr;
+  bool done_ = false;
+};
+
+void print_summary(const backends::SessionResult& r) {
+  const exec::Summary& s = r.run.summary;
+  std::cout << "status: " << exec::to_string(r.run.status) << "\n";
+  if (!r.run.report.empty()) std::cout << "report: " << r.run.report << "\n";
+  std::cout << "makespan: " << exec::format_seconds(s.makespan) << " s\n";
+  for (const auto& a : s.agents) {
+    std::cout << "  " << a.name << ": busy " << exec::format_seconds(a.busy) << " s ("
+              << static_cast<int>(a.utilisation * 100 + 0.5) << "%)\n";
+  }
+  std::cout << "operators done: " << s.operators_done << ", attempts: " << s.attempts
+            << ", failures: " << s.failures << ", retractions: " << s.retractions
+            << ", replans: " << s.replans << "\n";
+  std::cout << "human idle: " << exec::format_seconds(s.human_idle) << " s\n";
+}
+
+bool parse_options(OptionParser& opts, backends::RunConfig& c, std::string& error) {
+  c.backend = opts.value("--backend").value_or("scripted");
+  c.process_command = opts.value("--process").value_or("");
+  std::string clock = opts.value("--clock").value_or(c.backend == "scripted" ? "virtual" : "real");
+  std::string exhausted = opts.value("--on-exhausted").value_or("fail");
+  try {
+    c.seed = std::stoull(opts.value("--seed").value_or("1"));
+    c.options.timeout_factor = std::stod(opts.value("--timeout-factor").value_or("3"));
+    c.options.min_timeout =
+        static_cast<exec::Micros>(std::stod(opts.value("--min-timeout").value_or("2")) * 1e6);
+    c.options.max_attempts = std::stoi(opts.value("--max-attempts").value_or("0"));
+  } catch (const std::exception&) {
+    error = "bad number in --seed, --timeout-factor, --min-timeout or --max-attempts";
+    return false;
+  }
+  if (clock != "virtual" && clock != "real") error = "unknown clock '" + clock + "'";
+  if (exhausted != "fail" && exhausted != "replan")
+    error = "unknown --on-exhausted '" + exhausted + "'";
+  c.clock = clock == "real" ? exec::ClockMode::real_time : exec::ClockMode::virtual_time;
+  c.options.on_exhausted =
+      exhausted == "replan" ? exec::OnExhausted::replan : exec::OnExhausted::fail;
+  c.models_dir = opts.value("--models").value_or("");
+  return error.empty();
+}
+
+int run_run(Args args) {
+  OptionParser opts(args);
+  bool quiet = opts.flag("--quiet");
+  backends::RunConfig config;
+  std::string error;
+  bool ok = parse_options(opts, config, error);
+  std::string faults = opts.value("--faults").value_or("");
+  std::string trace_path = opts.value("--trace").value_or("");
+  auto files = opts.positional();
+  if (!opts.error().empty()) return usage_error(kRun, opts.error());
+  if (!ok) return usage_error(kRun, error);
+  if (files.size() == 2) {
+    return usage_error(kRun,
+                       "planning DOMAIN PROBLEM is not available in this build; "
+                       "run a plan JSON instead");
+  }
+  if (files.size() != 1) return usage_error(kRun, "expected one plan file");
+  if (!read_text(files[0], config.plan_text)) return usage_error(kRun, files[0] + ": cannot read");
+  if (!faults.empty() && !read_text(faults, config.faults_text)) {
+    return usage_error(kRun, faults + ": cannot read");
+  }
+  backends::SessionResult result;
+  {
+    InterruptGuard guard;
+    result = backends::run_session(config, nullptr, [&](exec::Executor* e) { guard.attach(e); });
+  }
+  if (!result.error.empty()) {
+    std::cerr << "coplan run: " << result.error << "\n";
+    return kExitUsage;
+  }
+  if (!trace_path.empty()) {
+    std::string werr = exec::write_file_atomic(trace_path, result.trace);
+    if (!werr.empty()) std::cerr << "coplan run: " << werr << "\n";
+  }
+  if (!quiet) print_summary(result);
+  if (result.run.status == exec::RunStatus::interrupted) return 130;
+  return result.run.status == exec::RunStatus::completed ? kExitOk : kExitErrors;
+}
+
+COPLAN_COMMAND("run", "execute a plan on a backend (scripted or process) and write its trace",
+               kUsage, run_run);
+
+}  // namespace
+}  // namespace coplan::cli
