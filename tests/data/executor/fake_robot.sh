@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# A tiny process backend for tests. Mode (first argument):
+#   ok        every operator succeeds at once
+#   crash     exits with status 3 on the first start
+#   garbage   answers the first start with a line that is not JSON
+#   unknown   fails every operator with reason "unknown-operator"
+mode="${1:-ok}"
+while IFS= read -r line; do
+  case "$line" in
+    *'"type":"shutdown"'*) exit 0 ;;
+    *'"type":"start"'*)
+      op=$(sed -E 's/.*"op":([0-9]+).*/\1/' <<<"$line")
+      attempt=$(sed -E 's/.*"attempt":([0-9]+).*/\1/' <<<"$line")
+      case "$mode" in
+        ok) echo "{\"type\":\"done\",\"op\":$op,\"attempt\":$attempt,\"ok\":true}" ;;
+        crash) exit 3 ;;
+        garbage) echo "this is not json" ;;
+        unknown) echo "{\"type\":\"done\",\"op\":$op,\"attempt\":$attempt,\"ok\":false,\"reason\":\"unknown-operator\"}" ;;
+      esac ;;
+  esac
+done
