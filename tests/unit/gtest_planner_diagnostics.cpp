@@ -2,7 +2,10 @@
 // asked for (E0606); the other planning codes are covered by the search and golden tests.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "compiler/diagnostics/codes.hpp"
@@ -53,6 +56,27 @@ std::string problem(const std::string& name, const std::string& init) {
          "  }\n  tasks {\n    bring(CF);\n  }\n}\n";
 }
 
+// Writes the files into a fresh folder (imports are resolved on disk) and compiles them.
+coplan::planner::CompileResult compile(
+    const std::vector<std::pair<std::string, std::string>>& files,
+    const coplan::planner::PlanOptions& options = {}) {
+  namespace fs = std::filesystem;
+  static int counter = 0;
+  fs::path dir =
+      fs::temp_directory_path() / ("coplan-planner-diagnostics-" + std::to_string(::getpid()) +
+                                   "-" + std::to_string(counter++));
+  fs::create_directories(dir);
+  std::vector<std::string> paths;
+  for (const auto& [name, text] : files) {
+    std::ofstream(dir / name) << text;
+    if (name != "tiny.task") paths.push_back((dir / name).string());
+  }
+  if (paths.empty()) paths.push_back((dir / "tiny.task").string());
+  auto result = coplan::planner::compile_files(paths, options);
+  fs::remove_all(dir);
+  return result;
+}
+
 std::vector<std::string> codes(const coplan::planner::CompileResult& r) {
   std::vector<std::string> out;
   for (const auto& d : r.front.diagnostics.diagnostics()) out.push_back(d.code);
@@ -60,36 +84,34 @@ std::vector<std::string> codes(const coplan::planner::CompileResult& r) {
 }
 
 TEST(PlannerDiagnostics, PlansWhenTheEvidenceHasAValue) {
-  auto r = coplan::planner::compile_texts(
-      {{"tiny.task", kDomain},
-       {"p.task", problem("p", "    loose(CF);\n    position(CF) = table;\n")}});
+  auto r = compile({{"tiny.task", kDomain},
+                    {"p.task", problem("p", "    loose(CF);\n    position(CF) = table;\n")}});
   ASSERT_TRUE(r.graph) << ::testing::PrintToString(codes(r));
   EXPECT_TRUE(codes(r).empty());
 }
 
 TEST(PlannerDiagnostics, EvidenceWithoutAValueIsE0605) {
-  auto r = coplan::planner::compile_texts(
-      {{"tiny.task", kDomain}, {"p.task", problem("p", "    loose(CF);\n")}});
+  auto r = compile({{"tiny.task", kDomain}, {"p.task", problem("p", "    loose(CF);\n")}});
   EXPECT_FALSE(r.graph);
   auto c = codes(r);
   EXPECT_NE(std::find(c.begin(), c.end(), "E0605"), c.end()) << ::testing::PrintToString(c);
 }
 
 TEST(PlannerDiagnostics, NoProblemIsE0606) {
-  auto r = coplan::planner::compile_texts({{"tiny.task", kDomain}});
+  auto r = compile({{"tiny.task", kDomain}});
   EXPECT_FALSE(r.graph);
   EXPECT_EQ(codes(r), std::vector<std::string>{"E0606"});
 }
 
 TEST(PlannerDiagnostics, TwoProblemsWithoutAChoiceIsE0606) {
   std::string init = "    loose(CF);\n    position(CF) = table;\n";
-  auto r = coplan::planner::compile_texts(
+  auto r = compile(
       {{"tiny.task", kDomain}, {"a.task", problem("a", init)}, {"b.task", problem("b", init)}});
   EXPECT_FALSE(r.graph);
   EXPECT_EQ(codes(r), std::vector<std::string>{"E0606"});
   coplan::planner::PlanOptions pick;
   pick.problem = "b";
-  auto chosen = coplan::planner::compile_texts(
+  auto chosen = compile(
       {{"tiny.task", kDomain}, {"a.task", problem("a", init)}, {"b.task", problem("b", init)}},
       pick);
   EXPECT_TRUE(chosen.graph);

@@ -96,7 +96,9 @@ TEST(PlannerStool, CaseOneRobotGetsEveryPartAndHoldsTheFrame) {
   int release = find(g, "release(right_arm,CF)");
   EXPECT_TRUE(before(g, find(g, "mount(human,TO,CF)"), release));
   for (const auto& n : g.nodes) {
-    if (n.op == "mount" || n.op == "orient") EXPECT_EQ(n.agents, std::vector<std::string>{"human"});
+    if (n.op == "mount" || n.op == "orient") {
+      EXPECT_EQ(n.agents, std::vector<std::string>{"human"});
+    }
     EXPECT_NE(n.op, "take");
   }
   // The legs come in parallel branches: the arm gets the right leg while the person mounts the
@@ -117,7 +119,9 @@ TEST(PlannerStool, CaseTwoHumanTakesTheLegs) {
   for (const auto& n : g.nodes) {
     bool leg = false;
     for (const auto& p : n.params) leg = leg || p.second == "LL" || p.second == "RL";
-    if (leg) EXPECT_EQ(n.agents, std::vector<std::string>{"human"}) << text(n);
+    if (leg) {
+      EXPECT_EQ(n.agents, std::vector<std::string>{"human"}) << text(n);
+    }
   }
 }
 
