@@ -230,8 +230,8 @@ SimBackend::Outcome SimBackend::perform(const exec::Operator& op) {
 
 // --- vacuum --------------------------------------------------------------------------------
 
-void SimBackend::drop(const std::string& agent) {
-  PartState* p = world_.held_by(agent);
+void SimBackend::drop(const std::string& part) {
+  PartState* p = world_.part(part);
   if (p) world_.put_on_slot(*p, p->origin);
 }
 
@@ -239,39 +239,49 @@ void SimBackend::apply_vacuum(const exec::Operator& op, Outcome& out) {
   for (const ArmUse& use : out.arms) check_arm_vacuum(op, use, out);
 }
 
+void SimBackend::settle_idle(const std::string& agent, double start) {
+  ArmState& s = arms_.at(agent);
+  auto& v = s.vacuum;
+  if (s.idle_button.valid() && !v.empty() && v.front().at < start) {
+    if (PartState* p = world_.held_by(agent))
+      drop(p->id);  // it fell while the arm waited; the button is already on its way
+    v.erase(v.begin());
+  } else if (s.idle_button.valid()) {
+    loop_->cancel(s.idle_button);  // still held: the opening is judged again below
+  }
+  s.idle_button = {};
+  while (!v.empty() && v.front().at < start) v.erase(v.begin());  // nothing was held then
+}
+
 void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out) {
   ArmState& s = arms_.at(use.agent);
   double start = now_s();
-  if (s.idle_button.valid()) {
-    loop_->cancel(s.idle_button);  // the part is still held: the openings below decide
-    s.idle_button = {};
-  }
+  settle_idle(use.agent, start);
   auto& v = s.vacuum;
-  while (!v.empty() && v.front().at < start) v.erase(v.begin());  // nothing was held then
   if (v.empty()) return;
   VacuumTime t = v.front();
   double rel = t.at - start;
   bool during = rel >= use.hold_from && rel <= use.hold_to && rel < out.duration;
-  if (!during && !(use.holds_after && rel >= out.duration)) return;
-  v.erase(v.begin());
-  PartState* p = world_.held_by(use.agent);
-  if (!p) return;
+  PartState* p = world_.part(use.part);
+  if (!p || (!during && !(use.holds_after && rel >= out.duration))) return;
   int grasp_op = p->grasp_op >= 0 ? p->grasp_op : op.id;
-  drop(use.agent);
-  if (during && t.detected) {
-    out.duration = rel;
-    out.reason = "grasp-lost";
-    return;
-  }
   double at = t.at + scene_.human.notice_delay;
-  if (during) {
-    press_button(use.agent, grasp_op, at);
-  } else {
+  if (!during) {  // the part falls after the operator, while the arm waits
     exec::WorldEvent w;
     w.kind = exec::WorldKind::error_button;
     w.agent = use.agent;
     w.op = grasp_op;
     s.idle_button = loop_->post_at(to_micros(at), exec::world_event(std::move(w)));
+    return;
+  }
+  v.erase(v.begin());
+  drop(use.part);
+  if (t.detected) {
+    out.duration = rel;
+    out.reason = "grasp-lost";
+  } else {
+    p->lost_from = use.agent;
+    press_button(use.agent, grasp_op, at);
   }
 }
 
@@ -318,7 +328,8 @@ SimBackend::Outcome SimBackend::get(const exec::Operator& op) {
   p->by = agent;
   p->grasp_arm = agent;
   p->grasp_op = op.id;
-  out.arms.push_back({agent, grasped, out.duration, true});
+  p->lost_from.clear();
+  out.arms.push_back({agent, p->id, grasped, out.duration, true});
   return out;
 }
 
@@ -328,7 +339,7 @@ SimBackend::Outcome SimBackend::hand_over(const exec::Operator& op) {
   SimArm* a = arm(from);
   SimArm* b = arm(to);
   PartState* p = world_.part(param(op, 2));
-  if (!a || !b || !p || p->holder != Holder::arm || p->by != from) {
+  if (!a || !b || !p || !World::believes_holding(*p, from)) {
     out.reason = "not-holding";
     return out;
   }
@@ -347,9 +358,9 @@ SimBackend::Outcome SimBackend::hand_over(const exec::Operator& op) {
   double meet = std::max(ma.duration, mb.duration);
   double closed = meet + gripper_time(to, true);
   out.duration = closed + gripper_time(from, false);
-  p->by = to;
-  out.arms.push_back({from, 0, closed, false});
-  out.arms.push_back({to, closed, out.duration, true});
+  if (World::holds(*p, from)) p->by = to;
+  out.arms.push_back({from, p->id, 0, closed, false});
+  out.arms.push_back({to, p->id, closed, out.duration, true});
   return out;
 }
 
@@ -360,14 +371,13 @@ SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
   PartState* p = world_.part(param(op, 2));
   const Pose* target = scene_.pose("pass." + op.variant);
   if (!target) target = scene_.pose("pass");
-  if (!a || !p || p->holder != Holder::arm || p->by != agent || !target) {
+  if (!a || !p || !World::believes_holding(*p, agent) || !target) {
     out.reason = a && target ? "not-holding" : "no-pose";
     return out;
   }
   Move m = a->move_to(*target);
   if (!m.ok) {
     out.reason = "ik-failed";
-    out.duration = 0;
     return out;
   }
   double pulled = m.duration + scene_.human.pull_delay;
@@ -377,9 +387,11 @@ SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
   w.value = "release";
   loop_->post_after(to_micros(pulled), exec::world_event(std::move(w)));
   out.duration = pulled + gripper_time(agent, false);
-  p->holder = Holder::human;
-  p->by = param(op, 1);
-  out.arms.push_back({agent, 0, pulled, false});
+  if (World::holds(*p, agent)) {
+    p->holder = Holder::human;
+    p->by = param(op, 1);
+  }
+  out.arms.push_back({agent, p->id, 0, pulled, false});
   return out;
 }
 
@@ -390,7 +402,7 @@ SimBackend::Outcome SimBackend::hold(const exec::Operator& op) {
   PartState* p = world_.part(param(op, 1));
   const Pose* target = scene_.pose("hold." + op.variant);
   if (!target) target = scene_.pose("hold");
-  if (!a || !p || p->holder != Holder::arm || p->by != agent || !target) {
+  if (!a || !p || !World::believes_holding(*p, agent) || !target) {
     out.reason = a && target ? "not-holding" : "no-pose";
     return out;
   }
@@ -400,8 +412,8 @@ SimBackend::Outcome SimBackend::hold(const exec::Operator& op) {
     return out;
   }
   out.duration = m.duration;
-  p->held = true;
-  out.arms.push_back({agent, 0, out.duration, true});
+  p->held = World::holds(*p, agent);
+  out.arms.push_back({agent, p->id, 0, out.duration, true});
   return out;
 }
 
@@ -410,7 +422,7 @@ SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
   std::string agent = param(op, 0);
   SimArm* a = arm(agent);
   PartState* p = world_.part(param(op, 1));
-  if (!a || !p || p->holder != Holder::arm || p->by != agent) {
+  if (!a || !p || !World::believes_holding(*p, agent)) {
     out.reason = "not-holding";
     return out;
   }
@@ -428,8 +440,8 @@ SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
   }
   double opened = m.duration + gripper_time(agent, false);
   out.duration = opened + a->move_to(downward(above(down, scene_.approach_height))).duration;
-  world_.put_on_slot(*p, "workspace");
-  out.arms.push_back({agent, 0, opened, false});
+  if (World::holds(*p, agent)) world_.put_on_slot(*p, "workspace");
+  out.arms.push_back({agent, p->id, 0, opened, false});
   return out;
 }
 

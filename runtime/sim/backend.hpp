@@ -49,6 +49,7 @@ class SimBackend : public exec::Backend {
   // after the start, and still holds it at the end when `holds_after`.
   struct ArmUse {
     std::string agent;
+    std::string part;
     double hold_from = 0, hold_to = 0;
     bool holds_after = false;
   };
@@ -77,8 +78,9 @@ class SimBackend : public exec::Backend {
   double put_back(SimArm& arm, PartState& p);
   void notice_broken(const exec::Operator& op, const std::string& part);
   void apply_vacuum(const exec::Operator& op, Outcome& out);
+  void settle_idle(const std::string& agent, double start);
   void check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out);
-  void drop(const std::string& agent);
+  void drop(const std::string& part);
   void add_vacuum(const std::string& agent, double at, bool detected);
   void schedule_script_events(const exec::Operator& op, int attempt);
   void schedule_vacuum(const exec::Operator& op, int attempt);

@@ -21,4 +21,12 @@ void World::put_on_slot(PartState& p, const std::string& place) {
   p.held = false;
 }
 
+bool World::holds(const PartState& p, const std::string& agent) {
+  return p.holder == Holder::arm && p.by == agent;
+}
+
+bool World::believes_holding(const PartState& p, const std::string& agent) {
+  return holds(p, agent) || p.lost_from == agent;
+}
+
 }  // namespace coplan::sim

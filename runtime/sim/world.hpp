@@ -20,6 +20,7 @@ struct PartState {
   std::string origin;  // the place it started at (a dropped part falls back there)
   bool held = false;   // held up in the workspace by `by`
   bool broken = false;
+  std::string lost_from;  // the arm it fell from unnoticed (the arm still acts as if holding it)
   std::string grasp_arm;
   int grasp_op = -1;
 };
@@ -31,6 +32,9 @@ struct World {
   // The part an agent holds, or nullptr.
   PartState* held_by(const std::string& agent);
   void put_on_slot(PartState& p, const std::string& place);
+  // Whether `agent` holds the part, or lost it without noticing.
+  static bool believes_holding(const PartState& p, const std::string& agent);
+  static bool holds(const PartState& p, const std::string& agent);
 };
 
 }  // namespace coplan::sim
