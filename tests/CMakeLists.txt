@@ -27,3 +27,16 @@ add_test(NAME lsp.transcripts COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lsp/run-tra
 set_tests_properties(lsp.transcripts PROPERTIES TIMEOUT 120 LABELS lsp)
 add_test(NAME lsp.nvim COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lsp/run-nvim-test.sh $<TARGET_FILE:coplan>)
 set_tests_properties(lsp.nvim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS "lsp;editors")
+
+# End-to-end scenarios: the paper's four cases planned and run on the Baxter simulator through
+# the CLI, as a user would (virtual clock, seeded).
+set(COPLAN_STOOL ${PROJECT_SOURCE_DIR}/domains/stool)
+set(COPLAN_SCENARIOS ${PROJECT_SOURCE_DIR}/tests/scenario)
+foreach(c test1_case1 test1_case2)
+  add_test(NAME scenario.${c}
+           COMMAND bash -c "$<TARGET_FILE:coplan> run ${COPLAN_STOOL}/${c}.task --backend sim --seed 1 | grep -q '^status: completed'")
+endforeach()
+add_test(NAME scenario.test2_case1
+         COMMAND bash -c "out=$($<TARGET_FILE:coplan> run ${COPLAN_STOOL}/test2_case1.task --backend sim --seed 1 --faults ${COPLAN_SCENARIOS}/case2_broken_frame.json) && grep -q '^status: completed' <<<\"$out\" && grep -Eq 'retractions: [1-9]' <<<\"$out\"")
+add_test(NAME scenario.test2_case2
+         COMMAND bash -c "out=$($<TARGET_FILE:coplan> run ${COPLAN_STOOL}/test2_case2.task --backend sim --seed 1 --faults ${COPLAN_SCENARIOS}/case2_vacuum_drop.json); test $? -eq 1 && grep -q 'failed 3 of 3 attempts' <<<\"$out\"")

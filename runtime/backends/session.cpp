@@ -26,7 +26,15 @@ json options_json(const exec::ExecutorOptions& o) {
           {"on_exhausted", o.on_exhausted == exec::OnExhausted::replan ? "replan" : "fail"}};
 }
 
+std::map<std::string, BackendFactory>& backend_registry() {
+  static std::map<std::string, BackendFactory> registry;
+  return registry;
+}
+
 std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& error) {
+  if (auto it = backend_registry().find(c.backend); it != backend_registry().end()) {
+    return it->second(c, error);
+  }
   if (c.backend == "scripted") {
     FaultScript script;
     if (!c.faults_text.empty()) {
@@ -43,7 +51,9 @@ std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& err
     }
     return std::make_unique<ProcessBackend>(c.process_command);
   }
-  error = "unknown backend '" + c.backend + "' (scripted, process)";
+  std::string known = "scripted, process";
+  for (const auto& [name, factory] : backend_registry()) known += ", " + name;
+  error = "unknown backend '" + c.backend + "' (" + known + ")";
   return nullptr;
 }
 
@@ -133,6 +143,10 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
   backend->close();
   out.trace = config_line(config) + trace.text();
   return out;
+}
+
+void register_backend(const std::string& name, BackendFactory factory) {
+  backend_registry()[name] = std::move(factory);
 }
 
 }  // namespace coplan::backends

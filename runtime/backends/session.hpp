@@ -38,4 +38,10 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
 SessionResult run_session(const RunConfig& config, exec::Replanner* replanner = nullptr,
                           const std::function<void(exec::Executor*)>& on_executor = {});
 
+// Backends that live in layers above this one (the Baxter simulator) register a factory here,
+// by name, so that run and replay can make them.
+using BackendFactory =
+    std::function<std::unique_ptr<exec::Backend>(const RunConfig&, std::string& error)>;
+void register_backend(const std::string& name, BackendFactory factory);
+
 }  // namespace coplan::backends

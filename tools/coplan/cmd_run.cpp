@@ -2,13 +2,17 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <mutex>
 #include <sstream>
 #include <thread>
 
+#include "compiler/diagnostics/render.hpp"
 #include "runtime/backends/session.hpp"
+#include "runtime/planner/planner.hpp"
+#include "runtime/sim/backend.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -16,7 +20,7 @@ namespace coplan::cli {
 namespace {
 
 constexpr std::string_view kUsage =
-    "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process] [--process CMD] "
+    "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process|sim] [--process CMD] "
     "[--seed N] [--faults F] [--trace OUT.jsonl] [--clock virtual|real] "
     "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
     "[--max-attempts N] [--models DIR] [--quiet]";
@@ -113,6 +117,14 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, std::string& erro
   return error.empty();
 }
 
+// The Baxter simulator sits above the backends layer, so it is registered from here.
+const bool kSimRegistered = [] {
+  backends::register_backend("sim", [](const backends::RunConfig& c, std::string& error) {
+    return sim::make_sim_backend(c.faults_text, c.seed, error);
+  });
+  return true;
+}();
+
 int run_run(Args args) {
   OptionParser opts(args);
   bool quiet = opts.flag("--quiet");
@@ -124,13 +136,23 @@ int run_run(Args args) {
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kRun, opts.error());
   if (!ok) return usage_error(kRun, error);
-  if (files.size() == 2) {
-    return usage_error(kRun,
-                       "planning DOMAIN PROBLEM is not available in this build; "
-                       "run a plan JSON instead");
+  bool task_files =
+      !files.empty() && std::all_of(files.begin(), files.end(), [](const std::string& f) {
+        return f.size() > 5 && f.compare(f.size() - 5, 5, ".task") == 0;
+      });
+  if (task_files) {
+    // Plan on the fly: the same compile as `coplan compile`, then run its plan graph.
+    auto compiled = planner::compile_files(files);
+    render_text(compiled.front.program->sources, compiled.front.diagnostics, std::cerr);
+    if (compiled.front.io_error) return kExitUsage;
+    if (!compiled.graph) return kExitErrors;
+    config.plan_text = ir::write_plan_graph(*compiled.graph);
+  } else {
+    if (files.size() != 1)
+      return usage_error(kRun, "expected one plan file, or task files to plan");
+    if (!read_text(files[0], config.plan_text))
+      return usage_error(kRun, files[0] + ": cannot read");
   }
-  if (files.size() != 1) return usage_error(kRun, "expected one plan file");
-  if (!read_text(files[0], config.plan_text)) return usage_error(kRun, files[0] + ": cannot read");
   if (!faults.empty() && !read_text(faults, config.faults_text)) {
     return usage_error(kRun, faults + ": cannot read");
   }
