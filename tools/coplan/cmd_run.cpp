@@ -95,7 +95,7 @@ void print_summary(const backends::SessionResult& r) {
 bool parse_options(OptionParser& opts, backends::RunConfig& c, std::string& error) {
   c.backend = opts.value("--backend").value_or("scripted");
   c.process_command = opts.value("--process").value_or("");
-  std::string clock = opts.value("--clock").value_or(c.backend == "scripted" ? "virtual" : "real");
+  std::string clock = opts.value("--clock").value_or(c.backend == "process" ? "real" : "virtual");
   std::string exhausted = opts.value("--on-exhausted").value_or("fail");
   try {
     c.seed = std::stoull(opts.value("--seed").value_or("1"));
