@@ -109,11 +109,15 @@ int Loader::load(const std::string& path, const std::string& key, SourceRange si
   std::string text;
   if (!read(path, site, text)) return -1;
   uint32_t module = parse(display_path(path), key, std::move(text));
+  walk_imports(module);
+  return static_cast<int>(module);
+}
+
+void Loader::walk_imports(uint32_t module) {
   stack_.push_back(module);
   load_imports(module);
   stack_.pop_back();
   state_[module] = 1;
-  return static_cast<int>(module);
 }
 
 void Loader::load_imports(uint32_t module) {
@@ -168,10 +172,7 @@ bool Loader::load_root(const std::string& path) {
     return false;
   }
   uint32_t module = parse(display_path(path), key, std::move(text));
-  stack_.push_back(module);
-  load_imports(module);
-  stack_.pop_back();
-  state_[module] = 1;
+  walk_imports(module);
   program_.roots.push_back(module);
   program_.failed_roots.push_back(false);
   return true;
@@ -179,10 +180,7 @@ bool Loader::load_root(const std::string& path) {
 
 uint32_t Loader::load_text(const std::string& path, std::string text) {
   uint32_t module = parse(path, canonical_key(path), std::move(text));
-  stack_.push_back(module);
-  load_imports(module);
-  stack_.pop_back();
-  state_[module] = 1;
+  walk_imports(module);
   program_.roots.push_back(module);
   program_.failed_roots.push_back(false);
   return module;

@@ -43,6 +43,8 @@ class Loader {
   bool read(const std::string& path, SourceRange site, std::string& text);
   uint32_t parse(const std::string& display_path, const std::string& key, std::string text);
   std::string resolve_import(const std::string& importer_dir, const std::string& path) const;
+  // Loads a module's imports with the module on the cycle-detection stack, then marks it done.
+  void walk_imports(uint32_t module);
   void load_imports(uint32_t module);
 
   Program& program_;
