@@ -35,7 +35,9 @@ void BM_ChangeToDiagnostics(benchmark::State& state) {
   for (auto _ : state) {
     // Toggle the duration of the first operator: `duration 2;` <-> `duration 3;`.
     std::size_t before = client.publish_count(uri);
-    client.change_range(uri, 12, 11, 12, 12, version % 2 ? "3" : "2", ++version);
+    const char* duration = version % 2 ? "3" : "2";
+    ++version;
+    client.change_range(uri, 12, 11, 12, 12, duration, version);
     if (client.publish_count(uri) != before + 1) state.SkipWithError("no publish after change");
     client.received().clear();
   }

@@ -46,12 +46,55 @@ Result<CompiledQuery> CompiledQuery::compile(const Network& net, std::string_vie
   return compile(net, *q, std::move(ids));
 }
 
+namespace {
+
+// True when every parent of a kept node is kept: nothing outside the set is an ancestor of it.
+bool closed_under_parents(const Network& net, const std::vector<NodeId>& kept) {
+  for (NodeId v : kept) {
+    for (NodeId p : net.node(v).parents) {
+      if (!std::binary_search(kept.begin(), kept.end(), p)) return false;
+    }
+  }
+  return true;
+}
+
+// The joint of an ancestrally closed set is the product of its members' CPTs: every other node is
+// a descendant, and summing descendants out leaves factors that sum to 1. Same layout as
+// Engine::joint (sorted by NodeId, last fastest).
+std::vector<double> closed_joint(const Network& net, const std::vector<NodeId>& kept) {
+  std::size_t size = 1;
+  for (NodeId v : kept) size *= static_cast<std::size_t>(net.cardinality(v));
+  std::vector<double> joint(size, 0.0);
+  std::vector<int> assignment(static_cast<std::size_t>(net.size()), 0);
+  for (std::size_t j = 0; j < size; ++j) {
+    double p = 1.0;
+    for (NodeId v : kept) {
+      const int row = net.row_of(v, assignment);
+      p *= net.probability(v, row, assignment[static_cast<std::size_t>(v)]);
+    }
+    joint[j] = p;
+    for (std::size_t k = kept.size(); k-- > 0;) {
+      int& digit = assignment[static_cast<std::size_t>(kept[k])];
+      if (++digit < net.cardinality(kept[k])) break;
+      digit = 0;
+    }
+  }
+  return joint;
+}
+
+Result<std::vector<double>> joint_of(const Network& net, const std::vector<NodeId>& kept) {
+  if (closed_under_parents(net, kept)) return closed_joint(net, kept);
+  Engine engine(net);
+  return engine.joint(kept, {});
+}
+
+}  // namespace
+
 Status CompiledQuery::refresh(const Network& net) {
   std::vector<NodeId> kept = evidence_;
   kept.push_back(query_);
   std::sort(kept.begin(), kept.end());
-  Engine engine(net);
-  auto joint = engine.joint(kept, {});
+  auto joint = joint_of(net, kept);
   if (!joint) return joint.error();
   std::size_t rows = 1;
   for (NodeId e : evidence_) rows *= static_cast<std::size_t>(net.cardinality(e));

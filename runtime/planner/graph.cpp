@@ -2,7 +2,7 @@
 // method bodies' blocks, causal and interference edges from the facts each action read and wrote,
 // resource edges from each agent's order of work; then transitive reduction and derived figures.
 #include <algorithm>
-#include <unordered_map>
+#include <tuple>
 
 #include "runtime/planner/search.hpp"
 
@@ -59,42 +59,50 @@ void sequence_edges(const SearchResult& r, Edges& edges) {
   }
 }
 
-struct FactUse {
-  int writer = -1;
-  std::vector<int> readers;
+// One read or write of a fact by an action, in plan order.
+struct FactEvent {
+  int pred;
+  std::uint64_t key;
+  int seq;  // position in plan order: actions in order, each one's reads before its writes
+  int action;
+  bool write;
 };
 
-std::uint64_t fact_id(const FactRef& f) {
-  return f.key * 1315423911u ^ static_cast<std::uint64_t>(f.pred) * 0x9E3779B97F4A7C15ull;
-}
-
 // Read after write: causal. Write after read and write after write: interference, so that any
-// order the graph allows sees the same facts as the planned order.
+// order the graph allows sees the same facts as the planned order. The events of each fact are
+// grouped by sorting, which keeps this to one allocation however many facts there are.
 void data_edges(const SearchResult& r, Edges& edges) {
-  std::unordered_map<std::uint64_t, std::vector<std::pair<std::pair<int, std::uint64_t>, FactUse>>>
-      uses;
-  auto use = [&](const FactRef& f) -> FactUse& {
-    auto& bucket = uses[fact_id(f)];
-    for (auto& [k, u] : bucket) {
-      if (k.first == f.pred && k.second == f.key) return u;
-    }
-    bucket.push_back({{f.pred, f.key}, FactUse{}});
-    return bucket.back().second;
-  };
+  std::vector<FactEvent> events;
   for (std::size_t i = 0; i < r.actions.size(); ++i) {
     const int a = static_cast<int>(i);
-    for (const auto& f : r.actions[i].reads) {
-      FactUse& u = use(f);
-      if (u.writer >= 0) add_edge(edges, u.writer, a, ir::EdgeKind::causal);
-      if (u.readers.empty() || u.readers.back() != a) u.readers.push_back(a);
+    for (const auto& f : r.actions[i].reads)
+      events.push_back({f.pred, f.key, static_cast<int>(events.size()), a, false});
+    for (const auto& f : r.actions[i].writes)
+      events.push_back({f.pred, f.key, static_cast<int>(events.size()), a, true});
+  }
+  std::sort(events.begin(), events.end(), [](const FactEvent& x, const FactEvent& y) {
+    return std::tie(x.pred, x.key, x.seq) < std::tie(y.pred, y.key, y.seq);
+  });
+  std::vector<int> readers;
+  for (std::size_t at = 0; at < events.size();) {
+    int writer = -1;
+    readers.clear();
+    std::size_t end = at;
+    for (; end < events.size() && events[end].pred == events[at].pred &&
+           events[end].key == events[at].key;
+         ++end) {
+      const FactEvent& e = events[end];
+      if (!e.write) {
+        if (writer >= 0) add_edge(edges, writer, e.action, ir::EdgeKind::causal);
+        if (readers.empty() || readers.back() != e.action) readers.push_back(e.action);
+        continue;
+      }
+      for (int reader : readers) add_edge(edges, reader, e.action, ir::EdgeKind::interference);
+      if (writer >= 0) add_edge(edges, writer, e.action, ir::EdgeKind::interference);
+      writer = e.action;
+      readers.clear();
     }
-    for (const auto& f : r.actions[i].writes) {
-      FactUse& u = use(f);
-      for (int reader : u.readers) add_edge(edges, reader, a, ir::EdgeKind::interference);
-      if (u.writer >= 0) add_edge(edges, u.writer, a, ir::EdgeKind::interference);
-      u.writer = a;
-      u.readers.clear();
-    }
+    at = end;
   }
 }
 
@@ -117,42 +125,67 @@ std::string value_text(const Domain& d, int pred, int value) {
   return value == kAbsent ? "none" : d.objects[static_cast<std::size_t>(value)].name;
 }
 
-std::vector<int> decode(const Domain& d, int pred, std::uint64_t key) {
+// The fact's text from its key (a mixed-radix number over the objects, last argument fastest).
+std::string ground_key(const Domain& d, int pred, std::uint64_t key) {
+  const Predicate& p = d.predicates[static_cast<std::size_t>(pred)];
   const std::uint64_t radix = std::max<std::uint64_t>(1, d.objects.size());
-  std::vector<int> args(
-      static_cast<std::size_t>(d.predicates[static_cast<std::size_t>(pred)].arity));
-  for (std::size_t i = args.size(); i-- > 0;) {
-    args[i] = static_cast<int>(key % radix);
-    key /= radix;
+  std::uint64_t scale = 1;
+  for (int i = 1; i < p.arity; ++i) scale *= radix;
+  std::string s = p.name;
+  s += '(';
+  for (int i = 0; i < p.arity; ++i, scale = std::max<std::uint64_t>(1, scale / radix)) {
+    if (i) s += ", ";
+    s += d.objects[static_cast<std::size_t>((key / scale) % radix)].name;
   }
-  return args;
+  s += ')';
+  return s;
 }
 
 std::vector<ir::FactValue> fact_values(const Domain& d, const std::vector<FactRef>& facts) {
   std::vector<ir::FactValue> out;
-  std::vector<std::pair<int, std::uint64_t>> seen;
-  for (const auto& f : facts) {
-    if (std::find(seen.begin(), seen.end(), std::make_pair(f.pred, f.key)) != seen.end()) continue;
-    seen.emplace_back(f.pred, f.key);
-    out.push_back({ground(d, f.pred, decode(d, f.pred, f.key)), value_text(d, f.pred, f.value)});
+  out.reserve(facts.size());
+  for (std::size_t i = 0; i < facts.size(); ++i) {
+    const FactRef& f = facts[i];
+    bool seen = false;
+    for (std::size_t j = 0; j < i && !seen; ++j)
+      seen = facts[j].pred == f.pred && facts[j].key == f.key;
+    if (seen) continue;
+    out.push_back({ground_key(d, f.pred, f.key), value_text(d, f.pred, f.value)});
   }
   return out;
 }
 
-std::vector<std::string> path_of(const Domain& d, const SearchResult& r, int tree) {
+// Texts of the decomposition tree's calls, each built once however many actions it is above.
+class CallTexts {
+ public:
+  CallTexts(const Domain& d, const SearchResult& r) : d_(d), r_(r), texts_(r.tree.size()) {}
+  const std::string& operator()(int v) {
+    std::string& s = texts_[static_cast<std::size_t>(v)];
+    if (s.empty()) s = call_text(d_, r_.tree[static_cast<std::size_t>(v)], r_.pool);
+    return s;
+  }
+
+ private:
+  const Domain& d_;
+  const SearchResult& r_;
+  std::vector<std::string> texts_;
+};
+
+std::vector<std::string> path_of(const Domain& d, const SearchResult& r, int tree,
+                                 CallTexts& texts) {
   std::vector<std::string> out;
   for (int v = r.tree[static_cast<std::size_t>(tree)].parent; v >= 0;
        v = r.tree[static_cast<std::size_t>(v)].parent) {
     const TreeNode& t = r.tree[static_cast<std::size_t>(v)];
     if (t.kind != Step::Kind::Call) continue;
     if (t.method >= 0) out.push_back(d.methods[static_cast<std::size_t>(t.method)].name);
-    out.push_back(call_text(d, t, r.pool));
+    out.push_back(texts(v));
   }
   std::reverse(out.begin(), out.end());
   return out;
 }
 
-ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i) {
+ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, CallTexts& texts) {
   const Action& a = r.actions[i];
   const Operator& op = d.operators[static_cast<std::size_t>(a.op)];
   ir::PlanNode n;
@@ -169,7 +202,7 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i) {
   n.attempts = op.attempts;
   n.pre = fact_values(d, a.reads);
   n.effects = fact_values(d, a.writes);
-  n.path = path_of(d, r, a.tree);
+  n.path = path_of(d, r, a.tree, texts);
   if (op.variant) {
     const bn::Network& net = d.networks[static_cast<std::size_t>(op.variant->network)];
     const bn::Node& node = net.node(op.variant->node);
@@ -185,20 +218,21 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i) {
   return n;
 }
 
-ir::AskPoint ask_point(const Domain& d, const SearchResult& r, const AskRecord& ask) {
+ir::AskPoint ask_point(const Domain& d, const SearchResult& r, const AskRecord& ask,
+                       CallTexts& texts) {
   const TreeNode& t = r.tree[static_cast<std::size_t>(ask.tree)];
   const Query& q = *d.tasks[static_cast<std::size_t>(t.callee)].choose;
   const bn::Network& net = d.networks[static_cast<std::size_t>(q.network)];
   const bn::Node& node = net.node(q.node);
   ir::AskPoint out;
-  out.task = call_text(d, t, r.pool);
+  out.task = texts(ask.tree);
   out.network = net.name();
   out.node = node.name;
   out.chosen = node.values[static_cast<std::size_t>(ask.chosen)];
   out.threshold = q.threshold;
   for (std::size_t v = 0; v < ask.probabilities.size(); ++v)
     out.candidates[node.values[v]] = ask.probabilities[v];
-  out.path = path_of(d, r, ask.tree);
+  out.path = path_of(d, r, ask.tree, texts);
   return out;
 }
 
@@ -225,12 +259,14 @@ ir::PlanGraph build_graph(const Domain& d, const SearchResult& r) {
   g.domain = d.domain_name;
   g.problem = d.problem_name;
   describe_state(d, g);
-  for (std::size_t i = 0; i < r.actions.size(); ++i) g.nodes.push_back(plan_node(d, r, i));
+  CallTexts texts(d, r);
+  g.nodes.reserve(r.actions.size());
+  for (std::size_t i = 0; i < r.actions.size(); ++i) g.nodes.push_back(plan_node(d, r, i, texts));
   sequence_edges(r, g.edges);
   data_edges(r, g.edges);
   resource_edges(d, r, g.edges);
   ir::reduce_edges(g);
-  for (const auto& ask : r.asks) g.ask_points.push_back(ask_point(d, r, ask));
+  for (const auto& ask : r.asks) g.ask_points.push_back(ask_point(d, r, ask, texts));
   ir::compute_derived(g);
   return g;
 }

@@ -1,7 +1,10 @@
 #include "runtime/planner/lower.hpp"
 
 #include <algorithm>
+#include <map>
 #include <stdexcept>
+#include <string_view>
+#include <tuple>
 
 #include "compiler/ast/dump.hpp"
 #include "runtime/bn/loader.hpp"
@@ -17,15 +20,16 @@ struct LowerError : std::runtime_error {
   SourceRange range;
 };
 
+// Variable names in scope; they point into the AST, which outlives the lowering.
 struct Scope {
-  std::vector<std::pair<std::string, int>> vars;
+  std::vector<std::pair<std::string_view, int>> vars;
   int next_slot = 0;
 
-  int add(const std::string& name) {
+  int add(std::string_view name) {
     vars.emplace_back(name, next_slot);
     return next_slot++;
   }
-  int find(const std::string& name) const {
+  int find(std::string_view name) const {
     for (auto it = vars.rbegin(); it != vars.rend(); ++it) {
       if (it->first == name) return it->second;
     }
@@ -83,6 +87,7 @@ class Lowerer {
 
   std::vector<Term> terms(const std::vector<ast::Term>& ts, const Scope& scope) const {
     std::vector<Term> out;
+    out.reserve(ts.size());
     for (const auto& t : ts) out.push_back(term(t, scope));
     return out;
   }
@@ -196,13 +201,22 @@ class Lowerer {
       }
       out.maps.push_back(std::move(map));
     }
-    auto compiled = bn::CompiledQuery::compile(d.networks[static_cast<std::size_t>(out.network)],
-                                               out.node, out.evidence_nodes);
+    out.compiled = compiled_query(out, d);
+    return out;
+  }
+
+  // Query sites of the same shape (network, node, evidence nodes) share one precompiled table.
+  int compiled_query(const Query& q, Domain& d) const {
+    auto key = std::make_tuple(q.network, q.node, q.evidence_nodes);
+    if (auto it = compiled_.find(key); it != compiled_.end()) return it->second;
+    auto compiled = bn::CompiledQuery::compile(d.networks[static_cast<std::size_t>(q.network)],
+                                               q.node, q.evidence_nodes);
     if (!compiled)
       throw LowerError("cannot compile the query: " + compiled.error().message, q.range);
-    out.compiled = static_cast<int>(d.queries.size());
+    const int at = static_cast<int>(d.queries.size());
     d.queries.push_back(std::move(*compiled));
-    return out;
+    compiled_.emplace(std::move(key), at);
+    return at;
   }
 
   std::vector<int> among(const Query& q, const std::vector<ast::Name>& names) const {
@@ -313,6 +327,7 @@ class Lowerer {
   const sema::Model& m_;
   const sema::Problem& problem_;
   const SourceManager& sources_;
+  mutable std::map<std::tuple<int, int, std::vector<int>>, int> compiled_;
 };
 
 void lower_objects(const sema::Model& m, int problem, Domain& d) {

@@ -6,22 +6,26 @@
 namespace coplan::planner {
 
 std::string ground(const Domain& d, int pred, const std::vector<int>& args) {
-  std::string s = d.predicates[static_cast<std::size_t>(pred)].name + "(";
+  std::string s = d.predicates[static_cast<std::size_t>(pred)].name;
+  s += '(';
   for (std::size_t i = 0; i < args.size(); ++i) {
-    s += (i ? ", " : "") + d.objects[static_cast<std::size_t>(args[i])].name;
+    if (i) s += ", ";
+    s += d.objects[static_cast<std::size_t>(args[i])].name;
   }
-  return s + ")";
+  s += ')';
+  return s;
 }
 
 std::string call_text(const Domain& d, const TreeNode& node, const std::vector<int>& pool) {
   std::string s = node.is_operator ? d.operators[static_cast<std::size_t>(node.callee)].name
                                    : d.tasks[static_cast<std::size_t>(node.callee)].name;
-  s += "(";
+  s += '(';
   for (int i = 0; i < node.nargs; ++i) {
-    s += (i ? ", " : "") +
-         d.objects[static_cast<std::size_t>(pool[static_cast<std::size_t>(node.args_at + i)])].name;
+    if (i) s += ", ";
+    s += d.objects[static_cast<std::size_t>(pool[static_cast<std::size_t>(node.args_at + i)])].name;
   }
-  return s + ")";
+  s += ')';
+  return s;
 }
 
 namespace {
