@@ -13,57 +13,15 @@
 #include <string>
 
 #include "compiler/diagnostics/codes.hpp"
+#include "tests/support/cli_fixture.hpp"
 
 namespace frontend_cli_test {
 
+using coplan::testing_cli::Result;
+using coplan::testing_cli::slurp;
+using coplan::testing_cli::spit;
+using FrontendCli = coplan::testing_cli::CliTest;
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void spit(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
-
-// A fresh directory per test, removed at the end.
-class FrontendCli : public testing::Test {
- protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    dir_ = fs::temp_directory_path() /
-           ("coplan_cli_" + std::to_string(getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path file(const std::string& name, const std::string& text) {
-    spit(dir_ / name, text);
-    return dir_ / name;
-  }
-
-  Result coplan(const std::string& args) {
-    std::string cmd = std::string(COPLAN_BINARY) + " " + args + " >" + (dir_ / "out").string() +
-                      " 2>" + (dir_ / "err").string();
-    Result r;
-    int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / "out");
-    r.err = slurp(dir_ / "err");
-    return r;
-  }
-
-  fs::path dir_;
-};
 
 const char* const kClean =
     "type Part;\nobject bolt : Part;\npredicate loose(p: Part);\ninit {\n  loose(bolt);\n}\n";

@@ -174,6 +174,17 @@ TEST(PlannerStool, AmbiguousHumanModelGivesAnAskPoint) {
   EXPECT_EQ(f.front.diagnostics.diagnostics()[0].code, "E0604");
 }
 
+// The paper's Test 2 faults happen at run time: both problems plan exactly like Test 1 CASE I.
+TEST(PlannerStool, TestTwoProblemsPlanLikeTestOneCaseOne) {
+  auto base = ir::to_json(compile_ok({kStool + "test1_case1.task"}));
+  for (std::string problem : {"test2_case1", "test2_case2"}) {
+    auto g = ir::to_json(compile_ok({kStool + problem + ".task"}));
+    EXPECT_EQ(g["problem"], problem);
+    EXPECT_EQ(g["nodes"], base["nodes"]) << problem;
+    EXPECT_EQ(g["edges"], base["edges"]) << problem;
+  }
+}
+
 TEST(PlannerStool, OutputIsByteIdentical) {
   auto a = ir::write_plan_graph(compile_ok({kStool + "test1_case1.task"}));
   auto b = ir::write_plan_graph(compile_ok({kStool + "stool.task", kStool + "test1_case1.task"}));

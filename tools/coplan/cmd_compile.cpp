@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "compiler/diagnostics/render.hpp"
+#include "runtime/executor/trace.hpp"
 #include "runtime/planner/lower.hpp"
 #include "runtime/planner/planner.hpp"
 #include "tools/coplan/options.hpp"
@@ -39,11 +40,9 @@ int run_compile(Args args) {
     std::cout << text;
     return kExitOk;
   }
-  std::ofstream file(*out, std::ios::binary);
-  file << text;
-  file.close();
-  if (!file) {
-    std::cerr << "coplan compile: cannot write " << *out << "\n";
+  // Atomic, so a failed or interrupted write never leaves a truncated plan for the runtime.
+  if (std::string error = exec::write_file_atomic(*out, text); !error.empty()) {
+    std::cerr << "coplan compile: cannot write " << *out << ": " << error << "\n";
     return kExitUsage;
   }
   return kExitOk;
