@@ -52,6 +52,7 @@ std::size_t display_width(std::string_view line, uint32_t column) {
 
 void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream& out,
                     std::string_view label) {
+  if (r.file >= sm.size() || sm.file(r.file).text.empty()) return;  // unreadable: no source line
   Span s = resolve(sm, r);
   std::string_view line = sm.line_text(r.file, s.begin.line);
   std::string number = std::to_string(s.begin.line);

@@ -65,6 +65,8 @@ TEST_F(FrontendCli, UnreadableInputsExitTwo) {
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("error[E0002]"), std::string::npos) << missing.err;
   EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;
+  // There is no source line to show, so no empty snippet under the message.
+  EXPECT_EQ(missing.err.find(" | "), std::string::npos) << missing.err;
   fs::create_directories(dir_ / "folder.task");
   Result folder = coplan("check " + (dir_ / "folder.task").string());
   EXPECT_EQ(folder.status, 2);
