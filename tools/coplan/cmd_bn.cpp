@@ -8,9 +8,10 @@
 
 #include "runtime/bn/bif.hpp"
 #include "runtime/bn/inference.hpp"
-#include "runtime/bn/loader.hpp"
-#include "runtime/bn/model_file.hpp"
+#include "runtime/executor/trace.hpp"
 #include "tools/coplan/command.hpp"
+#include "tools/coplan/network_input.hpp"
+#include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
 namespace {
@@ -21,17 +22,13 @@ constexpr std::string_view kUsage =
     "       coplan bn export FILE [--bn NAME] [--model MODEL.json] [-o OUT.bif]";
 
 int run_bn(Args args);
+const Command kBn{"bn", "", kUsage, nullptr};
 COPLAN_COMMAND("bn", "query or export a Bayesian network", kUsage, run_bn);
 
-const Command& self() {
-  for (const Command& c : command_registry()) {
-    if (c.name == "bn") return c;
-  }
-  return command_registry().front();
-}
-
 struct Options {
-  std::string action, file, bn, model, evidence, format = "table", output;
+  std::string action;
+  NetworkInput network;
+  std::string evidence, format = "table", output;
   std::vector<std::string> nodes;
 };
 
@@ -40,64 +37,23 @@ std::string parse(Args args, Options& o) {
   if (args.empty()) return "missing action (query or export)";
   o.action = args[0];
   if (o.action != "query" && o.action != "export") return "unknown action '" + o.action + "'";
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string& out) {
-      if (i + 1 >= args.size()) return false;
-      out = args[++i];
-      return true;
-    };
-    bool ok = true;
-    if (a == "--bn")
-      ok = value(o.bn);
-    else if (a == "--model")
-      ok = value(o.model);
-    else if (a == "--evidence" && o.action == "query")
-      ok = value(o.evidence);
-    else if (a == "--format" && o.action == "query")
-      ok = value(o.format);
-    else if (a == "-o" && o.action == "export")
-      ok = value(o.output);
-    else if (!a.empty() && a[0] == '-')
-      return "unknown option '" + a + "'";
-    else if (o.file.empty())
-      o.file = a;
-    else if (o.action == "query")
-      o.nodes.push_back(a);
-    else
-      return "unexpected argument '" + a + "'";
-    if (!ok) return "option " + a + " needs a value";
+  OptionParser opts(args.subspan(1));
+  o.network.bn = opts.value("--bn").value_or("");
+  o.network.model = opts.value("--model").value_or("");
+  if (o.action == "query") {
+    o.evidence = opts.value("--evidence").value_or("");
+    o.format = opts.value("--format").value_or("table");
+  } else {
+    o.output = opts.value("-o").value_or("");
   }
-  if (o.file.empty()) return "missing network FILE";
+  auto files = opts.positional();
+  if (!opts.error().empty()) return opts.error();
+  if (files.empty()) return "missing network FILE";
+  o.network.file = files[0];
+  if (o.action == "export" && files.size() > 1) return "unexpected argument '" + files[1] + "'";
+  o.nodes.assign(files.begin() + 1, files.end());
   if (o.format != "table" && o.format != "json") return "--format must be 'table' or 'json'";
   return "";
-}
-
-// Loads the network (and model overlay); prints errors and sets `exit_code` on failure.
-std::optional<bn::Network> load(const Options& o, int& exit_code) {
-  for (const std::string& path : {o.file, o.model}) {
-    if (!path.empty() && !std::ifstream(path)) {
-      std::cerr << "coplan bn: cannot read " << path << "\n";
-      exit_code = kExitUsage;
-      return std::nullopt;
-    }
-  }
-  std::vector<std::string> warnings;
-  auto net = bn::load_network(o.file, o.bn, warnings);
-  for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
-  if (!net) {
-    std::cerr << net.error().describe() << "\n";
-    exit_code = kExitErrors;
-    return std::nullopt;
-  }
-  if (!o.model.empty()) {
-    if (auto s = bn::load_model(*net, o.model); !s) {
-      std::cerr << s.error().describe() << "\n";
-      exit_code = kExitErrors;
-      return std::nullopt;
-    }
-  }
-  return std::move(*net);
 }
 
 std::string number(double x) {
@@ -171,11 +127,8 @@ int export_bif(const Options& o, const bn::Network& net) {
     std::cout << text;
     return kExitOk;
   }
-  std::ofstream out(o.output, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) {
-    std::cerr << "coplan bn: cannot write " << o.output << "\n";
+  if (std::string error = exec::write_file_atomic(o.output, text); !error.empty()) {
+    std::cerr << "coplan bn: cannot write " << o.output << ": " << error << "\n";
     return kExitUsage;
   }
   return kExitOk;
@@ -183,9 +136,9 @@ int export_bif(const Options& o, const bn::Network& net) {
 
 int run_bn(Args args) {
   Options o;
-  if (std::string message = parse(args, o); !message.empty()) return usage_error(self(), message);
+  if (std::string message = parse(args, o); !message.empty()) return usage_error(kBn, message);
   int exit_code = kExitOk;
-  auto net = load(o, exit_code);
+  auto net = load_network_input("bn", o.network, exit_code);
   if (!net) return exit_code;
   return o.action == "query" ? query(o, *net) : export_bif(o, *net);
 }

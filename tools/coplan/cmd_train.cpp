@@ -5,9 +5,10 @@
 #include <string>
 
 #include "runtime/bn/learning.hpp"
-#include "runtime/bn/loader.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "tools/coplan/command.hpp"
+#include "tools/coplan/network_input.hpp"
+#include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
 namespace {
@@ -17,80 +18,45 @@ constexpr std::string_view kUsage =
     "LEARNED.json]";
 
 int run_train(Args args);
+const Command kTrain{"train", "", kUsage, nullptr};
 COPLAN_COMMAND("train", "learn Bayesian-network tables from a CSV file", kUsage, run_train);
 
-const Command& self() {
-  for (const Command& c : command_registry()) {
-    if (c.name == "train") return c;
-  }
-  return command_registry().front();
-}
-
 struct Options {
-  std::string network_file, bn, data, prior_model, output;
+  NetworkInput network;  // its model: a prior to start from (--model)
+  std::string data, output;
   bn::LearnOptions learn;
 };
 
 std::string parse(Args args, Options& o) {
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string& out) {
-      if (i + 1 >= args.size()) return false;
-      out = args[++i];
-      return true;
-    };
-    bool ok = true;
-    if (a == "--bn")
-      ok = value(o.bn);
-    else if (a == "-o")
-      ok = value(o.output);
-    else if (a == "--model")
-      ok = value(o.prior_model);
-    else if (a == "--skip-bad")
-      o.learn.skip_bad = true;
-    else if (a == "--prior")
-      o.learn.use_prior = true;
-    else if (a == "--mle")
-      o.learn.use_prior = false;
-    else if (!a.empty() && a[0] == '-')
-      return "unknown option '" + a + "'";
-    else if (o.network_file.empty())
-      o.network_file = a;
-    else if (o.data.empty())
-      o.data = a;
-    else
-      return "unexpected argument '" + a + "'";
-    if (!ok) return "option " + a + " needs a value";
-  }
-  if (o.network_file.empty()) return "missing MODEL (the network file)";
-  if (o.data.empty()) return "missing DATA.csv";
+  OptionParser opts(args);
+  o.network.bn = opts.value("--bn").value_or("");
+  o.network.model = opts.value("--model").value_or("");
+  o.output = opts.value("-o").value_or("");
+  o.learn.skip_bad = opts.flag("--skip-bad");
+  if (opts.flag("--prior")) o.learn.use_prior = true;
+  if (opts.flag("--mle")) o.learn.use_prior = false;
+  auto files = opts.positional();
+  if (!opts.error().empty()) return opts.error();
+  if (files.empty()) return "missing MODEL (the network file)";
+  if (files.size() < 2) return "missing DATA.csv";
+  if (files.size() > 2) return "unexpected argument '" + files[2] + "'";
+  o.network.file = files[0];
+  o.data = files[1];
   if (o.output.empty())
-    o.output = std::filesystem::path(o.network_file).replace_extension(".model.json").string();
+    o.output = std::filesystem::path(o.network.file).replace_extension(".model.json").string();
   return "";
 }
 
 int run_train(Args args) {
   Options o;
-  if (std::string message = parse(args, o); !message.empty()) return usage_error(self(), message);
-  for (const std::string& path : {o.network_file, o.data, o.prior_model}) {
-    if (!path.empty() && !std::ifstream(path)) {
-      std::cerr << "coplan train: cannot read " << path << "\n";
-      return kExitUsage;
-    }
+  if (std::string message = parse(args, o); !message.empty()) return usage_error(kTrain, message);
+  if (!std::ifstream(o.data)) {
+    std::cerr << "coplan train: cannot read " << o.data << "\n";
+    return kExitUsage;
   }
-  std::vector<std::string> warnings;
-  auto net = bn::load_network(o.network_file, o.bn, warnings);
-  for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
-  if (!net) {
-    std::cerr << net.error().describe() << "\n";
-    return kExitErrors;
-  }
-  if (!o.prior_model.empty()) {
-    if (auto s = bn::load_model(*net, o.prior_model); !s) {
-      std::cerr << s.error().describe() << "\n";
-      return kExitErrors;
-    }
-  }
+  int exit_code = kExitOk;
+  auto net = load_network_input("train", o.network, exit_code);
+  if (!net) return exit_code;
   auto report = bn::learn_from_csv_file(*net, o.data, o.learn);
   if (!report) {
     std::cerr << report.error().describe() << "\n"
