@@ -12,6 +12,10 @@
 #include "runtime/bn/compiled_query.hpp"
 #include "runtime/bn/network.hpp"
 
+namespace coplan::ast {
+struct Formula;
+}
+
 namespace coplan::planner {
 
 // A variable (slot), a constant object, or a state variable applied to terms.
@@ -32,7 +36,7 @@ struct Formula {
   std::vector<Formula> children;
   std::vector<int> slots, types;  // quantified variables
   SourceRange range;
-  std::string text;  // source text, for diagnostics
+  const ast::Formula* source = nullptr;  // as written, for diagnostics (formula_text)
 };
 
 struct Effect {
@@ -143,6 +147,10 @@ struct Domain {
   std::vector<InitFact> init;
   Step root;  // the problem's tasks block
   SourceRange problem_range;
+  const SourceManager* sources = nullptr;  // of the front end it was lowered from
 };
+
+// A precondition as written in the task file (or as printed from its syntax tree), for messages.
+std::string formula_text(const Domain& d, const Formula& f);
 
 }  // namespace coplan::planner

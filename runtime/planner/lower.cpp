@@ -39,17 +39,7 @@ struct Scope {
 
 class Lowerer {
  public:
-  Lowerer(const sema::Model& m, const sema::Problem& p, const SourceManager& sources)
-      : m_(m), problem_(p), sources_(sources) {}
-
-  // The formula as written, for diagnostics.
-  std::string source_text(SourceRange r) const {
-    if (r.file >= sources_.size()) return {};
-    const std::string& text = sources_.file(r.file).text;
-    uint32_t end = std::max(r.begin, sources_.significant_end(r));
-    if (end > text.size()) return {};
-    return text.substr(r.begin, end - r.begin);
-  }
+  Lowerer(const sema::Model& m, const sema::Problem& p) : m_(m), problem_(p) {}
 
   int object(const ast::Name& name) const {
     if (auto it = problem_.objects.find(name.text); it != problem_.objects.end()) return it->second;
@@ -105,8 +95,7 @@ class Lowerer {
     Formula out;
     out.kind = static_cast<Formula::Kind>(f.kind);
     out.range = f.range;
-    out.text = source_text(f.range);
-    if (out.text.empty()) out.text = ast::to_string(f);
+    out.source = &f;
     if (f.kind == K::Atom) {
       out.pred = symbol(f.atom.head, sema::SymbolKind::Predicate);
       out.args = terms(f.atom.args, scope);
@@ -326,7 +315,6 @@ class Lowerer {
  private:
   const sema::Model& m_;
   const sema::Problem& problem_;
-  const SourceManager& sources_;
   mutable std::map<std::tuple<int, int, std::vector<int>>, int> compiled_;
 };
 
@@ -371,10 +359,11 @@ void lower_facts(const Lowerer& l, const sema::Model& m, const std::vector<const
 void lower_all(const FrontEndResult& front, int problem, Domain& d, double threshold) {
   const sema::Model& m = front.model;
   const sema::Problem& prob = m.problems[static_cast<std::size_t>(problem)];
-  Lowerer l(m, prob, front.program->sources);
+  Lowerer l(m, prob);
   d.problem_name = prob.decl->name.text;
   d.domain_name = prob.decl->domain.text;
   d.problem_range = prob.decl->name.range;
+  d.sources = &front.program->sources;
   lower_objects(m, problem, d);
   for (std::size_t i = 0; i < m.networks.size(); ++i) {
     auto net = lower_network(m, static_cast<int>(i));
@@ -396,6 +385,16 @@ void lower_all(const FrontEndResult& front, int problem, Domain& d, double thres
 }
 
 }  // namespace
+
+std::string formula_text(const Domain& d, const Formula& f) {
+  if (d.sources && f.range.file < d.sources->size()) {
+    const std::string& text = d.sources->file(f.range.file).text;
+    uint32_t end = std::max(f.range.begin, d.sources->significant_end(f.range));
+    if (end <= text.size() && end > f.range.begin)
+      return text.substr(f.range.begin, end - f.range.begin);
+  }
+  return f.source ? ast::to_string(*f.source) : std::string();
+}
 
 bn::Result<bn::Network> lower_network(const sema::Model& model, int index) {
   const sema::Network& sn = model.networks[static_cast<std::size_t>(index)];

@@ -423,8 +423,8 @@ bool Search::apply_operator(const Item& item) {
   }
   for (const auto& c : op.pre) {
     if (!holds(c, env, &a.reads)) {
-      last_op_failure_ = "operator " + call_text(d_, node, r_.pool) + ": precondition '" + c.text +
-                         "' does not hold";
+      last_op_failure_ = "operator " + call_text(d_, node, r_.pool) + ": precondition '" +
+                         formula_text(d_, c) + "' does not hold";
       last_op_range_ = c.range;
       return false;
     }
@@ -632,7 +632,8 @@ void Search::report_failure() {
     const Method& m = d_.methods[static_cast<std::size_t>(a.method)];
     if (a.failed >= 0) {
       const Formula& f = m.pre[static_cast<std::size_t>(a.failed)];
-      diag.note("method '" + m.name + "': precondition '" + f.text + "' does not hold", f.range);
+      diag.note("method '" + m.name + "': precondition '" + formula_text(d_, f) + "' does not hold",
+                f.range);
     } else if (!a.below.empty()) {
       diag.note("method '" + m.name + "' applies, but its subtasks fail: " + a.below,
                 a.below_range);
