@@ -39,14 +39,43 @@ void plan_loop(benchmark::State& state, const FrontEndResult& front) {
   state.counters["peak_rss_MB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
-void BM_StoolCompile(benchmark::State& state) {
+FrontEndResult stool_front_end() {
   FrontEndOptions options;
   options.lints = false;
-  auto front =
-      run_front_end({std::string(COPLAN_SOURCE_DIR) + "/domains/stool/test1_case1.task"}, options);
-  plan_loop(state, front);
+  return run_front_end({std::string(COPLAN_SOURCE_DIR) + "/domains/stool/test1_case1.task"},
+                       options);
+}
+
+void BM_StoolCompile(benchmark::State& state) {
+  plan_loop(state, stool_front_end());
 }
 BENCHMARK(BM_StoolCompile)->Unit(benchmark::kMicrosecond);
+
+// The two halves of BM_StoolCompile: lowering the checked model, and planning the lowered domain.
+void BM_StoolLower(benchmark::State& state) {
+  auto front = stool_front_end();
+  for (auto _ : state) {
+    DiagnosticSink sink;
+    auto domain = lower_problem(front, 0, sink);
+    benchmark::DoNotOptimize(domain);
+  }
+}
+BENCHMARK(BM_StoolLower)->Unit(benchmark::kMicrosecond);
+
+void BM_StoolPlan(benchmark::State& state) {
+  auto front = stool_front_end();
+  DiagnosticSink sink;
+  auto domain = lower_problem(front, 0, sink);
+  if (!domain) {
+    state.SkipWithError("lowering failed");
+    return;
+  }
+  for (auto _ : state) {
+    auto graph = plan(*domain, PlanOptions{}, sink);
+    benchmark::DoNotOptimize(graph);
+  }
+}
+BENCHMARK(BM_StoolPlan)->Unit(benchmark::kMicrosecond);
 
 // N parts to mount; every other part lies in the bin, out of the worker's reach.
 std::string assembly_problem(int n) {
