@@ -68,6 +68,7 @@ struct Choice {
   bool applied = false;
   std::vector<Attempt> attempts;
   std::string outcome;  // the BN outcome that selected the methods, for reports
+  bool cycle = false;   // the task repeats an open ancestor with no action in between
 };
 
 struct Failure {
@@ -77,6 +78,7 @@ struct Failure {
   std::vector<Attempt> attempts;
   std::string outcome;
   int tree = -1;
+  bool cycle = false;
 };
 
 class Search {
@@ -112,6 +114,7 @@ class Search {
   bool performers_can(const Operator& op, const std::vector<int>& env, std::string& why) const;
   void choose_variant(const Operator& op, const std::vector<int>& env, Action& a, SourceRange site);
   void open_task(int cell);
+  bool repeats_open_ancestor(int tree) const;
   std::vector<int> candidate_methods(const Task& task, const TreeNode& node, Choice& c);
   bool advance(Choice& c);
   bool next_binding(Choice& c, const Method& m);
@@ -495,16 +498,43 @@ void Search::open_task(int cell) {
                               "decomposition deeper than " + std::to_string(options_.max_depth) +
                                   " levels at task " + call_text(d_, node, r_.pool));
     diag.note(
-        "a method probably calls its own task without making progress (or raise --max-depth)");
+        "a method keeps calling its own task with an action at every level; if the plan is "
+        "really this deep, raise --max-depth");
     throw Abort{};
   }
+  r_.tree[static_cast<std::size_t>(item.tree)].opened_at = r_.actions.size();
   Choice c;
   c.cell = cell;
   choices_.push_back(std::move(c));
   Choice& top = choices_.back();
   top.marks = marks();
+  if (repeats_open_ancestor(item.tree)) {
+    // Whatever this copy could plan, the ancestor can plan from the same state without it.
+    top.cycle = true;
+    last_op_failure_ = "task " + call_text(d_, node, r_.pool) +
+                       " calls itself again before any action (a decomposition cycle without "
+                       "progress)";
+    last_op_range_ = item.step->range;
+    return;
+  }
   top.methods = candidate_methods(d_.tasks[static_cast<std::size_t>(node.callee)], node, top);
   top.marks.asks = r_.asks.size();
+}
+
+// Loop detection: an open ancestor with the same task and arguments, opened when as many actions
+// had been planned as now, saw exactly this state (the state changes only through actions).
+// Ancestors are opened in order, so only those opened at the current action count are compared.
+bool Search::repeats_open_ancestor(int tree) const {
+  const TreeNode& node = r_.tree[static_cast<std::size_t>(tree)];
+  const auto args = r_.pool.begin() + node.args_at;
+  for (int v = node.parent; v >= 0; v = r_.tree[static_cast<std::size_t>(v)].parent) {
+    const TreeNode& a = r_.tree[static_cast<std::size_t>(v)];
+    if (a.kind != Step::Kind::Call) continue;
+    if (a.opened_at != node.opened_at) return false;
+    if (a.is_operator || a.callee != node.callee || a.nargs != node.nargs) continue;
+    if (std::equal(args, args + node.nargs, r_.pool.begin() + a.args_at)) return true;
+  }
+  return false;
 }
 
 void Search::start_binding(Choice& c, const Method& m) {
@@ -604,6 +634,7 @@ void Search::note_failure(const Choice& c) {
   f.range = item.step->range;
   f.attempts = c.attempts;
   f.outcome = c.outcome;
+  f.cycle = c.cycle;
   best_ = std::move(f);
 }
 
@@ -627,7 +658,13 @@ void Search::report_failure() {
   if (!best_->outcome.empty()) {
     diag.note("the methods tried are those for " + best_->outcome);
   }
-  if (best_->attempts.empty()) diag.note("no method of the task handles this case");
+  if (best_->cycle) {
+    diag.note(
+        "the task is already being decomposed and no action has been planned since: a "
+        "decomposition cycle without progress");
+  } else if (best_->attempts.empty()) {
+    diag.note("no method of the task handles this case");
+  }
   for (const auto& a : best_->attempts) {
     const Method& m = d_.methods[static_cast<std::size_t>(a.method)];
     if (a.failed >= 0) {

@@ -60,6 +60,25 @@ method again for loop(b) {
     loop(b);
   }
 }
+task fidget(b: Box);
+method fidget_more for fidget(b) {
+  vars r: Bot;
+  do {
+    idle(r);
+    fidget(b);
+  }
+}
+task fetch(b: Box);
+method fetch_later for fetch(b) {
+  do {
+    fetch(b);
+  }
+}
+method fetch_now for fetch(b) {
+  do {
+    deliver(b);
+  }
+}
 )task";
 
 CompileResult run(const std::string& problem, PlanOptions options = {},
@@ -183,9 +202,10 @@ TEST(PlannerSearch, UnsatisfiablePreconditionOfAPrimitive) {
 }
 
 TEST(PlannerSearch, RunawayRecursionHitsTheDepthLimit) {
+  // Every level plans an action, so this is not a cycle without progress: only the limit stops it.
   PlanOptions o;
   o.max_depth = 200;
-  auto r = run(problem(kInit, "    loop(b1);\n"), o);
+  auto r = run(problem(kInit, "    fidget(b1);\n"), o);
   EXPECT_FALSE(r.graph);
   const auto& ds = r.front.diagnostics.diagnostics();
   ASSERT_EQ(ds.size(), 1u);
@@ -193,9 +213,33 @@ TEST(PlannerSearch, RunawayRecursionHitsTheDepthLimit) {
 }
 
 TEST(PlannerSearch, DeepRecursionDoesNotOverflowTheStack) {
-  auto r = run(problem(kInit, "    loop(b1);\n"));  // default limit: 10000 levels
+  auto r = run(problem(kInit, "    fidget(b1);\n"));  // default limit: 10000 levels
   EXPECT_FALSE(r.graph);
   EXPECT_EQ(r.front.diagnostics.diagnostics().at(0).code, "E0603");
+}
+
+TEST(PlannerSearch, CycleWithoutProgressIsDetectedNotRecursedInto) {
+  auto r = run(problem(kInit, "    loop(b1);\n"));
+  EXPECT_FALSE(r.graph);
+  const auto& ds = r.front.diagnostics.diagnostics();
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_EQ(ds[0].code, "E0601");
+  EXPECT_EQ(ds[0].message, "no way to do task loop(b1)");
+  ASSERT_FALSE(ds[0].notes.empty());
+  EXPECT_NE(ds[0].notes[0].message.find("decomposition cycle without progress"), std::string::npos);
+}
+
+TEST(PlannerSearch, CycleIsPrunedAndTheNextMethodTried) {
+  // fetch_later only calls fetch(b) again; without loop detection it would recurse to the
+  // depth limit and stop the search before fetch_now is tried.
+  auto r = run(problem(kInit, "    fetch(b1);\n"));
+  for (const auto& d : r.front.diagnostics.diagnostics()) ADD_FAILURE() << d.message;
+  ASSERT_TRUE(r.graph);
+  ASSERT_EQ(r.graph->nodes.size(), 2u);
+  EXPECT_EQ(action(r.graph->nodes[0]), "carry(r2,b1,bench)");
+  const auto& path = r.graph->nodes[0].path;
+  EXPECT_NE(std::find(path.begin(), path.end(), "fetch_now"), path.end());
+  EXPECT_EQ(std::find(path.begin(), path.end(), "fetch_later"), path.end());
 }
 
 TEST(PlannerIr, RoundTripsAndRejectsCorruptGraphs) {
