@@ -4,7 +4,10 @@
 #include <cctype>
 #include <cstdlib>
 #include <optional>
-#include <tao/pegtl/contrib/parse_tree.hpp>
+#include <stdexcept>
+#include <string_view>
+#include <tao/pegtl.hpp>
+#include <type_traits>
 
 #include "grammar/coplan/errors.hpp"
 #include "grammar/coplan/grammar.hpp"
@@ -13,69 +16,166 @@ namespace coplan {
 
 namespace g = coplan::grammar;
 namespace pegtl = tao::pegtl;
-namespace pt = tao::pegtl::parse_tree;
 
+template <typename Rule, typename... Rules>
+inline constexpr bool one_of = (std::is_same_v<Rule, Rules> || ...);
+
+// The rules that become parse-tree nodes; all others only match text.
 template <typename Rule>
-using selector = pt::selector<
-    Rule,
-    pt::store_content::on<
-        g::identifier, g::number_literal, g::string_literal, g::import_decl, g::domain_decl,
-        g::type_decl, g::kind_decl, g::supertype, g::enum_values, g::object_decl, g::agent_decl,
-        g::capabilities, g::predicate_decl, g::state_decl, g::param, g::term, g::arguments, g::atom,
-        g::true_formula, g::false_formula, g::atom_or_comparison, g::equal_tail, g::not_equal_tail,
-        g::not_formula, g::forall_formula, g::exists_formula, g::and_formula, g::or_formula,
-        g::delete_effect, g::when_effect, g::forall_effect, g::atom_effect, g::effect_clause,
-        g::pre_clause, g::duration_clause, g::attempts_clause, g::variant_clause, g::bn_query,
-        g::bn_target, g::binding, g::among, g::performers, g::operator_decl, g::task_decl,
-        g::choose_clause, g::threshold_clause, g::method_decl, g::method_args, g::case_clause,
-        g::vars_clause, g::do_clause, g::block, g::parallel_step, g::sequence_step, g::task_call,
-        g::bn_decl, g::node_decl, g::node_type, g::node_values, g::node_parents, g::cpt_decl,
-        g::cpt_target, g::probabilities_kind, g::counts_kind, g::cpt_row, g::row_key, g::row_values,
-        g::fact, g::init_block, g::tasks_block, g::problem_decl>>;
-
-// Parse-tree nodes live only while one declaration is converted; they come from a free list
-// so that building and dropping them costs no trip through malloc.
-struct Node : pt::basic_node<Node> {
-  static void* operator new(std::size_t size);
-  static void operator delete(void* p, std::size_t size) noexcept;
-};
-
+inline constexpr bool selected =
+    one_of<Rule, g::identifier, g::number_literal, g::string_literal, g::import_decl,
+           g::domain_decl, g::type_decl, g::kind_decl, g::supertype, g::enum_values, g::object_decl,
+           g::agent_decl, g::capabilities, g::predicate_decl, g::state_decl, g::param, g::term,
+           g::arguments, g::atom, g::true_formula, g::false_formula, g::atom_or_comparison,
+           g::equal_tail, g::not_equal_tail, g::not_formula, g::forall_formula, g::exists_formula,
+           g::and_formula, g::or_formula, g::delete_effect, g::when_effect, g::forall_effect,
+           g::atom_effect, g::effect_clause, g::pre_clause, g::duration_clause, g::attempts_clause,
+           g::variant_clause, g::bn_query, g::bn_target, g::binding, g::among, g::performers,
+           g::operator_decl, g::task_decl, g::choose_clause, g::threshold_clause, g::method_decl,
+           g::method_args, g::case_clause, g::vars_clause, g::do_clause, g::block, g::parallel_step,
+           g::sequence_step, g::task_call, g::bn_decl, g::node_decl, g::node_type, g::node_values,
+           g::node_parents, g::cpt_decl, g::cpt_target, g::probabilities_kind, g::counts_kind,
+           g::cpt_row, g::row_key, g::row_values, g::fact, g::init_block, g::tasks_block,
+           g::problem_decl>;
 namespace {
 
-struct NodePool {
-  std::vector<void*> free;
-  std::vector<std::unique_ptr<unsigned char[]>> chunks;
-  ~NodePool() = default;
+// A unique address per rule, to tell nodes apart without RTTI.
+template <typename Rule>
+inline constexpr char rule_tag = 0;
+
+struct Tree;
+
+// A node of a selected rule. Nodes are stored flat, in the order their rules succeed (children
+// before their parent), so building a node costs no allocation and a failed alternative is
+// dropped by truncating the arrays.
+struct Node {
+  const Tree* tree = nullptr;
+  const char* rule = nullptr;
+  uint32_t begin = 0;  // byte offsets in the file
+  uint32_t end = 0;
+  uint32_t first_kid = 0;  // children: Tree::kids[first_kid, first_kid + kid_count)
+  uint32_t kid_count = 0;
+  uint32_t subtree = 0;  // index of the first node of this node's subtree
+
+  template <typename Rule>
+  bool is_type() const {
+    return rule == &rule_tag<Rule>;
+  }
+  std::string_view string_view() const;
+  class Children children() const;
 };
 
-NodePool& node_pool() {
-  thread_local NodePool pool;
-  return pool;
+struct Tree {
+  struct Open {
+    uint32_t begin;
+    uint32_t nodes;
+    uint32_t kids;
+  };
+  const char* text = nullptr;
+  std::vector<Node> nodes;
+  std::vector<uint32_t> kids;  // child node indices, each node's children contiguous
+  std::vector<Open> open;      // selected rules being matched
+  std::vector<uint32_t> scratch;
+
+  void clear() {
+    nodes.clear();
+    kids.clear();
+    open.clear();
+  }
+
+  template <typename Input>
+  uint32_t at(const Input& in) const {
+    return static_cast<uint32_t>(in.current() - text);
+  }
+
+  template <typename Input>
+  void start(const Input& in) {
+    open.push_back(
+        {at(in), static_cast<uint32_t>(nodes.size()), static_cast<uint32_t>(kids.size())});
+  }
+
+  void failure() {
+    const Open& o = open.back();
+    nodes.resize(o.nodes);
+    kids.resize(o.kids);
+    open.pop_back();
+  }
+
+  // The nodes made since the rule started are the roots of its children's subtrees.
+  template <typename Rule, typename Input>
+  void success(const Input& in) {
+    const Open o = open.back();
+    open.pop_back();
+    scratch.clear();
+    for (auto j = static_cast<uint32_t>(nodes.size()); j > o.nodes; j = nodes[j - 1].subtree)
+      scratch.push_back(j - 1);
+    auto first = static_cast<uint32_t>(kids.size());
+    kids.insert(kids.end(), scratch.rbegin(), scratch.rend());
+    nodes.push_back({this, &rule_tag<Rule>, o.begin, at(in), first,
+                     static_cast<uint32_t>(scratch.size()), o.nodes});
+  }
+};
+
+class Children {
+ public:
+  Children(const Tree& tree, uint32_t first, uint32_t count)
+      : tree_(&tree), first_(first), count_(count) {}
+  std::size_t size() const { return count_; }
+  const Node* operator[](std::size_t i) const { return &tree_->nodes[tree_->kids[first_ + i]]; }
+  const Node* at(std::size_t i) const {
+    if (i >= count_) throw std::out_of_range("parse tree: no such child");
+    return (*this)[i];
+  }
+  const Node* back() const { return at(count_ - 1); }
+
+  class iterator {
+   public:
+    iterator(const Children* c, std::size_t i) : c_(c), i_(i) {}
+    const Node* operator*() const { return (*c_)[i_]; }
+    iterator& operator++() {
+      ++i_;
+      return *this;
+    }
+    bool operator!=(const iterator& o) const { return i_ != o.i_; }
+
+   private:
+    const Children* c_;
+    std::size_t i_;
+  };
+  iterator begin() const { return {this, 0}; }
+  iterator end() const { return {this, count_}; }
+
+ private:
+  const Tree* tree_;
+  uint32_t first_;
+  uint32_t count_;
+};
+
+std::string_view Node::string_view() const {
+  return {tree->text + begin, end - begin};
 }
+Children Node::children() const {
+  return {*tree, first_kid, kid_count};
+}
+
+// The grammar's control (its error messages) plus the hooks that build the tree.
+template <typename Rule>
+struct build_control : g::control<Rule> {
+  template <typename Input>
+  static void start(const Input& in, Tree& tree) {
+    if constexpr (selected<Rule>) tree.start(in);
+  }
+  template <typename Input>
+  static void success(const Input& in, Tree& tree) {
+    if constexpr (selected<Rule>) tree.template success<Rule>(in);
+  }
+  template <typename Input>
+  static void failure(const Input&, Tree& tree) {
+    if constexpr (selected<Rule>) tree.failure();
+  }
+};
 
 }  // namespace
-
-void* Node::operator new(std::size_t size) {
-  if (size != sizeof(Node)) return ::operator new(size);
-  NodePool& pool = node_pool();
-  if (pool.free.empty()) {
-    constexpr std::size_t kPerChunk = 1024;
-    pool.chunks.push_back(std::make_unique<unsigned char[]>(kPerChunk * sizeof(Node)));
-    unsigned char* base = pool.chunks.back().get();
-    for (std::size_t i = kPerChunk; i-- > 0;) pool.free.push_back(base + i * sizeof(Node));
-  }
-  void* p = pool.free.back();
-  pool.free.pop_back();
-  return p;
-}
-
-void Node::operator delete(void* p, std::size_t size) noexcept {
-  if (size != sizeof(Node)) {
-    ::operator delete(p);
-    return;
-  }
-  node_pool().free.push_back(p);
-}
 
 namespace {
 
@@ -85,15 +185,14 @@ class Builder {
  public:
   explicit Builder(uint32_t file) : file_(file) {}
 
-  SourceRange range(const Node& n) const {
-    return {file_, static_cast<uint32_t>(n.m_begin.byte), static_cast<uint32_t>(n.m_end.byte)};
-  }
+  SourceRange range(const Node& n) const { return {file_, n.begin, n.end}; }
 
   ast::Name name(const Node& n) const { return {std::string(n.string_view()), range(n)}; }
 
   std::vector<ast::Name> names(const Node& n) const {
     std::vector<ast::Name> out;
-    for (const auto& c : n.children) {
+    out.reserve(n.children().size());
+    for (const auto& c : n.children()) {
       if (c->is_type<g::identifier>()) out.push_back(name(*c));
     }
     return out;
@@ -102,10 +201,12 @@ class Builder {
   ast::Term term(const Node& n) const {
     ast::Term t;
     t.range = range(n);
-    t.head = name(*n.children.at(0));
-    if (n.children.size() > 1) {
+    t.head = name(*n.children().at(0));
+    if (n.children().size() > 1) {
       t.is_call = true;
-      for (const auto& a : n.children[1]->children) t.args.push_back(term(*a));
+      Children args = n.children()[1]->children();
+      t.args.reserve(args.size());
+      for (const auto& a : args) t.args.push_back(term(*a));
     }
     return t;
   }
@@ -116,12 +217,13 @@ class Builder {
   }
 
   ast::Param param(const Node& n) const {
-    return {name(*n.children.at(0)), name(*n.children.at(1)), range(n)};
+    return {name(*n.children().at(0)), name(*n.children().at(1)), range(n)};
   }
 
   std::vector<ast::Param> params(const Node& n) const {
     std::vector<ast::Param> out;
-    for (const auto& c : n.children) {
+    out.reserve(n.children().size());
+    for (const auto& c : n.children()) {
       if (c->is_type<g::param>()) out.push_back(param(*c));
     }
     return out;
@@ -131,33 +233,34 @@ class Builder {
     using K = ast::Formula::Kind;
     ast::Formula f;
     f.range = range(n);
-    if ((n.is_type<g::and_formula>() || n.is_type<g::or_formula>()) && n.children.size() == 1) {
-      return formula(*n.children[0]);
+    if ((n.is_type<g::and_formula>() || n.is_type<g::or_formula>()) && n.children().size() == 1) {
+      return formula(*n.children()[0]);
     }
     if (n.is_type<g::true_formula>()) {
       f.kind = K::True;
     } else if (n.is_type<g::false_formula>()) {
       f.kind = K::False;
     } else if (n.is_type<g::atom_or_comparison>()) {
-      if (n.children.size() == 1) {
+      if (n.children().size() == 1) {
         f.kind = K::Atom;
-        f.atom = atom(*n.children[0]);
+        f.atom = atom(*n.children()[0]);
       } else {
-        const Node& tail = *n.children[1];
+        const Node& tail = *n.children()[1];
         f.kind = tail.is_type<g::equal_tail>() ? K::Equal : K::NotEqual;
-        f.lhs = term(*n.children[0]);
-        f.rhs = term(*tail.children.at(0));
+        f.lhs = term(*n.children()[0]);
+        f.rhs = term(*tail.children().at(0));
       }
     } else if (n.is_type<g::not_formula>()) {
       f.kind = K::Not;
-      f.children.push_back(formula(*n.children.at(0)));
+      f.children.push_back(formula(*n.children().at(0)));
     } else if (n.is_type<g::forall_formula>() || n.is_type<g::exists_formula>()) {
       f.kind = n.is_type<g::forall_formula>() ? K::Forall : K::Exists;
       f.vars = params(n);
-      f.children.push_back(formula(*n.children.back()));
+      f.children.push_back(formula(*n.children().back()));
     } else {
       f.kind = n.is_type<g::and_formula>() ? K::And : K::Or;
-      for (const auto& c : n.children) f.children.push_back(formula(*c));
+      f.children.reserve(n.children().size());
+      for (const auto& c : n.children()) f.children.push_back(formula(*c));
     }
     return f;
   }
@@ -168,14 +271,16 @@ class Builder {
     e.range = range(n);
     if (n.is_type<g::delete_effect>()) {
       e.kind = K::Delete;
-      e.atom = atom(*n.children.at(0));
+      e.atom = atom(*n.children().at(0));
     } else if (n.is_type<g::when_effect>()) {
       e.kind = K::When;
-      e.condition = formula(*n.children.at(0));
-      for (std::size_t i = 1; i < n.children.size(); ++i) e.body.push_back(effect(*n.children[i]));
+      e.condition = formula(*n.children().at(0));
+      e.body.reserve(n.children().size() - 1);
+      for (std::size_t i = 1; i < n.children().size(); ++i)
+        e.body.push_back(effect(*n.children()[i]));
     } else if (n.is_type<g::forall_effect>()) {
       e.kind = K::Forall;
-      for (const auto& c : n.children) {
+      for (const auto& c : n.children()) {
         if (c->is_type<g::param>()) {
           e.vars.push_back(param(*c));
         } else {
@@ -183,9 +288,9 @@ class Builder {
         }
       }
     } else {
-      e.atom = atom(*n.children.at(0));
-      e.kind = n.children.size() > 1 ? K::Assign : K::Add;
-      if (e.kind == K::Assign) e.value = term(*n.children[1]);
+      e.atom = atom(*n.children().at(0));
+      e.kind = n.children().size() > 1 ? K::Assign : K::Add;
+      if (e.kind == K::Assign) e.value = term(*n.children()[1]);
     }
     return e;
   }
@@ -201,12 +306,12 @@ class Builder {
   ast::BnQuery bn_query(const Node& n) const {
     ast::BnQuery q;
     q.range = range(n);
-    const Node& target = *n.children.at(0);
-    q.network = name(*target.children.at(0));
-    q.node = name(*target.children.at(1));
-    for (std::size_t i = 1; i < n.children.size(); ++i) {
-      const Node& b = *n.children[i];
-      q.evidence.push_back({name(*b.children.at(0)), term(*b.children.at(1)), range(b)});
+    const Node& target = *n.children().at(0);
+    q.network = name(*target.children().at(0));
+    q.node = name(*target.children().at(1));
+    for (std::size_t i = 1; i < n.children().size(); ++i) {
+      const Node& b = *n.children()[i];
+      q.evidence.push_back({name(*b.children().at(0)), term(*b.children().at(1)), range(b)});
     }
     return q;
   }
@@ -215,58 +320,62 @@ class Builder {
     ast::Step s;
     s.kind = kind;
     s.range = range(n);
-    for (const auto& c : n.children) s.children.push_back(step(*c));
+    s.children.reserve(n.children().size());
+    for (const auto& c : n.children()) s.children.push_back(step(*c));
     return s;
   }
 
   ast::Step step(const Node& n) const {
     if (n.is_type<g::parallel_step>()) {
-      ast::Step s = block(*n.children.at(0), ast::Step::Kind::Parallel);
+      ast::Step s = block(*n.children().at(0), ast::Step::Kind::Parallel);
       s.range = range(n);
       return s;
     }
     if (n.is_type<g::sequence_step>()) {
-      ast::Step s = block(*n.children.at(0), ast::Step::Kind::Sequence);
+      ast::Step s = block(*n.children().at(0), ast::Step::Kind::Sequence);
       s.range = range(n);
       return s;
     }
     ast::Step s;
     s.kind = ast::Step::Kind::Call;
     s.range = range(n);
-    s.task = name(*n.children.at(0));
-    for (const auto& a : n.children.at(1)->children) s.args.push_back(term(*a));
+    s.task = name(*n.children().at(0));
+    Children args = n.children().at(1)->children();
+    s.args.reserve(args.size());
+    for (const auto& a : args) s.args.push_back(term(*a));
     return s;
   }
 
   ast::OperatorDecl operator_decl(const Node& n) const {
     ast::OperatorDecl op;
-    op.name = name(*n.children.at(0));
-    for (std::size_t i = 1; i < n.children.size(); ++i) {
-      const Node& c = *n.children[i];
+    op.name = name(*n.children().at(0));
+    for (std::size_t i = 1; i < n.children().size(); ++i) {
+      const Node& c = *n.children()[i];
       if (c.is_type<g::param>()) {
         op.params.push_back(param(c));
       } else if (c.is_type<g::performers>()) {
         op.performers = names(c);
       } else if (c.is_type<g::pre_clause>()) {
-        op.preconditions.push_back(formula(*c.children.at(0)));
+        op.preconditions.push_back(formula(*c.children().at(0)));
         op.clause_order += 'p';
       } else if (c.is_type<g::effect_clause>()) {
-        for (const auto& e : c.children) op.effects.push_back(effect(*e));
+        op.effects.reserve(op.effects.size() + c.children().size());
+        for (const auto& e : c.children()) op.effects.push_back(effect(*e));
         op.effect_clauses.push_back(range(c));
         op.clause_order += 'e';
       } else if (c.is_type<g::duration_clause>()) {
-        op.duration = number(*c.children.at(0));
+        op.duration = number(*c.children().at(0));
         op.duration->range = range(c);
         op.clause_order += 'd';
       } else if (c.is_type<g::attempts_clause>()) {
-        op.attempts = number(*c.children.at(0));
+        op.attempts = number(*c.children().at(0));
         op.attempts->range = range(c);
         op.clause_order += 'a';
       } else if (c.is_type<g::variant_clause>()) {
         ast::VariantClause v;
         v.range = range(c);
-        v.query = bn_query(*c.children.at(0));
-        if (c.children.size() > 1) v.among = names(*c.children[1]);
+        v.query = bn_query(*c.children().at(0));
+        if (c.children().size() > 1) v.among = names(*c.children()[1]);
         op.variant = std::move(v);
         op.clause_order += 'v';
       }
@@ -276,14 +385,14 @@ class Builder {
 
   ast::TaskDecl task_decl(const Node& n) const {
     ast::TaskDecl t;
-    t.name = name(*n.children.at(0));
+    t.name = name(*n.children().at(0));
     t.params = params(n);
-    const Node& last = *n.children.back();
+    const Node& last = *n.children().back();
     if (last.is_type<g::choose_clause>()) {
-      t.choose = bn_query(*last.children.at(0));
-      if (last.children.size() > 1) {
-        t.threshold = number(*last.children[1]->children.at(0));
-        t.threshold->range = range(*last.children[1]);
+      t.choose = bn_query(*last.children().at(0));
+      if (last.children().size() > 1) {
+        t.threshold = number(*last.children()[1]->children().at(0));
+        t.threshold->range = range(*last.children()[1]);
       }
     }
     return t;
@@ -291,23 +400,23 @@ class Builder {
 
   ast::MethodDecl method_decl(const Node& n) const {
     ast::MethodDecl m;
-    m.name = name(*n.children.at(0));
-    m.task = name(*n.children.at(1));
-    for (std::size_t i = 2; i < n.children.size(); ++i) {
-      const Node& c = *n.children[i];
+    m.name = name(*n.children().at(0));
+    m.task = name(*n.children().at(1));
+    for (std::size_t i = 2; i < n.children().size(); ++i) {
+      const Node& c = *n.children()[i];
       if (c.is_type<g::method_args>()) {
         m.args = names(c);
       } else if (c.is_type<g::case_clause>()) {
-        m.case_value = name(*c.children.at(0));
+        m.case_value = name(*c.children().at(0));
       } else if (c.is_type<g::vars_clause>()) {
         auto vars = params(c);
         m.vars.insert(m.vars.end(), vars.begin(), vars.end());
         m.clause_order += 'v';
       } else if (c.is_type<g::pre_clause>()) {
-        m.preconditions.push_back(formula(*c.children.at(0)));
+        m.preconditions.push_back(formula(*c.children().at(0)));
         m.clause_order += 'p';
       } else if (c.is_type<g::do_clause>()) {
-        m.body = block(*c.children.at(0), ast::Step::Kind::Sequence);
+        m.body = block(*c.children().at(0), ast::Step::Kind::Sequence);
         m.body->range = range(c);
         m.clause_order += 'd';
       }
@@ -318,27 +427,33 @@ class Builder {
   ast::CptDecl cpt_decl(const Node& n) const {
     ast::CptDecl cpt;
     cpt.range = range(n);
-    const Node& target = *n.children.at(0);
-    if (target.children.size() == 2) {
-      cpt.network = name(*target.children[0]);
-      cpt.node = name(*target.children[1]);
+    const Node& target = *n.children().at(0);
+    if (target.children().size() == 2) {
+      cpt.network = name(*target.children()[0]);
+      cpt.node = name(*target.children()[1]);
     } else {
-      cpt.node = name(*target.children.at(0));
+      cpt.node = name(*target.children().at(0));
     }
-    cpt.counts = n.children.at(1)->is_type<g::counts_kind>();
-    for (std::size_t i = 2; i < n.children.size(); ++i) cpt.rows.push_back(cpt_row(*n.children[i]));
+    cpt.counts = n.children().at(1)->is_type<g::counts_kind>();
+    cpt.rows.reserve(n.children().size() - 2);
+    for (std::size_t i = 2; i < n.children().size(); ++i)
+      cpt.rows.push_back(cpt_row(*n.children()[i]));
     return cpt;
   }
 
   ast::CptRow cpt_row(const Node& n) const {
     ast::CptRow row;
     row.range = range(n);
-    for (const auto& c : n.children) {
+    for (const auto& c : n.children()) {
       if (c->is_type<g::row_key>()) {
         row.key = names(*c);
         continue;
       }
-      for (const auto& v : c->children) {
+      Children values = c->children();
+      row.values.reserve(values.size());
+      row.value_texts.reserve(values.size());
+      row.value_ranges.reserve(values.size());
+      for (const auto& v : values) {
         row.value_texts.emplace_back(v->string_view());
         row.values.push_back(std::strtod(row.value_texts.back().c_str(), nullptr));
         row.value_ranges.push_back(range(*v));
@@ -350,22 +465,22 @@ class Builder {
   ast::BnNode bn_node(const Node& n) const {
     ast::BnNode node;
     node.range = range(n);
-    node.name = name(*n.children.at(0));
-    const Node& domain = *n.children.at(1);
+    node.name = name(*n.children().at(0));
+    const Node& domain = *n.children().at(1);
     if (domain.is_type<g::node_type>()) {
-      node.type = name(*domain.children.at(0));
+      node.type = name(*domain.children().at(0));
     } else {
       node.values = names(domain);
     }
-    if (n.children.size() > 2) node.parents = names(*n.children[2]);
+    if (n.children().size() > 2) node.parents = names(*n.children()[2]);
     return node;
   }
 
   ast::BnDecl bn_decl(const Node& n) const {
     ast::BnDecl bn;
-    bn.name = name(*n.children.at(0));
-    for (std::size_t i = 1; i < n.children.size(); ++i) {
-      const Node& c = *n.children[i];
+    bn.name = name(*n.children().at(0));
+    for (std::size_t i = 1; i < n.children().size(); ++i) {
+      const Node& c = *n.children()[i];
       if (c.is_type<g::node_decl>()) {
         bn.nodes.push_back(bn_node(c));
         bn.item_order += 'n';
@@ -380,14 +495,15 @@ class Builder {
   ast::Fact fact(const Node& n) const {
     ast::Fact f;
     f.range = range(n);
-    f.atom = atom(*n.children.at(0));
-    if (n.children.size() > 1) f.value = term(*n.children[1]);
+    f.atom = atom(*n.children().at(0));
+    if (n.children().size() > 1) f.value = term(*n.children()[1]);
     return f;
   }
 
   ast::InitBlock init_block(const Node& n) const {
     ast::InitBlock init;
-    for (const auto& c : n.children) init.facts.push_back(fact(*c));
+    init.facts.reserve(n.children().size());
+    for (const auto& c : n.children()) init.facts.push_back(fact(*c));
     return init;
   }
 
@@ -401,21 +517,21 @@ class Builder {
 
   ast::AgentDecl agent_decl(const Node& n) const {
     ast::AgentDecl a;
-    a.name = name(*n.children.at(0));
-    a.kind = name(*n.children.at(1));
-    if (n.children.size() > 2) {
+    a.name = name(*n.children().at(0));
+    a.kind = name(*n.children().at(1));
+    if (n.children().size() > 2) {
       a.has_capabilities = true;
-      a.capabilities = names(*n.children[2]);
+      a.capabilities = names(*n.children()[2]);
     }
     return a;
   }
 
   ast::ProblemDecl problem_decl(const Node& n) const {
     ast::ProblemDecl p;
-    p.name = name(*n.children.at(0));
-    p.domain = name(*n.children.at(1));
-    for (std::size_t i = 2; i < n.children.size(); ++i) {
-      const Node& c = *n.children[i];
+    p.name = name(*n.children().at(0));
+    p.domain = name(*n.children().at(1));
+    for (std::size_t i = 2; i < n.children().size(); ++i) {
+      const Node& c = *n.children()[i];
       p.item_ranges.push_back(range(c));
       if (c.is_type<g::object_decl>()) {
         p.objects.push_back(object_decl(c));
@@ -428,7 +544,7 @@ class Builder {
         p.init.insert(p.init.end(), init.facts.begin(), init.facts.end());
         p.item_order += 'i';
       } else {
-        p.tasks = block(*c.children.at(0), ast::Step::Kind::Sequence);
+        p.tasks = block(*c.children().at(0), ast::Step::Kind::Sequence);
         p.tasks->range = range(c);
         p.item_order += 't';
       }
@@ -439,10 +555,10 @@ class Builder {
   ast::TypeDecl type_decl(const Node& n) const {
     ast::TypeDecl t;
     t.is_kind = n.is_type<g::kind_decl>();
-    t.name = name(*n.children.at(0));
-    for (std::size_t i = 1; i < n.children.size(); ++i) {
-      const Node& c = *n.children[i];
-      if (c.is_type<g::supertype>()) t.parent = name(*c.children.at(0));
+    t.name = name(*n.children().at(0));
+    for (std::size_t i = 1; i < n.children().size(); ++i) {
+      const Node& c = *n.children()[i];
+      if (c.is_type<g::supertype>()) t.parent = name(*c.children().at(0));
       if (c.is_type<g::enum_values>()) {
         t.is_enum = true;
         t.values = names(c);
@@ -453,19 +569,19 @@ class Builder {
 
   ast::PredicateDecl predicate_decl(const Node& n) const {
     ast::PredicateDecl p;
-    p.name = name(*n.children.at(0));
+    p.name = name(*n.children().at(0));
     p.params = params(n);
-    if (n.is_type<g::state_decl>()) p.value_type = name(*n.children.back());
+    if (n.is_type<g::state_decl>()) p.value_type = name(*n.children().back());
     return p;
   }
 
   ast::DeclNode decl_node(const Node& n) const {
     if (n.is_type<g::import_decl>()) {
-      const Node& s = *n.children.at(0);
+      const Node& s = *n.children().at(0);
       std::string_view text = s.string_view();
       return ast::ImportDecl{unescape(text.substr(1, text.size() - 2)), range(s)};
     }
-    if (n.is_type<g::domain_decl>()) return ast::DomainDecl{name(*n.children.at(0))};
+    if (n.is_type<g::domain_decl>()) return ast::DomainDecl{name(*n.children().at(0))};
     if (n.is_type<g::type_decl>() || n.is_type<g::kind_decl>()) return type_decl(n);
     if (n.is_type<g::object_decl>()) return object_decl(n);
     if (n.is_type<g::agent_decl>()) return agent_decl(n);
@@ -524,6 +640,19 @@ std::size_t resync_point(std::string_view text, std::size_t from) {
     pos = text.find('\n', line);
   }
   return text.size();
+}
+
+// How many lines start with a declaration keyword: about the number of declarations, so that
+// the module's declarations are not moved while it grows.
+std::size_t declaration_lines(std::string_view text) {
+  std::size_t count = 0;
+  for (std::size_t line = 0; line < text.size();) {
+    if (text[line] != '/' && starts_declaration(text, line)) ++count;
+    std::size_t eol = text.find('\n', line);
+    if (eol == std::string_view::npos) break;
+    line = eol + 1;
+  }
+  return count;
 }
 
 // What the parser found at an error position, for the message.
@@ -648,8 +777,10 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   std::string_view text = f.text;
   ast::Module module;
   module.file = file;
-  module.decls.reserve(text.size() / 512 + 8);  // declarations are large: avoid moving them
+  module.decls.reserve(declaration_lines(text) + 8);  // declarations are large: avoid moving them
   Builder builder(file);
+  Tree tree;
+  tree.text = text.data();
   if (auto deep = too_deep(text)) {
     auto at = static_cast<uint32_t>(*deep);
     sink.report("E0001", {file, at, at + 1},
@@ -662,19 +793,20 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   std::size_t offset = 0;
   while (offset < text.size()) {
     SourceLocation loc = sm.location(file, static_cast<uint32_t>(offset));
-    // An empty source name: every parse-tree node keeps a copy of it.
-    pegtl::memory_input in(text.data() + offset, text.data() + text.size(), "", offset, loc.line,
-                           loc.column);
+    // Lines and columns are counted only when an error needs its position.
+    pegtl::memory_input<pegtl::tracking_mode::lazy> in(
+        text.data() + offset, text.data() + text.size(), "", offset, loc.line, loc.column);
     try {
       pegtl::parse<g::skip>(in);
       if (in.empty()) break;
-      std::size_t decl_begin = in.byte();
-      auto root = pt::parse<g::one_declaration, Node, selector, pegtl::nothing, g::control>(in);
-      const Node& decl = *root->children.at(0);
+      auto decl_begin = static_cast<std::size_t>(in.current() - text.data());
+      tree.clear();
+      pegtl::parse<g::one_declaration, pegtl::nothing, build_control>(in, tree);
+      const Node& decl = tree.nodes.back();
       ast::Decl d{builder.decl_node(decl), builder.range(decl), {}};
       d.doc = doc_before(text, comments, next_comment, static_cast<uint32_t>(decl_begin));
       module.decls.push_back(std::move(d));
-      offset = in.byte();
+      offset = static_cast<std::size_t>(in.current() - text.data());
     } catch (const pegtl::parse_error& e) {
       std::size_t at = e.positions().empty() ? offset : e.positions().front().byte;
       std::string_view what = e.message();
