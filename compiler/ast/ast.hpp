@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -12,6 +13,39 @@
 #include "compiler/diagnostics/source.hpp"
 
 namespace coplan::ast {
+
+// A member that only some kinds of a node use, kept on the heap so that it does not make every
+// node large. It reads as the `const T&` it holds; an empty box reads as a default `T`.
+template <typename T>
+class Box {
+ public:
+  Box() = default;
+  Box(T value) : p_(std::make_unique<T>(std::move(value))) {}
+  Box(const Box& o) : p_(o.p_ ? std::make_unique<T>(*o.p_) : nullptr) {}
+  Box(Box&&) noexcept = default;
+  Box& operator=(const Box& o) {
+    if (this != &o) p_ = o.p_ ? std::make_unique<T>(*o.p_) : nullptr;
+    return *this;
+  }
+  Box& operator=(Box&&) noexcept = default;
+  Box& operator=(T value) {
+    p_ = std::make_unique<T>(std::move(value));
+    return *this;
+  }
+  ~Box() = default;
+
+  const T& get() const { return p_ ? *p_ : empty(); }
+  operator const T&() const { return get(); }
+  const T* operator->() const { return &get(); }
+  const T& operator*() const { return get(); }
+
+ private:
+  static const T& empty() {
+    static const T value{};
+    return value;
+  }
+  std::unique_ptr<T> p_;
+};
 
 struct Name {
   std::string text;
@@ -45,7 +79,7 @@ struct Formula {
   Kind kind = Kind::True;
   SourceRange range;
   Atom atom;                      // Atom
-  Term lhs, rhs;                  // Equal, NotEqual
+  Box<Term> lhs, rhs;             // Equal, NotEqual
   std::vector<Formula> children;  // Not (1), And, Or (2+), Forall/Exists (1)
   std::vector<Param> vars;        // Forall, Exists
 };
@@ -55,8 +89,8 @@ struct Effect {
   Kind kind = Kind::Add;
   SourceRange range;
   Atom atom;                 // Add, Delete, Assign (the state variable)
-  Term value;                // Assign
-  Formula condition;         // When
+  Box<Term> value;           // Assign
+  Box<Formula> condition;    // When
   std::vector<Param> vars;   // Forall
   std::vector<Effect> body;  // When, Forall
 };

@@ -217,9 +217,9 @@ void Analyzer::check_effect(const ast::Effect& e, const Scope& scope) {
       check_args(e.atom.args, p.params, e.atom.head, e.atom.range, scope);
       int v = term_type(e.value, scope);
       if (!m_.compatible(v, p.value_type)) {
-        sink_.report("E0202", e.value.range,
+        sink_.report("E0202", e.value->range,
                      "'" + p.name + "' holds " + a_type(m_, p.value_type) + ", but '" +
-                         e.value.head.text + "' is " + a_type(m_, v));
+                         e.value->head.text + "' is " + a_type(m_, v));
       }
       return;
     }
