@@ -125,6 +125,10 @@ const T* as(const ast::Decl& d) {
 }  // namespace
 
 void Analyzer::collect() {
+  // Most declarations declare one symbol: size the table once instead of rehashing as it grows.
+  std::size_t decls = 0;
+  for (const auto& module : program_.modules) decls += module.decls.size();
+  m_.symbols.reserve(decls + decls / 2);
   for (uint32_t mod = 0; mod < program_.modules.size(); ++mod) {
     const ast::Module& module = program_.modules[mod];
     for (const auto& p : module.poisoned_names) poisoned_.push_back(p);
@@ -141,7 +145,7 @@ void Analyzer::collect() {
         pred.module = mod;
         pred.range = p->name.range;
         pred.decl = p;
-        m_.predicates.push_back(pred);
+        m_.predicates.push_back(std::move(pred));
         declare(p->name.text, SymbolKind::Predicate, index, mod, p->name.range);
       } else if (const auto* op = as<ast::OperatorDecl>(decl)) {
         int index = static_cast<int>(m_.operators.size());
