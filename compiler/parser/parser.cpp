@@ -647,7 +647,8 @@ std::size_t resync_point(std::string_view text, std::size_t from) {
 std::size_t declaration_lines(std::string_view text) {
   std::size_t count = 0;
   for (std::size_t line = 0; line < text.size();) {
-    if (text[line] != '/' && starts_declaration(text, line)) ++count;
+    char c = text[line];
+    if (c >= 'a' && c <= 'z' && starts_declaration(text, line)) ++count;
     std::size_t eol = text.find('\n', line);
     if (eol == std::string_view::npos) break;
     line = eol + 1;
