@@ -65,14 +65,14 @@ void Analyzer::check_network(Network& net) {
     }
     net.nodes.push_back(std::move(node));
   }
-  std::vector<std::string> names;
-  for (const auto& node : net.nodes) names.push_back(node.name);
   for (auto& node : net.nodes) {
     for (const auto& p : node.decl->parents) {
       auto it = net.node_index.find(p.text);
       if (it == net.node_index.end()) {
         auto& d = sink_.report("E0102", p.range,
                                "unknown node '" + p.text + "' in network '" + net.name + "'");
+        std::vector<std::string> names;
+        for (const auto& other : net.nodes) names.push_back(other.name);
         if (auto c = closest(names, p.text); !c.empty())
           d.note("did you mean '" + c + "'?").fix(p.range, c);
         continue;
