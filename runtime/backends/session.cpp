@@ -1,5 +1,7 @@
 #include "runtime/backends/session.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -24,6 +26,11 @@ json options_json(const exec::ExecutorOptions& o) {
           {"min_timeout_us", o.min_timeout},
           {"max_attempts", o.max_attempts},
           {"on_exhausted", o.on_exhausted == exec::OnExhausted::replan ? "replan" : "fail"}};
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
 }
 
 std::map<std::string, BackendFactory>& backend_registry() {
@@ -57,11 +64,17 @@ std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& err
   return nullptr;
 }
 
-void load_models(exec::PreferenceLearner& prefs, const std::string& dir) {
+// The paper models, unless the backend knows the networks the plan was made with.
+void load_models(exec::PreferenceLearner& prefs, const std::string& dir,
+                 std::vector<bn::Network> known) {
   for (bn::Network net : {bn::human_affordance_model(), bn::robot_affordance_model()}) {
+    auto same = [&](const bn::Network& k) { return lower(k.name()) == net.name(); };
+    if (std::none_of(known.begin(), known.end(), same)) known.push_back(std::move(net));
+  }
+  for (bn::Network net : known) {
     std::string path;
     if (!dir.empty()) {
-      path = (std::filesystem::path(dir) / (net.name() + ".json")).string();
+      path = (std::filesystem::path(dir) / (lower(net.name()) + ".json")).string();
       if (std::filesystem::exists(path)) (void)bn::load_model(net, path);
     }
     prefs.add(std::move(net), path);
@@ -131,7 +144,7 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
   if (!out.error.empty()) return out;
   exec::Trace trace;
   exec::PreferenceLearner prefs;
-  load_models(prefs, config.models_dir);
+  load_models(prefs, config.models_dir, backend->preference_models());
   {
     exec::Executor executor(*plan, *backend, loop, trace, config.options);
     executor.set_replanner(replanner);

@@ -9,7 +9,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include "runtime/bn/network.hpp"
 #include "runtime/executor/event_loop.hpp"
 #include "runtime/executor/plan.hpp"
 
@@ -29,6 +31,9 @@ class Backend {
   virtual void ask(const AskPoint& ask) = 0;
   // Called once after the run (also after an interruption).
   virtual void close() {}
+  // Networks the plan was made with, when the backend knows them (the simulator gets the
+  // domain's): preference feedback then updates these instead of the built-in paper models.
+  virtual std::vector<bn::Network> preference_models() const { return {}; }
 };
 
 }  // namespace coplan::exec

@@ -1,5 +1,7 @@
 #include "runtime/sim/arm.hpp"
 
+#include <algorithm>
+
 namespace coplan::sim {
 
 namespace {
@@ -48,10 +50,54 @@ Move SimArm::plan(const Pose& target) const {
   return m;
 }
 
-Move SimArm::move_to(const Pose& target) {
-  Move m = plan(target);
-  if (m.ok) joints_ = m.goal;
+void SimArm::set_joints(std::vector<double> q) {
+  queue_.clear();
+  joints_ = std::move(q);
+}
+
+Move SimArm::move_to(const Pose& target, double at) {
+  Move m;
+  kinematics::IkResult r = ik_.solve(target, joints_);
+  if (!r.solved()) {
+    m.message = r.message;
+    return m;
+  }
+  auto trajectory = kinematics::JointTrajectory::plan(joints_, r.joints, limits_);
+  m.ok = true;
+  m.duration = trajectory.duration();
+  m.goal = std::move(r.joints);
+  if (!queue_.empty()) {
+    const Segment& last = queue_.back();
+    at = std::max(at, last.start + last.trajectory.duration());
+  }
+  queue_.push_back({at, std::move(trajectory)});
+  joints_ = m.goal;
   return m;
+}
+
+std::vector<double> SimArm::joints_at(double t) const {
+  for (const Segment& s : queue_) {
+    if (t < s.start) return s.trajectory.start();
+    if (t < s.start + s.trajectory.duration()) return s.trajectory.position(t - s.start);
+  }
+  return joints_;
+}
+
+bool SimArm::moving_at(double t) const {
+  return std::any_of(queue_.begin(), queue_.end(), [t](const Segment& s) {
+    return t >= s.start && t < s.start + s.trajectory.duration();
+  });
+}
+
+void SimArm::stop(double t) {
+  joints_ = joints_at(t);
+  queue_.clear();
+}
+
+void SimArm::settle(double t) {
+  while (!queue_.empty() && queue_.front().start + queue_.front().trajectory.duration() <= t) {
+    queue_.erase(queue_.begin());
+  }
 }
 
 Pose SimArm::tool_pose() const {

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "runtime/backends/scripted.hpp"
+#include "runtime/bn/inference.hpp"
+#include "runtime/bn/model_file.hpp"
 #include "runtime/kinematics/urdf.hpp"
 
 namespace coplan::sim {
@@ -30,7 +34,10 @@ Eigen::Vector3d above(Eigen::Vector3d p, double dz) {
 SimBackend::SimBackend(Scene scene, SimFaults faults, std::uint64_t seed)
     : scene_(std::move(scene)),
       faults_(std::move(faults)),
-      rng_(seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL) {
+      rng_(seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL),
+      human_rng_(seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL),
+      human_(faults_.human) {
+  if (faults_.notice_delay) scene_.human.notice_delay = *faults_.notice_delay;
   kinematics::UrdfModel model =
       kinematics::load_urdf(kinematics::resolve_robot_description(scene_.robot));
   for (const ArmSpec& spec : scene_.arms) {
@@ -40,12 +47,26 @@ SimBackend::SimBackend(Scene scene, SimFaults faults, std::uint64_t seed)
   }
 }
 
-double SimBackend::uniform() {
-  std::uint64_t z = (rng_ += 0x9E3779B97F4A7C15ULL);
+namespace {
+
+// splitmix64 step, as a uniform number in [0, 1).
+double next_uniform(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   z ^= z >> 31;
   return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+}  // namespace
+
+double SimBackend::uniform() {
+  return next_uniform(rng_);
+}
+
+// The person draws from a stream of their own, so their choices do not shift the robot's noise.
+double SimBackend::human_uniform() {
+  return next_uniform(human_rng_);
 }
 
 double SimBackend::gaussian() {
@@ -115,6 +136,12 @@ std::string SimBackend::open(exec::EventLoop& loop, const exec::Plan& plan) {
     }
   }
   init_world(plan);
+  if (std::string e = load_person_networks(); !e.empty()) return e;
+  choices_of_op_.clear();
+  decided_.assign(human_.choices.size(), false);
+  for (std::size_t i = 0; i < human_.choices.size(); ++i) {
+    for (int op : human_.choices[i].ops) choices_of_op_[op].push_back(i);
+  }
   for (const backends::ScriptedEvent& e : faults_.script.events) {
     if (e.at < 0 || !e.on_start.empty()) continue;
     exec::WorldEvent w = e.event;
@@ -175,13 +202,27 @@ void SimBackend::press_button(const std::string& agent, int op, double at) {
 }
 
 void SimBackend::start(const exec::Operator& op, int attempt) {
+  if (auto it = choices_of_op_.find(op.id); it != choices_of_op_.end()) {
+    for (std::size_t c : it->second) decide(c);
+  }
+  stop_arms(op);
   schedule_script_events(op, attempt);
   schedule_vacuum(op, attempt);
-  World before = world_;
+  Running run;
+  run.start = now_s();
+  run.before = world_;
+  for (int a : op.agents) {
+    if (a >= 0 && arms_.count(plan_->agents[static_cast<std::size_t>(a)])) {
+      run.agents.push_back(plan_->agents[static_cast<std::size_t>(a)]);
+    }
+  }
   Outcome out = perform(op);
   if (const backends::ScriptedFailure* f = scripted_failure(op, attempt)) {
-    world_ = std::move(before);
-    if (f->hang) return;
+    world_ = run.before;
+    if (f->hang) {
+      running_[op.id] = std::move(run);  // no completion: only a cancel ends it
+      return;
+    }
     if (f->after >= 0) out.duration = f->after;
     out.reason = f->reason;
   } else if (out.reason.empty()) {
@@ -190,19 +231,127 @@ void SimBackend::start(const exec::Operator& op, int attempt) {
   bool robot = !plan_->is_human(op.agents.empty() ? -1 : op.agents.front());
   if (robot && out.reason.empty() && faults_.failure_probability > 0 &&
       uniform() < faults_.failure_probability) {
-    world_ = std::move(before);
+    world_ = run.before;
     out.reason = "action-failed";
   }
   bool ok = out.reason.empty();
-  running_[op.id] =
+  if (ok) run.arms = out.arms;
+  run.done =
       loop_->post_after(to_micros(out.duration), exec::completion(op.id, attempt, ok, out.reason));
+  running_[op.id] = std::move(run);
+}
+
+// An arm that starts an operator stops whatever motion is left of its last one (which ended,
+// failed or was cancelled): its next move starts where it is now.
+void SimBackend::stop_arms(const exec::Operator& op) {
+  double now = now_s();
+  for (int a : op.agents) {
+    if (a < 0) continue;
+    auto it = arms_.find(plan_->agents[static_cast<std::size_t>(a)]);
+    if (it != arms_.end()) it->second.arm->stop(now);
+  }
+}
+
+// A cancelled operator leaves the world as far as it got: a part it had not yet grasped (or not
+// yet let go of) is where it was when the operator started.
+void SimBackend::undo_uncommitted(const Running& r, double t) {
+  double rel = t - r.start;
+  for (const ArmUse& use : r.arms) {
+    bool committed = use.holds_after ? rel >= use.hold_from : rel >= use.hold_to;
+    auto before = r.before.parts.find(use.part);
+    if (!committed && before != r.before.parts.end()) world_.parts[use.part] = before->second;
+  }
 }
 
 void SimBackend::cancel(int op, int) {
   auto it = running_.find(op);
   if (it == running_.end()) return;
-  loop_->cancel(it->second);
+  double now = now_s();
+  if (it->second.done.valid()) loop_->cancel(it->second.done);
+  for (const std::string& agent : it->second.agents) arms_.at(agent).arm->stop(now);
+  undo_uncommitted(it->second, now);
   running_.erase(it);
+}
+
+// --- the person's preferences ----------------------------------------------------------------
+
+std::string SimBackend::load_person_networks() {
+  person_.clear();
+  for (const bn::Network& n : human_.networks) person_.emplace(n.name(), n);
+  for (const std::string& path : {scene_.human.model, human_.model}) {
+    if (path.empty()) continue;
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    auto j = nlohmann::json::parse(text.str(), nullptr, false);
+    if (!in || j.is_discarded() || !j.is_object() || !j.contains("network")) {
+      return "sim: " + path + ": not a readable model file (docs/bn-model-file.md)";
+    }
+    std::string name = j["network"].is_string() ? j["network"].get<std::string>() : "";
+    auto it = person_.find(name);
+    bn::Status s = bn::ok_status();
+    if (it != person_.end()) {
+      s = bn::overlay_model(it->second, text.str(), path);
+    } else if (auto net = network_from_model(j)) {
+      person_.emplace(name, std::move(*net));
+    } else {
+      s = net.error();
+    }
+    if (!s) return "sim: human model " + path + ": " + s.error().message;
+  }
+  return "";
+}
+
+const bn::Network* SimBackend::person_network(const std::string& name) const {
+  auto it = person_.find(name);
+  return it == person_.end() ? nullptr : &it->second;
+}
+
+// The person makes up their mind when the first operator of a choice starts: they sample the
+// outcome from their own network and, when it is not the plan's, say so (preference feedback).
+void SimBackend::decide(std::size_t i) {
+  if (decided_[i]) return;
+  decided_[i] = true;
+  const HumanChoice& c = human_.choices[i];
+  const bn::Network* net = person_network(c.network);
+  if (!net) return;
+  auto node = net->node_id(c.node);
+  auto evidence = bn::make_evidence(*net, c.given);
+  bn::Result<std::vector<double>> post = bn::make_error("unknown node");
+  if (node && evidence) post = bn::Engine(*net).posterior(*node, *evidence);
+  if (!node || !evidence || !post) {
+    exec::WorldEvent w;
+    w.value = "simulated human: cannot decide " + c.task + ": " +
+              (!node       ? node.error().message
+               : !evidence ? evidence.error().message
+                           : post.error().message);
+    loop_->post(exec::world_event(std::move(w)));
+    return;
+  }
+  double u = human_uniform(), sum = 0;
+  std::size_t pick = post->size() - 1;
+  for (std::size_t v = 0; v < post->size(); ++v) {
+    sum += (*post)[v];
+    if (u < sum) {
+      pick = v;
+      break;
+    }
+  }
+  const std::string& value = net->node(*node).values[pick];
+  if (value == c.planned) return;
+  exec::WorldEvent w;
+  w.kind = exec::WorldKind::preference;
+  w.network = c.network;
+  w.node = c.node;
+  w.given = c.given;
+  w.value = value;
+  loop_->post(exec::world_event(std::move(w)));
+}
+
+double SimBackend::human_time(double nominal) {
+  double noise = scene_.human.time_noise;
+  if (noise <= 0) return nominal;
+  return nominal * (1.0 + noise * (2.0 * human_uniform() - 1.0));
 }
 
 void SimBackend::ask(const exec::AskPoint& ask) {
@@ -287,9 +436,9 @@ void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, O
 
 // --- robot operators -----------------------------------------------------------------------
 
-double SimBackend::put_back(SimArm& a, PartState& p) {
+double SimBackend::put_back(SimArm& a, PartState& p, double at) {
   Eigen::Vector3d slot = scene_.part(p.id)->slots.at(p.origin);
-  Move m = a.move_to(downward(above(slot, scene_.grasp_height)));
+  Move m = a.move_to(downward(above(slot, scene_.grasp_height)), at);
   world_.put_on_slot(p, p.origin);
   return m.duration + gripper_time(a.spec().agent, false);
 }
@@ -304,13 +453,13 @@ SimBackend::Outcome SimBackend::get(const exec::Operator& op) {
     out.reason = "part-not-found";
     return out;
   }
-  if (PartState* other = world_.held_by(agent)) out.duration += put_back(*a, *other);
+  if (PartState* other = world_.held_by(agent)) out.duration += put_back(*a, *other, after(out));
   Eigen::Vector3d at = perceive(*p);
   if (op.variant == "GrabLeft") at.y() += scene_.variant_offset;
   if (op.variant == "GrabRight") at.y() -= scene_.variant_offset;
   Eigen::Vector3d grasp = above(at, scene_.grasp_height);
   for (const Eigen::Vector3d& target : {above(grasp, scene_.approach_height), grasp}) {
-    Move m = a->move_to(downward(target));
+    Move m = a->move_to(downward(target), after(out));
     if (!m.ok) {
       out.reason = "ik-failed";
       return out;
@@ -319,7 +468,7 @@ SimBackend::Outcome SimBackend::get(const exec::Operator& op) {
   }
   out.duration += gripper_time(agent, true);
   double grasped = out.duration;
-  out.duration += a->move_to(downward(above(grasp, scene_.approach_height))).duration;
+  out.duration += a->move_to(downward(above(grasp, scene_.approach_height)), after(out)).duration;
   if (uniform() < a->spec().gripper.miss_probability) {
     out.reason = "grasp-missed";
     return out;
@@ -349,8 +498,8 @@ SimBackend::Outcome SimBackend::hand_over(const exec::Operator& op) {
     out.reason = "no-pose";
     return out;
   }
-  Move ma = a->move_to(*pa);
-  Move mb = b->move_to(*pb);
+  Move ma = a->move_to(*pa, now_s());
+  Move mb = b->move_to(*pb, now_s());
   if (!ma.ok || !mb.ok) {
     out.reason = "ik-failed";
     return out;
@@ -375,7 +524,7 @@ SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
     out.reason = a && target ? "not-holding" : "no-pose";
     return out;
   }
-  Move m = a->move_to(*target);
+  Move m = a->move_to(*target, now_s());
   if (!m.ok) {
     out.reason = "ik-failed";
     return out;
@@ -406,7 +555,7 @@ SimBackend::Outcome SimBackend::hold(const exec::Operator& op) {
     out.reason = a && target ? "not-holding" : "no-pose";
     return out;
   }
-  Move m = a->move_to(*target);
+  Move m = a->move_to(*target, now_s());
   if (!m.ok) {
     out.reason = "ik-failed";
     return out;
@@ -433,13 +582,14 @@ SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
     return out;
   }
   Eigen::Vector3d down = above(slot->second, scene_.grasp_height);
-  Move m = a->move_to(downward(down));
+  Move m = a->move_to(downward(down), now_s());
   if (!m.ok) {
     out.reason = "ik-failed";
     return out;
   }
   double opened = m.duration + gripper_time(agent, false);
-  out.duration = opened + a->move_to(downward(above(down, scene_.approach_height))).duration;
+  out.duration =
+      opened + a->move_to(downward(above(down, scene_.approach_height)), now_s() + opened).duration;
   if (World::holds(*p, agent)) world_.put_on_slot(*p, "workspace");
   out.arms.push_back({agent, p->id, 0, opened, false});
   return out;
@@ -464,8 +614,8 @@ void SimBackend::notice_broken(const exec::Operator& op, const std::string& part
 SimBackend::Outcome SimBackend::human_action(const exec::Operator& op, const std::string& action) {
   Outcome out;
   auto t = scene_.human.times.find(action);
-  out.duration =
-      t != scene_.human.times.end() ? t->second : static_cast<double>(op.duration) * 1e-6;
+  out.duration = human_time(
+      t != scene_.human.times.end() ? t->second : static_cast<double>(op.duration) * 1e-6);
   std::string human = param(op, 0);
   PartState* p = world_.part(param(op, 1));
   if (!p) return out;

@@ -4,8 +4,11 @@
 // duration and failures (ik-failed, grasp-missed, grasp-lost) come from the robot. The human
 // takes, orients and mounts with the scene's action times, pulls parts out of the gripper
 // during a pass (force event) and presses an arm's error button when a part is broken or fell.
-// Everything runs on the loop's timers and one seeded generator, so virtual-clock runs are
-// deterministic.
+// The person's own preferences (human.hpp) are sampled at the plan's choice points and sent as
+// preference feedback when they differ from the plan. Arm joints follow their trajectories over
+// time, so a cancelled operator leaves the arm where its motion had it. Everything runs on the
+// loop's timers and two seeded generators (the robot's and the person's), so virtual-clock runs
+// are deterministic.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +20,7 @@
 #include "runtime/executor/backend.hpp"
 #include "runtime/sim/arm.hpp"
 #include "runtime/sim/faults.hpp"
+#include "runtime/sim/human.hpp"
 #include "runtime/sim/scene.hpp"
 #include "runtime/sim/world.hpp"
 
@@ -35,6 +39,8 @@ class SimBackend : public exec::Backend {
   void start(const exec::Operator& op, int attempt) override;
   void cancel(int op, int attempt) override;
   void ask(const exec::AskPoint& ask) override;
+  // The domain's networks (from the fault script's sim.human): what the plan was made with.
+  std::vector<bn::Network> preference_models() const override { return human_.networks; }
 
   const Scene& scene() const { return scene_; }
   const World& world() const { return world_; }
@@ -43,6 +49,9 @@ class SimBackend : public exec::Backend {
   bool reaches(const std::string& agent, const std::string& part, const std::string& place);
   // Perceived position of a part on its slot (marker pose with the scene's noise).
   Eigen::Vector3d perceive(const PartState& p);
+  // The person's network named `name` (the domain's with the scene's and the fault script's
+  // model files overlaid), or nullptr.
+  const bn::Network* person_network(const std::string& name) const;
 
  private:
   // How an arm takes part in an operator: it holds a part during [hold_from, hold_to] seconds
@@ -67,6 +76,13 @@ class SimBackend : public exec::Backend {
     std::vector<VacuumTime> vacuum;  // pending openings, sorted
     exec::TimerId idle_button;       // error button for a part lost while idle
   };
+  struct Running {
+    exec::TimerId done;
+    double start = 0;  // s
+    World before;      // the world when it started
+    std::vector<ArmUse> arms;
+    std::vector<std::string> agents;
+  };
 
   Outcome perform(const exec::Operator& op);
   Outcome get(const exec::Operator& op);
@@ -75,7 +91,13 @@ class SimBackend : public exec::Backend {
   Outcome hold(const exec::Operator& op);
   Outcome release(const exec::Operator& op);
   Outcome human_action(const exec::Operator& op, const std::string& action);
-  double put_back(SimArm& arm, PartState& p);
+  double put_back(SimArm& arm, PartState& p, double at);
+  void stop_arms(const exec::Operator& op);
+  void undo_uncommitted(const Running& r, double t);
+  void decide(std::size_t choice);
+  std::string load_person_networks();
+  double human_time(double nominal);
+  double after(const Outcome& out) const { return now_s() + out.duration; }
   void notice_broken(const exec::Operator& op, const std::string& part);
   void apply_vacuum(const exec::Operator& op, Outcome& out);
   void settle_idle(const std::string& agent, double start);
@@ -92,15 +114,21 @@ class SimBackend : public exec::Backend {
   double now_s() const;
   double uniform();
   double gaussian();
+  double human_uniform();
 
   Scene scene_;
   SimFaults faults_;
   std::uint64_t rng_;
+  std::uint64_t human_rng_;
   std::map<std::string, ArmState> arms_;
   World world_;
   exec::EventLoop* loop_ = nullptr;
   const exec::Plan* plan_ = nullptr;
-  std::map<int, exec::TimerId> running_;
+  std::map<int, Running> running_;
+  HumanModel human_;
+  std::map<std::string, bn::Network> person_;  // by network name
+  std::map<int, std::vector<std::size_t>> choices_of_op_;
+  std::vector<bool> decided_;
 };
 
 // The backend for `coplan run --backend sim`: the scene is named by the fault script's

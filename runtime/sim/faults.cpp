@@ -53,6 +53,16 @@ void read_sim(const json& j, SimFaults& f) {
     throw FaultError("sim.failure_probability", "expected 0..1");
   }
   if (j.contains("grasp_miss")) f.grasp_miss = fault_number(j, "grasp_miss", "sim", 0);
+  if (j.contains("notice_delay")) {
+    f.notice_delay = fault_number(j, "notice_delay", "sim", 0);
+    if (*f.notice_delay < 0) throw FaultError("sim.notice_delay", "expected seconds >= 0");
+  }
+  if (j.contains("human")) {
+    std::string error;
+    auto human = human_from_json(j["human"], error);
+    if (!human) throw std::runtime_error(error);
+    f.human = std::move(*human);
+  }
 }
 
 }  // namespace

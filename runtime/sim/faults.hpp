@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "runtime/backends/fault_script.hpp"
+#include "runtime/sim/human.hpp"
 
 namespace coplan::sim {
 
@@ -30,10 +31,12 @@ struct VacuumOpen {
 struct SimFaults {
   backends::FaultScript script;
   std::vector<VacuumOpen> vacuum;
-  std::set<std::string> broken;      // parts with the right marker and the wrong shape
-  double kill_at = -1;               // s; the kill button stops the robot
-  double failure_probability = 0;    // every robot action fails with this probability
-  std::optional<double> grasp_miss;  // overrides every gripper's miss probability
+  std::set<std::string> broken;        // parts with the right marker and the wrong shape
+  double kill_at = -1;                 // s; the kill button stops the robot
+  double failure_probability = 0;      // every robot action fails with this probability
+  std::optional<double> grasp_miss;    // overrides every gripper's miss probability
+  std::optional<double> notice_delay;  // overrides the scene's human.notice_delay
+  HumanModel human;                    // sim.human: the domain's networks, choice points, model
 };
 
 std::optional<SimFaults> parse_sim_faults(std::string_view text, std::string& error);

@@ -1,5 +1,6 @@
 #include "runtime/sim/scene.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -110,6 +111,9 @@ HumanSpec read_human(const json& j, const std::string& at) {
   h.reach = non_negative(j, "reach", at, h.reach);
   h.pull_delay = non_negative(j, "pull_delay", at, h.pull_delay);
   h.notice_delay = non_negative(j, "notice_delay", at, h.notice_delay);
+  h.time_noise = non_negative(j, "time_noise", at, h.time_noise);
+  if (h.time_noise >= 1) throw SceneError(at + ".time_noise", "expected a fraction below 1");
+  if (j.contains("model")) h.model = text(j, "model", at);
   if (j.contains("times")) {
     for (auto& [name, v] : j["times"].items()) {
       if (!v.is_number() || v.get<double>() < 0) {
@@ -216,7 +220,15 @@ std::optional<Scene> load_scene(const std::string& path, std::string& error) {
   std::stringstream buffer;
   buffer << in.rdbuf();
   auto scene = parse_scene(buffer.str(), error);
-  if (!scene) error = path + ": " + error;
+  if (!scene) {
+    error = path + ": " + error;
+    return scene;
+  }
+  // A relative model path is relative to the scene file.
+  std::filesystem::path model(scene->human.model);
+  if (!model.empty() && model.is_relative()) {
+    scene->human.model = (std::filesystem::path(path).parent_path() / model).string();
+  }
   return scene;
 }
 

@@ -45,6 +45,8 @@ struct HumanSpec {
   std::map<std::string, double> times;        // take, orient, mount: seconds
   double pull_delay = 0.6;                    // s, from the arm arriving to the pull on the part
   double notice_delay = 2.0;                  // s, from touching a broken part to the button
+  double time_noise = 0.0;  // each action time is scaled by 1 + U(-time_noise, time_noise)
+  std::string model;        // model file of the person's preferences ("" = the domain's network)
 };
 
 struct PerceptionSpec {

@@ -97,6 +97,69 @@ TEST(SimMotion, GetTakesItsTimeFromTheMotion) {
   EXPECT_EQ(d.sim.world().parts.at("CF").by, "left_arm");
 }
 
+TEST(SimMotion, JointsFollowTheProfileAndAStopLeavesThemThere) {
+  Scene s = stool();
+  SimBackend sim(s, SimFaults{}, 1);
+  SimArm& arm = *sim.arm("left_arm");
+  std::vector<double> start = arm.joints();
+  Move m = arm.move_to(downward({0.60, 0.30, -0.05}), 2.0);
+  ASSERT_TRUE(m.ok) << m.message;
+  auto profile = kinematics::JointTrajectory::plan(start, m.goal, arm.limits());
+  EXPECT_DOUBLE_EQ(profile.duration(), m.duration);
+  EXPECT_EQ(arm.joints_at(1.0), start);  // not started yet
+  EXPECT_FALSE(arm.moving_at(1.0));
+  double t = 2.0 + 0.4 * m.duration;
+  EXPECT_TRUE(arm.moving_at(t));
+  arm.stop(t);
+  std::vector<double> at = profile.position(0.4 * m.duration);
+  ASSERT_EQ(arm.joints().size(), start.size());
+  int moved = 0;
+  for (std::size_t i = 0; i < start.size(); ++i) {
+    EXPECT_NEAR(arm.joints()[i], at[i], 1e-12) << i;
+    if (std::abs(m.goal[i] - start[i]) < 1e-9) continue;
+    ++moved;
+    EXPECT_GT(std::abs(arm.joints()[i] - start[i]), 1e-6) << i;
+    EXPECT_GT(std::abs(m.goal[i] - arm.joints()[i]), 1e-6) << i;
+    EXPECT_GT((arm.joints()[i] - start[i]) * (m.goal[i] - arm.joints()[i]), 0) << i;  // between
+  }
+  EXPECT_GT(moved, 0);
+  EXPECT_FALSE(arm.moving_at(t + m.duration));  // the rest of the motion is dropped
+  EXPECT_EQ(arm.joints_at(t + m.duration), arm.joints());
+  // The next motion starts where the arm stopped.
+  std::vector<double> stopped = arm.joints();
+  Move back = arm.move_to(downward({0.60, 0.30, -0.05}), t);
+  ASSERT_TRUE(back.ok);
+  EXPECT_LT(back.duration, m.duration);
+  EXPECT_EQ(arm.joints_at(t), stopped);
+}
+
+TEST(SimMotion, CancelledGetStopsTheArmMidMotionAndLeavesThePart) {
+  exec::PlanBuilder b = stool_agents();
+  int get = b.op("get", {"left_arm"}, {"left_arm", "CF"}, 6);
+  Drive d(b.build());
+  SimArm& arm = *d.sim.arm("left_arm");
+  std::vector<double> home = arm.joints();
+  d.sim.start(d.plan.ops[static_cast<std::size_t>(get)], 1);
+  std::vector<double> goal = arm.joints();  // where the get would end
+  exec::WorldEvent tick;
+  d.loop.post_at(1'000'000, exec::world_event(tick));
+  ASSERT_TRUE(d.loop.next());
+  ASSERT_EQ(d.now(), 1.0);
+  ASSERT_TRUE(arm.moving_at(1.0));
+  std::vector<double> expected = arm.joints_at(1.0);
+  d.sim.cancel(get, 1);
+  EXPECT_EQ(arm.joints(), expected);
+  EXPECT_NE(arm.joints(), home);
+  EXPECT_NE(arm.joints(), goal);
+  d.drain();
+  for (const exec::Event& e : d.events) EXPECT_NE(e.kind, exec::EventKind::completed);
+  EXPECT_EQ(d.sim.world().parts.at("CF").holder, Holder::slot);  // never grasped
+  // Started again, the get begins where the arm stopped and takes the part.
+  exec::Event again = d.run(get);
+  EXPECT_TRUE(again.ok) << again.reason;
+  EXPECT_EQ(d.sim.world().parts.at("CF").by, "left_arm");
+}
+
 TEST(SimMotion, RightArmCannotGetFromTheSideTable) {
   exec::PlanBuilder b = stool_agents();
   int get = b.op("get", {"right_arm"}, {"right_arm", "CF"}, 6);

@@ -125,6 +125,21 @@ const bool kSimRegistered = [] {
   return true;
 }();
 
+// Planned from task files, the simulated human gets the domain's networks and the plan's choice
+// points through the fault script, so the run header holds them for replay. Returns "" when the
+// backend is not the simulator.
+std::string sim_human(const planner::CompileResult& compiled, const backends::RunConfig& config,
+                      std::string& error) {
+  if (config.backend != "sim") return "";
+  return sim::human_model_text(compiled.front, *compiled.graph, error);
+}
+
+bool add_sim_human(const std::string& human, backends::RunConfig& config, std::string& error) {
+  if (human.empty()) return error.empty();
+  config.faults_text = sim::add_human_model(config.faults_text, human, error);
+  return error.empty();
+}
+
 int run_run(Args args) {
   OptionParser opts(args);
   bool quiet = opts.flag("--quiet");
@@ -140,6 +155,7 @@ int run_run(Args args) {
       !files.empty() && std::all_of(files.begin(), files.end(), [](const std::string& f) {
         return f.size() > 5 && f.compare(f.size() - 5, 5, ".task") == 0;
       });
+  std::string human;  // the simulated human's model (sim backend only)
   if (task_files) {
     // Plan on the fly: the same compile as `coplan compile`, then run its plan graph.
     auto compiled = planner::compile_files(files);
@@ -147,6 +163,7 @@ int run_run(Args args) {
     if (compiled.front.io_error) return kExitUsage;
     if (!compiled.graph) return kExitErrors;
     config.plan_text = ir::write_plan_graph(*compiled.graph);
+    human = sim_human(compiled, config, error);
   } else {
     if (files.size() != 1)
       return usage_error(kRun, "expected one plan file, or task files to plan");
@@ -156,6 +173,7 @@ int run_run(Args args) {
   if (!faults.empty() && !read_text(faults, config.faults_text)) {
     return usage_error(kRun, faults + ": cannot read");
   }
+  if (!add_sim_human(human, config, error)) return usage_error(kRun, error);
   backends::SessionResult result;
   {
     InterruptGuard guard;
