@@ -29,14 +29,12 @@ add_test(NAME lsp.nvim COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lsp/run-nvim-test.
 set_tests_properties(lsp.nvim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS "lsp;editors")
 
 # End-to-end scenarios: the paper's four cases planned and run on the Baxter simulator through
-# the CLI, as a user would (virtual clock, seeded).
-set(COPLAN_STOOL ${PROJECT_SOURCE_DIR}/domains/stool)
-set(COPLAN_SCENARIOS ${PROJECT_SOURCE_DIR}/tests/scenario)
-foreach(c test1_case1 test1_case2)
-  add_test(NAME scenario.${c}
-           COMMAND bash -c "$<TARGET_FILE:coplan> run ${COPLAN_STOOL}/${c}.task --backend sim --seed 1 | grep -q '^status: completed'")
-endforeach()
-add_test(NAME scenario.test2_case1
-         COMMAND bash -c "out=$($<TARGET_FILE:coplan> run ${COPLAN_STOOL}/test2_case1.task --backend sim --seed 1 --faults ${COPLAN_SCENARIOS}/case2_broken_frame.json) && grep -q '^status: completed' <<<\"$out\" && grep -Eq 'retractions: [1-9]' <<<\"$out\"")
-add_test(NAME scenario.test2_case2
-         COMMAND bash -c "out=$($<TARGET_FILE:coplan> run ${COPLAN_STOOL}/test2_case2.task --backend sim --seed 1 --faults ${COPLAN_SCENARIOS}/case2_vacuum_drop.json); test $? -eq 1 && grep -q 'failed 3 of 3 attempts' <<<\"$out\"")
+# the CLI, as a user would (virtual clock, seeded), and checked from their traces
+# (tests/scenario/scenario_test.cpp); ctest names them scenario.<Suite>.<Case>.
+add_executable(coplan_scenario_tests ${CMAKE_CURRENT_SOURCE_DIR}/scenario/scenario_test.cpp)
+target_link_libraries(coplan_scenario_tests PRIVATE ${libs} GTest::gtest GTest::gtest_main)
+target_compile_definitions(coplan_scenario_tests PRIVATE
+  COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COPLAN_BINARY="$<TARGET_FILE:coplan>")
+add_dependencies(coplan_scenario_tests coplan)
+gtest_discover_tests(coplan_scenario_tests TEST_PREFIX scenario. DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS scenario)
