@@ -1,6 +1,7 @@
 // Simulator throughput: full stool assemblies (Test 1 CASE I plan, IK and trajectories for every
-// robot operator) run by the executor on the sim backend under the virtual clock. Reports
-// episodes per second and the speed-up over real time (simulated seconds per wall second).
+// robot operator; optionally the simulated human's own choices) run by the executor on the sim
+// backend under the virtual clock. Reports episodes per second and the speed-up over real time
+// (simulated seconds per wall second).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -20,12 +21,25 @@ std::string stdlib_dir() {
   return dir ? dir->string() : "stdlib";
 }
 
-exec::Plan stool_plan(const std::string& problem) {
+planner::CompileResult compile_stool(const std::string& problem) {
   std::filesystem::path domains = std::filesystem::path(stdlib_dir()).parent_path() / "domains";
-  auto r = planner::compile_files({(domains / "stool" / problem).string()});
+  return planner::compile_files({(domains / "stool" / problem).string()});
+}
+
+exec::Plan stool_plan(const std::string& problem) {
+  auto r = compile_stool(problem);
   std::string error;
   auto plan = exec::parse_plan(r.graph ? ir::write_plan_graph(*r.graph) : "{}", error);
   return plan ? *plan : exec::Plan{};
+}
+
+// The fault script `coplan run` gives the simulator for task files: the domain's networks and
+// the plan's choice points, so the simulated human samples their own choices.
+std::string with_human(const std::string& problem) {
+  auto r = compile_stool(problem);
+  std::string error;
+  std::string human = r.graph ? sim::human_model_text(r.front, *r.graph, error) : "";
+  return human.empty() ? "" : sim::add_human_model("", human, error);
 }
 
 void run_episodes(benchmark::State& state, const std::string& problem, const std::string& faults) {
@@ -61,12 +75,16 @@ void BM_StoolTest1Case1(benchmark::State& state) {
 void BM_StoolTest1Case2(benchmark::State& state) {
   run_episodes(state, "test1_case2.task", "");
 }
+void BM_StoolTest1Case1WithHuman(benchmark::State& state) {
+  run_episodes(state, "test1_case1.task", with_human("test1_case1.task"));
+}
 void BM_StoolNoisyFailures(benchmark::State& state) {
   run_episodes(state, "test1_case1.task", R"({"sim": {"failure_probability": 0.05}})");
 }
 
 BENCHMARK(BM_StoolTest1Case1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StoolTest1Case2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StoolTest1Case1WithHuman)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StoolNoisyFailures)->Unit(benchmark::kMillisecond);
 
 }  // namespace
