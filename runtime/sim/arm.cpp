@@ -94,12 +94,6 @@ void SimArm::stop(double t) {
   queue_.clear();
 }
 
-void SimArm::settle(double t) {
-  while (!queue_.empty() && queue_.front().start + queue_.front().trajectory.duration() <= t) {
-    queue_.erase(queue_.begin());
-  }
-}
-
 Pose SimArm::tool_pose() const {
   return ik_.chain().forward(joints_);
 }

@@ -42,8 +42,6 @@ class SimArm {
   bool moving_at(double t) const;
   // Stops the arm at time `t` where its motion has it; later queued motions are dropped.
   void stop(double t);
-  // Forgets motions finished by `t` (the joints stay).
-  void settle(double t);
   bool reaches(const Pose& target) const { return plan(target).ok; }
   Pose tool_pose() const;
   const kinematics::MotionLimits& limits() const { return limits_; }
