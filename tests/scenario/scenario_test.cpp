@@ -234,6 +234,37 @@ TEST(Test2, CaseOneTheButtonIsPressedWhileTheLeftLegIsBeingTaken) {
   EXPECT_GE(r.summary()["retractions"].get<int>(), 1);
 }
 
+// The paper's arrangement: the left arm gets and holds the frame, the right arm brings the
+// other parts (the executor's hand-written plan of the paper's case) in the cell where both
+// arms reach the parts' table. The press falls while the right arm takes the left leg; that
+// get finishes successfully, and the frame is taken again after the press.
+TEST(Test2, CaseOneAsInThePaperTheRightArmFinishesTakingTheLeftLeg) {
+  CliRun r = coplan_run("t2c1_paper", kSource + "/tests/data/executor/stool_test2_case1.json" +
+                                          " --seed 1 --faults " + kSource +
+                                          "/tests/scenario/case2_broken_frame_paper.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary()["status"], "completed");
+  auto buttons = r.events("error_button");
+  ASSERT_EQ(buttons.size(), 1u) << r.trace_text;
+  const json& press = *buttons[0];
+  double t = press["t"].get<double>();
+  EXPECT_EQ(press["agent"], "left_arm");
+  auto leg = r.of("get(right_arm, LL)");
+  ASSERT_EQ(leg.size(), 1u) << r.trace_text;  // it is not run again
+  EXPECT_LT(leg[0]->start, t);
+  EXPECT_GT(leg[0]->end, t);
+  EXPECT_EQ(leg[0]->outcome, "succeeded");
+  auto cf = r.of("get(left_arm, CF)");
+  ASSERT_EQ(cf.size(), 2u) << r.trace_text;
+  EXPECT_EQ(press["op"], cf[0]->op);
+  EXPECT_LT(cf[0]->end, t);
+  EXPECT_GE(cf[1]->start, t);
+  EXPECT_EQ(cf[1]->outcome, "succeeded");
+  EXPECT_GT(overlap(*leg[0], *cf[1]), 0.5);  // both arms at work at once
+  EXPECT_TRUE(r.succeeded("mount(human, TO, CF)"));
+  EXPECT_TRUE(r.succeeded("release(left_arm, CF)"));
+}
+
 TEST(Test2, CaseTwoTheSameGraspRunsThreeTimesThenThePlanFails) {
   CliRun r = coplan_run("t2c2", stool("test2_case2.task") + " --seed 1 --faults " + kSource +
                                     "/tests/scenario/case2_vacuum_drop.json");

@@ -72,6 +72,23 @@ TEST(SimScene, OnlyTheLeftArmReachesTheSideTable) {
   }
 }
 
+// The paper's cell (stool_paper): the parts' table lies in front of the robot, within reach of
+// both arms and out of the person's.
+TEST(SimScene, InThePapersCellBothArmsReachTheTable) {
+  std::string error;
+  auto s = load_scene(resolve_scene("stool_paper"), error);
+  ASSERT_TRUE(s) << error;
+  SimBackend sim(*s, SimFaults{}, 1);
+  for (const std::string part : {"CF", "LL", "RL", "TO"}) {
+    EXPECT_TRUE(sim.reaches("left_arm", part, "table")) << part;
+    EXPECT_TRUE(sim.reaches("right_arm", part, "table")) << part;
+    double d = (s->part(part)->slots.at("table") - s->human.position).norm();
+    EXPECT_GT(d, s->human.reach) << part;
+    double w = (s->part(part)->slots.at("workspace") - s->human.position).norm();
+    EXPECT_LT(w, s->human.reach) << part;
+  }
+}
+
 TEST(SimScene, EveryNamedPoseIsReachableByItsArm) {
   Scene s = stool_scene();
   SimBackend sim(s, SimFaults{}, 1);
