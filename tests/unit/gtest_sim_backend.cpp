@@ -244,6 +244,43 @@ TEST(SimHuman, PassEndsWithTheHumanPulling) {
   EXPECT_EQ(d.sim.world().parts.at("CF").holder, Holder::human);
 }
 
+// Seconds each of three takes lasts with the scene's time noise, for one seed.
+std::vector<double> take_times(double noise, std::uint64_t seed) {
+  Scene s = stool();
+  s.human.time_noise = noise;
+  exec::PlanBuilder b = stool_agents("workspace");
+  b.init("position(LL)=workspace").init("position(RL)=workspace");
+  std::vector<int> takes;
+  for (const char* part : {"CF", "LL", "RL"})
+    takes.push_back(b.op("take", {"human"}, {"human", part}, 3));
+  exec::EventLoop loop(exec::ClockMode::virtual_time);
+  exec::Plan plan = b.build();
+  SimBackend sim(s, SimFaults{}, seed);
+  EXPECT_EQ(sim.open(loop, plan), "");
+  std::vector<double> out;
+  for (int op : takes) {
+    double start = static_cast<double>(loop.now()) * 1e-6;
+    sim.start(plan.ops[static_cast<std::size_t>(op)], 1);
+    while (auto e = loop.next()) {
+      if (e->kind == exec::EventKind::completed) break;
+    }
+    out.push_back(static_cast<double>(loop.now()) * 1e-6 - start);
+  }
+  return out;
+}
+
+TEST(SimHuman, ActionTimesCarrySeededNoise) {
+  EXPECT_EQ(take_times(0, 1), (std::vector<double>{3.0, 3.0, 3.0}));  // the scene's take time
+  std::vector<double> noisy = take_times(0.2, 1);
+  EXPECT_EQ(noisy, take_times(0.2, 1));
+  EXPECT_NE(noisy, take_times(0.2, 2));
+  for (double t : noisy) {
+    EXPECT_GE(t, 3.0 * 0.8 - 1e-6);
+    EXPECT_LE(t, 3.0 * 1.2 + 1e-6);
+    EXPECT_NE(t, 3.0);
+  }
+}
+
 TEST(SimHuman, CannotTakeFromTheRobotsTable) {
   exec::PlanBuilder b = stool_agents();
   int take = b.op("take", {"human"}, {"human", "CF"}, 3);

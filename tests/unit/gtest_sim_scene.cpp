@@ -54,6 +54,9 @@ TEST(SimScene, BadScenesSayWhereAndWhat) {
                 {"id": "CF", "marker": 1, "slots": {"table": [0, 0, 0]}},
                 {"id": "LL", "marker": 1, "slots": {"table": [0, 0, 0]}}]})"),
             "parts[1].marker: duplicate marker");
+  EXPECT_EQ(error_of(R"({"arms": [)" + arm + R"(], "human": {"time_noise": 1.5},
+                "parts": [{"id": "CF", "marker": 1, "slots": {"table": [0, 0, 0]}}]})"),
+            "human.time_noise: expected a fraction below 1");
 }
 
 TEST(SimScene, MissingFileNamesThePath) {
