@@ -36,7 +36,7 @@ SimBackend::SimBackend(Scene scene, SimFaults faults, std::uint64_t seed)
       faults_(std::move(faults)),
       rng_(seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL),
       human_rng_(seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL),
-      human_(faults_.human) {
+      human_(std::move(faults_.human)) {
   if (faults_.notice_delay) scene_.human.notice_delay = *faults_.notice_delay;
   kinematics::UrdfModel model =
       kinematics::load_urdf(kinematics::resolve_robot_description(scene_.robot));
