@@ -424,9 +424,14 @@ std::optional<PlanGraph> from_json(const json& j, std::string& error) {
 }
 
 std::optional<PlanGraph> read_plan_graph(const std::string& text, std::string& error) {
-  json j = json::parse(text, nullptr, false);
-  if (j.is_discarded()) {
-    error = "not valid JSON";
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
+    std::string what = e.what();
+    auto bracket = what.find("] ");
+    error = "not valid JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2));
     return std::nullopt;
   }
   return from_json(j, error);

@@ -11,6 +11,11 @@
 #include <string_view>
 #include <vector>
 
+namespace coplan::ir {
+struct PlanGraph;
+struct PlanNode;
+}  // namespace coplan::ir
+
 namespace coplan::exec {
 
 using Micros = std::int64_t;  // all executor times, in microseconds
@@ -41,6 +46,7 @@ struct AskPoint {
   std::string task;  // e.g. "bring(LL)"
   std::string network, node, chosen;
   std::map<std::string, double> candidates;
+  std::vector<std::string> path;  // decomposition path down to (not including) the task
 };
 
 struct Plan {
@@ -68,8 +74,15 @@ Plan make_empty_plan();
 std::string make_label(const std::string& name,
                        const std::vector<std::pair<std::string, std::string>>& params);
 
-// Reads the plan-graph JSON text. On failure returns nullopt and sets `error` with the JSON
-// location of the problem ("nodes[2].agents: unknown agent 'x'").
+// The executor's plan of a validated plan graph (ir::read_plan_graph).
+Plan plan_from_graph(const ir::PlanGraph& graph);
+// One plan-graph node as an operator of `plan` (its facts and values interned). Fails when an
+// agent is not one of the plan's.
+std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanNode& node,
+                                           std::string& error);
+
+// Reads the plan-graph JSON text with ir::read_plan_graph. On failure returns nullopt and sets
+// `error` with the JSON location of the problem ("nodes[2].agents: unknown agent 'x'").
 std::optional<Plan> parse_plan(std::string_view text, std::string& error);
 std::optional<Plan> load_plan(const std::string& path, std::string& error);
 

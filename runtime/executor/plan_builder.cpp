@@ -80,7 +80,7 @@ PlanBuilder& PlanBuilder::attempts(int id, int attempts) {
 }
 
 PlanBuilder& PlanBuilder::ask(const std::string& task, const std::string& chosen) {
-  plan_.asks.push_back({task, "human", "Action", chosen, {}});
+  plan_.asks.push_back({task, "human", "Action", chosen, {}, {}});
   return *this;
 }
 
