@@ -83,8 +83,8 @@ struct Failure {
 
 class Search {
  public:
-  Search(const Domain& d, const PlanOptions& o, DiagnosticSink& sink)
-      : d_(d), options_(o), sink_(sink) {}
+  Search(const Domain& d, const PlanOptions& o, const SearchHooks* hooks, DiagnosticSink& sink)
+      : d_(d), options_(o), hooks_(hooks), sink_(sink) {}
 
   std::optional<SearchResult> run();
 
@@ -112,7 +112,9 @@ class Search {
   // ---- steps ----
   bool apply_operator(const Item& item);
   bool performers_can(const Operator& op, const std::vector<int>& env, std::string& why) const;
-  void choose_variant(const Operator& op, const std::vector<int>& env, Action& a, SourceRange site);
+  bool choose_variant(const Operator& op, const std::vector<int>& env, Action& a, SourceRange site,
+                      const std::string& label);
+  int forced_outcome(const Query& q, const std::string& task) const;
   void open_task(int cell);
   bool repeats_open_ancestor(int tree) const;
   std::vector<int> candidate_methods(const Task& task, const TreeNode& node, Choice& c);
@@ -127,6 +129,7 @@ class Search {
 
   const Domain& d_;
   const PlanOptions& options_;
+  const SearchHooks* hooks_;
   DiagnosticSink& sink_;
   State state_;
   SearchResult r_;
@@ -391,20 +394,26 @@ bool Search::performers_can(const Operator& op, const std::vector<int>& env,
   return true;
 }
 
-void Search::choose_variant(const Operator& op, const std::vector<int>& env, Action& a,
-                            SourceRange site) {
+// The most probable allowed variant that the hooks do not exclude; false when none is left.
+bool Search::choose_variant(const Operator& op, const std::vector<int>& env, Action& a,
+                            SourceRange site, const std::string& label) {
   const Query& q = *op.variant;
   std::vector<double> post = posterior(q, env, site);
   std::vector<int> allowed = q.among;
   if (allowed.empty()) {
     for (std::size_t v = 0; v < post.size(); ++v) allowed.push_back(static_cast<int>(v));
   }
-  int best = allowed[0];
+  const bn::Node& node = d_.networks[static_cast<std::size_t>(q.network)].node(q.node);
+  int best = -1;
   for (int v : allowed) {
     a.posterior.push_back(post[static_cast<std::size_t>(v)]);
-    if (post[static_cast<std::size_t>(v)] > post[static_cast<std::size_t>(best)]) best = v;
+    if (hooks_ && hooks_->excluded(label, node.values[static_cast<std::size_t>(v)])) continue;
+    if (best < 0 || post[static_cast<std::size_t>(v)] > post[static_cast<std::size_t>(best)]) {
+      best = v;
+    }
   }
   a.variant = best;
+  return best >= 0;
 }
 
 bool Search::apply_operator(const Item& item) {
@@ -432,7 +441,18 @@ bool Search::apply_operator(const Item& item) {
       return false;
     }
   }
-  if (op.variant) choose_variant(op, env, a, item.step->range);
+  if (hooks_ && !hooks_->exclude.empty()) {
+    std::string label = call_text(d_, node, r_.pool);
+    bool left = op.variant ? choose_variant(op, env, a, item.step->range, label)
+                           : !hooks_->excluded(label, "");
+    if (!left) {
+      last_op_failure_ = "operator " + label + ": excluded after failing at run time";
+      last_op_range_ = item.step->range;
+      return false;
+    }
+  } else if (op.variant) {
+    choose_variant(op, env, a, item.step->range, {});
+  }
   for (const auto& e : op.effects) collect(e, env, a.writes);
   std::stable_partition(a.writes.begin(), a.writes.end(),
                         [](const FactRef& w) { return w.value == kAbsent; });
@@ -463,12 +483,14 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
   const Step* call = cells_[static_cast<std::size_t>(c.cell)].item.step;
   std::vector<double> post = posterior(q, env, call->range);
   int best = static_cast<int>(std::max_element(post.begin(), post.end()) - post.begin());
+  int forced = hooks_ ? forced_outcome(q, call_text(d_, node, r_.pool)) : -1;
+  if (forced >= 0) best = forced;
   const bn::Network& net = d_.networks[static_cast<std::size_t>(q.network)];
   char p[32];
   std::snprintf(p, sizeof p, "%.3f", post[static_cast<std::size_t>(best)]);
   c.outcome = net.name() + "." + net.node(q.node).name + " = " +
               net.node(q.node).values[static_cast<std::size_t>(best)] + " (p = " + p + ")";
-  if (post[static_cast<std::size_t>(best)] < q.threshold) {
+  if (forced < 0 && post[static_cast<std::size_t>(best)] < q.threshold) {
     if (options_.ambiguity == Ambiguity::fail) {
       auto& diag =
           sink_.report("E0604", call->range,
@@ -488,6 +510,14 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
     if (cv == -1 || cv == best) out.push_back(m);
   }
   return out;
+}
+
+int Search::forced_outcome(const Query& q, const std::string& task) const {
+  auto it = hooks_->outcomes.find(task);
+  if (it == hooks_->outcomes.end()) return -1;
+  const auto& values = d_.networks[static_cast<std::size_t>(q.network)].node(q.node).values;
+  auto v = std::find(values.begin(), values.end(), it->second);
+  return v == values.end() ? -1 : static_cast<int>(v - values.begin());
 }
 
 void Search::open_task(int cell) {
@@ -719,9 +749,21 @@ std::optional<SearchResult> Search::run() {
 
 }  // namespace
 
+bool SearchHooks::excluded(const std::string& op, const std::string& variant) const {
+  return std::any_of(exclude.begin(), exclude.end(), [&](const Exclusion& e) {
+    return e.op == op && (e.variant.empty() || e.variant == variant);
+  });
+}
+
 std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
                                    DiagnosticSink& sink) {
-  Search s(d, options, sink);
+  Search s(d, options, nullptr, sink);
+  return s.run();
+}
+
+std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
+                                   const SearchHooks& hooks, DiagnosticSink& sink) {
+  Search s(d, options, &hooks, sink);
   return s.run();
 }
 

@@ -3,6 +3,7 @@
 // bindings, and the records that plan_graph.cpp turns into the plan graph.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,21 @@ struct SearchResult {
 
 std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
                                    DiagnosticSink& sink);
+
+// Constraints for re-planning (replan.hpp): operator instances (by ground label, e.g.
+// "get(left_arm, RL)") that must not be used at all (variant "") or not with a variant, and
+// outcomes of `choose` queries fixed per ground task call (an answer given at an ask point).
+struct SearchHooks {
+  struct Exclusion {
+    std::string op, variant;
+  };
+  std::vector<Exclusion> exclude;
+  std::map<std::string, std::string> outcomes;  // "bring(LL)" -> "Act"
+  bool excluded(const std::string& op, const std::string& variant) const;
+};
+
+std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
+                                   const SearchHooks& hooks, DiagnosticSink& sink);
 
 // Builds the plan graph (edges, reduction, derived figures) from a successful search.
 ir::PlanGraph build_graph(const Domain& d, const SearchResult& r);
