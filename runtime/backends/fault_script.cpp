@@ -46,6 +46,7 @@ const json& list(const json& j, const char* key) {
 ScriptedFailure read_failure(const json& j, const std::string& at, bool hang) {
   ScriptedFailure f;
   f.op = text(j, "operator", at);
+  f.variant = text(j, "variant", at, false);
   f.hang = hang;
   if (j.contains("attempts")) {
     if (!j["attempts"].is_array()) fail(at + ".attempts", "expected an array of numbers");

@@ -19,6 +19,7 @@ using exec::Micros;
 
 struct ScriptedFailure {
   std::string op;
+  std::string variant;        // only when the operator runs in this variant ("" = any)
   std::vector<int> attempts;  // empty: every attempt
   std::string reason = "failed";
   double after = -1;  // seconds after the start; < 0: at the nominal end

@@ -61,7 +61,7 @@ Micros ScriptedBackend::duration_of(const exec::Operator& op) {
 
 const ScriptedFailure* ScriptedBackend::failure_for(const exec::Operator& op, int attempt) const {
   for (const ScriptedFailure& f : script_.failures) {
-    if (!matches(f.op, op)) continue;
+    if (!matches(f.op, op) || (!f.variant.empty() && f.variant != op.variant)) continue;
     if (f.attempts.empty() ||
         std::find(f.attempts.begin(), f.attempts.end(), attempt) != f.attempts.end()) {
       return &f;

@@ -7,9 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/backends/process.hpp"
+#include "runtime/backends/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "runtime/bn/paper_models.hpp"
+#include "runtime/executor/live_log.hpp"
 
 namespace coplan::backends {
 
@@ -97,6 +99,7 @@ std::string config_line(const RunConfig& c) {
             {"models", c.models_dir},
             {"plan", plan},
             {"faults", faults}};
+  if (!c.task_files.empty()) j["tasks"] = c.task_files;
   return j.dump() + "\n";
 }
 
@@ -121,6 +124,7 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
     c.models_dir = j.value("models", "");
     c.plan_text = j.at("plan").dump();
     c.faults_text = j.at("faults").is_null() ? "" : j.at("faults").dump();
+    if (j.contains("tasks")) c.task_files = j.at("tasks").get<std::vector<std::string>>();
     return c;
   } catch (const std::exception& e) {
     error = std::string("bad run header: ") + e.what();
@@ -128,13 +132,40 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
   }
 }
 
+static std::unique_ptr<PlannerReplanner> make_replanner(const RunConfig& config,
+                                                        std::string& error) {
+  planner::LoweredFiles files = planner::lower_files(config.task_files);
+  if (!files.domain) {
+    error = "cannot load the task files for re-planning";
+    for (const Diagnostic& d : files.front.diagnostics.diagnostics()) {
+      if (d.severity == Severity::Error) {
+        error += ": " + d.message;
+        break;
+      }
+    }
+    return nullptr;
+  }
+  return std::make_unique<PlannerReplanner>(std::move(files));
+}
+
 SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
-                          const std::function<void(exec::Executor*)>& on_executor) {
+                          const std::function<void(exec::Executor*)>& on_executor,
+                          const BackendWrapper& wrap, std::ostream* live) {
   SessionResult out;
   auto plan = exec::parse_plan(config.plan_text, out.error);
-  if (!plan) return out;
+  if (!plan) {
+    out.error = "plan: " + out.error;
+    return out;
+  }
+  std::unique_ptr<PlannerReplanner> planner_replanner;
+  if (!replanner && !config.task_files.empty()) {
+    planner_replanner = make_replanner(config, out.error);
+    if (!planner_replanner) return out;
+    replanner = planner_replanner.get();
+  }
   auto backend = make_backend(config, out.error);
   if (!backend) return out;
+  if (wrap) backend = wrap(std::move(backend));
   if (config.clock == exec::ClockMode::virtual_time && !backend->supports_virtual_clock()) {
     out.error = "the " + backend->name() + " backend needs the real clock (--clock real)";
     return out;
@@ -143,6 +174,11 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
   out.error = backend->open(loop, *plan);
   if (!out.error.empty()) return out;
   exec::Trace trace;
+  std::optional<exec::LiveLog> log;
+  if (live) {
+    log.emplace(*live);
+    trace.set_listener([&](std::string_view l) { log->add(l); });
+  }
   exec::PreferenceLearner prefs;
   load_models(prefs, config.models_dir, backend->preference_models());
   {

@@ -5,8 +5,11 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <optional>
+#include <ostream>
 #include <string>
+#include <vector>
 
 #include "runtime/executor/executor.hpp"
 
@@ -21,6 +24,10 @@ struct RunConfig {
   exec::ClockMode clock = exec::ClockMode::virtual_time;
   exec::ExecutorOptions options;
   std::string models_dir;  // preference models: DIR/human.json, DIR/robot.json ("" = in memory)
+  // Task files the plan was compiled from (absolute paths). When given, the run re-plans with
+  // the planner (PlannerReplanner): exhausted operators under OnExhausted::replan, and ask
+  // points answered differently from the plan. Replay reads them again from disk.
+  std::vector<std::string> task_files;
 };
 
 struct SessionResult {
@@ -33,10 +40,16 @@ struct SessionResult {
 std::string config_line(const RunConfig& config);
 std::optional<RunConfig> config_from_line(const std::string& line, std::string& error);
 
+// Wraps the backend that a configuration makes (e.g. the terminal human over a robot
+// backend); returns the backend to run.
+using BackendWrapper =
+    std::function<std::unique_ptr<exec::Backend>(std::unique_ptr<exec::Backend> inner)>;
+
 // Runs to the end. `on_executor` is called with the executor before it runs (e.g. to let a
 // signal handler stop it) and with nullptr afterwards.
 SessionResult run_session(const RunConfig& config, exec::Replanner* replanner = nullptr,
-                          const std::function<void(exec::Executor*)>& on_executor = {});
+                          const std::function<void(exec::Executor*)>& on_executor = {},
+                          const BackendWrapper& wrap = {}, std::ostream* live = nullptr);
 
 // Backends that live in layers above this one (the Baxter simulator) register a factory here,
 // by name, so that run and replay can make them.

@@ -164,11 +164,10 @@ void Executor::start(int id) {
   }
   ++running_;
   auto names = agent_names(o);
-  trace_.add(line("operator_started")
-                 .num("op", id)
-                 .str("label", o.label)
-                 .strs("agents", names)
-                 .num("attempt", s.attempt));
+  TraceLine started = line("operator_started");
+  started.num("op", id).str("label", o.label).strs("agents", names).num("attempt", s.attempt);
+  if (!o.variant.empty()) started.str("variant", o.variant);
+  trace_.add(std::move(started));
   for (int a : o.agents) {
     agent_op_[static_cast<std::size_t>(a)] = id;
     trace_.add(
@@ -308,9 +307,17 @@ void Executor::exhausted(int id) {
 
 // --- replanning -------------------------------------------------------------------------------
 
+std::vector<int> Executor::running_ops() const {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < ops_.size(); ++i) {
+    if (ops_[i].phase == Phase::running) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
 bool Executor::try_replan(int id, const std::string& reason) {
   if (!replanner_ || result_.summary.replans >= options_.max_replans) return false;
-  ReplanRequest request{plan_, id, state_, pending_, op(id).path, reason};
+  ReplanRequest request{plan_, id, state_, pending_, op(id).path, reason, {}, running_ops()};
   if (!request.subtask.empty()) request.subtask.pop_back();
   std::optional<Replacement> r = replanner_->replan(request);
   if (!r) {
@@ -323,11 +330,40 @@ bool Executor::try_replan(int id, const std::string& reason) {
   trace_.add(line("replanned")
                  .num("op", id)
                  .str("label", op(id).label)
-                 .strs("subtask", request.subtask)
+                 .str("task", r->task)
+                 .str("reason", reason)
                  .num("dropped", static_cast<std::int64_t>(r->drop.size()))
                  .num("added", static_cast<std::int64_t>(r->add.size())));
   apply_replacement(std::move(*r));
   return true;
+}
+
+// The person answered an ask point differently from the planner's choice: the task is planned
+// again with the answer as its outcome. Without a replanner (or when that fails) the plan's
+// choice stands.
+void Executor::replan_answer(std::size_t k, const std::string& value) {
+  std::string task = plan_.asks[k].task;
+  if (!replanner_ || result_.summary.replans >= options_.max_replans) {
+    trace_.add(line("note").str("text", "no replanner: " + task + " keeps the plan's choice"));
+    return;
+  }
+  ReplanRequest request{plan_,    -1,    state_,       pending_, plan_.asks[k].path,
+                        "answer", value, running_ops()};
+  request.subtask.push_back(task);
+  std::optional<Replacement> r = replanner_->replan(request);
+  if (!r) {
+    trace_.add(line("replan_failed").num("op", -1).str("label", task));
+    return;
+  }
+  ++result_.summary.replans;
+  trace_.add(line("replanned")
+                 .num("op", -1)
+                 .str("label", task)
+                 .str("task", r->task)
+                 .str("reason", "answer " + value)
+                 .num("dropped", static_cast<std::int64_t>(r->drop.size()))
+                 .num("added", static_cast<std::int64_t>(r->add.size())));
+  apply_replacement(std::move(*r));
 }
 
 void Executor::apply_replacement(Replacement r) {
@@ -337,6 +373,10 @@ void Executor::apply_replacement(Replacement r) {
     pending_.erase(std::remove(pending_.begin(), pending_.end(), d), pending_.end());
     trace_.add(line("operator_dropped").num("op", d).str("label", op(d).label));
   }
+  for (AskPoint& a : r.asks) {
+    plan_.asks.push_back(std::move(a));
+    asks_.push_back(AskPhase::open);
+  }
   std::vector<int> added;
   for (Operator& o : r.add) {
     o.id = static_cast<int>(plan_.ops.size());
@@ -344,10 +384,10 @@ void Executor::apply_replacement(Replacement r) {
     plan_.ops.push_back(o);
     add_op_state(plan_.ops.back());
     added.push_back(o.id);
-    trace_.add(line("operator_added")
-                   .num("op", o.id)
-                   .str("label", o.label)
-                   .strs("agents", agent_names(o)));
+    TraceLine added_line = line("operator_added");
+    added_line.num("op", o.id).str("label", o.label).strs("agents", agent_names(o));
+    if (!o.variant.empty()) added_line.str("variant", o.variant);
+    trace_.add(std::move(added_line));
   }
   pending_.insert(pending_.begin(), added.begin(), added.end());
   state_.resize(plan_.facts.size(), plan_.false_value());
@@ -527,10 +567,10 @@ void Executor::on_answer(const WorldEvent& w) {
     if (ask.task != w.task || asks_[k] != AskPhase::waiting) continue;
     asks_[k] = AskPhase::answered;
     --asks_waiting_;
-    trace_.add(line("answer")
-                   .str("task", ask.task)
-                   .str("value", w.value)
-                   .flag("as_planned", w.value == ask.chosen));
+    bool as_planned = w.value == ask.chosen;
+    trace_.add(
+        line("answer").str("task", ask.task).str("value", w.value).flag("as_planned", as_planned));
+    if (!as_planned) replan_answer(k, w.value);
     return;
   }
   trace_.add(line("note").str("text", "answer for no open ask point: " + w.task));

@@ -35,9 +35,10 @@ struct ExecutorOptions {
 };
 
 // What a replanner sees: the plan so far (it may intern new facts and values), the operator
-// that could not be completed, the live world state (value index per fact) and the pending
-// list. `subtask` is the task of the failed operator's decomposition path that is re-planned
-// (the path minus its last step), `reason` the last failure reason or "answer".
+// that could not be completed (-1 for an answer), the live world state (value index per fact),
+// the pending list and the running operators. `subtask` is the decomposition path down to the
+// task to re-plan: the failed operator's path minus its method, or an ask point's path and
+// task. `reason` is the last failure reason, or "answer" with the person's `outcome`.
 struct ReplanRequest {
   Plan& plan;
   int failed = -1;
@@ -45,13 +46,18 @@ struct ReplanRequest {
   std::vector<int> pending;
   std::vector<std::string> subtask;
   std::string reason;
+  std::string outcome;
+  std::vector<int> running;
 };
 
-// Pending operators to drop, and new operators (ids, labels assigned by the executor; deps may
-// name existing operators) that are put at the top of the list in the given order.
+// Pending operators to drop, and new operators (ids, labels assigned by the executor: the k-th
+// added gets id plan.ops.size() + k; deps may name existing operators) that are put at the top
+// of the list in the given order, with the ask points of the new part of the plan.
 struct Replacement {
   std::vector<int> drop;
   std::vector<Operator> add;
+  std::vector<AskPoint> asks;
+  std::string task;  // the task that was re-planned (for the trace)
 };
 
 class Replanner {
@@ -136,6 +142,8 @@ class Executor {
   void reschedule(int id);
   void exhausted(int id);
   bool try_replan(int id, const std::string& reason);
+  void replan_answer(std::size_t ask, const std::string& value);
+  std::vector<int> running_ops() const;
   void apply_replacement(Replacement r);
   void late_failure(int id);
   std::vector<int> dependents_of(int id) const;

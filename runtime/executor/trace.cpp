@@ -126,6 +126,7 @@ void Trace::add(TraceLine line) {
   if (!enabled_) return;
   std::string text = std::move(line).finish();
   if (echo_) *echo_ << text << std::flush;
+  if (listener_) listener_(text);
   text_ += text;
   ++lines_;
 }

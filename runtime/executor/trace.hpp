@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -39,6 +40,10 @@ class Trace {
   void set_enabled(bool on) { enabled_ = on; }
   bool enabled() const { return enabled_; }
   void set_echo(std::ostream* out) { echo_ = out; }  // also print each line as it is added
+  // Also hands each line (JSON text with its newline) to `listener` as it is added.
+  void set_listener(std::function<void(std::string_view)> listener) {
+    listener_ = std::move(listener);
+  }
   const std::string& text() const { return text_; }
   std::size_t lines() const { return lines_; }
   // Temporary file in the same directory, flushed and renamed over `path`. "" or an error.
@@ -49,6 +54,7 @@ class Trace {
   std::size_t lines_ = 0;
   bool enabled_ = true;
   std::ostream* echo_ = nullptr;
+  std::function<void(std::string_view)> listener_;
 };
 
 // Writes `data` to `path` atomically (temp file + fsync + rename). "" or an error message.

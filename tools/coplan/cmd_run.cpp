@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -11,6 +12,7 @@
 
 #include "compiler/diagnostics/render.hpp"
 #include "runtime/backends/session.hpp"
+#include "runtime/backends/terminal_human.hpp"
 #include "runtime/planner/planner.hpp"
 #include "runtime/sim/backend.hpp"
 #include "tools/coplan/options.hpp"
@@ -23,7 +25,7 @@ constexpr std::string_view kUsage =
     "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process|sim] [--process CMD] "
     "[--seed N] [--faults F] [--trace OUT.jsonl] [--clock virtual|real] "
     "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
-    "[--max-attempts N] [--models DIR] [--quiet]";
+    "[--max-attempts N] [--models DIR] [--human scripted|terminal] [--quiet]";
 
 const Command kRun{"run", "", kUsage, nullptr};
 
@@ -92,10 +94,17 @@ void print_summary(const backends::SessionResult& r) {
   std::cout << "human idle: " << exec::format_seconds(s.human_idle) << " s\n";
 }
 
-bool parse_options(OptionParser& opts, backends::RunConfig& c, std::string& error) {
+bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, std::string& error) {
   c.backend = opts.value("--backend").value_or("scripted");
   c.process_command = opts.value("--process").value_or("");
-  std::string clock = opts.value("--clock").value_or(c.backend == "process" ? "real" : "virtual");
+  std::string human = opts.value("--human").value_or("scripted");
+  terminal = human == "terminal";
+  if (human != "scripted" && human != "terminal") {
+    error = "unknown --human '" + human + "' (scripted, terminal)";
+  }
+  std::string clock =
+      opts.value("--clock").value_or(c.backend == "process" || terminal ? "real" : "virtual");
+  if (terminal && clock == "virtual") error = "--human terminal needs the real clock";
   std::string exhausted = opts.value("--on-exhausted").value_or("fail");
   try {
     c.seed = std::stoull(opts.value("--seed").value_or("1"));
@@ -107,7 +116,7 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, std::string& erro
     error = "bad number in --seed, --timeout-factor, --min-timeout or --max-attempts";
     return false;
   }
-  if (clock != "virtual" && clock != "real") error = "unknown clock '" + clock + "'";
+  if (clock != "virtual" && clock != "real") error = "unknown --clock '" + clock + "'";
   if (exhausted != "fail" && exhausted != "replan")
     error = "unknown --on-exhausted '" + exhausted + "'";
   c.clock = clock == "real" ? exec::ClockMode::real_time : exec::ClockMode::virtual_time;
@@ -145,7 +154,8 @@ int run_run(Args args) {
   bool quiet = opts.flag("--quiet");
   backends::RunConfig config;
   std::string error;
-  bool ok = parse_options(opts, config, error);
+  bool terminal = false;
+  bool ok = parse_options(opts, config, terminal, error);
   std::string faults = opts.value("--faults").value_or("");
   std::string trace_path = opts.value("--trace").value_or("");
   auto files = opts.positional();
@@ -164,9 +174,16 @@ int run_run(Args args) {
     if (!compiled.graph) return kExitErrors;
     config.plan_text = ir::write_plan_graph(*compiled.graph);
     human = sim_human(compiled, config, error);
+    for (const auto& f : files) config.task_files.push_back(std::filesystem::absolute(f).string());
   } else {
     if (files.size() != 1)
       return usage_error(kRun, "expected one plan file, or task files to plan");
+    if (config.options.on_exhausted == exec::OnExhausted::replan) {
+      return usage_error(kRun,
+                         "--on-exhausted replan needs the domain to plan with: pass the task files "
+                         "(coplan run PROBLEM.task ...) instead of the plan file " +
+                             files[0]);
+    }
     if (!read_text(files[0], config.plan_text))
       return usage_error(kRun, files[0] + ": cannot read");
   }
@@ -174,10 +191,18 @@ int run_run(Args args) {
     return usage_error(kRun, faults + ": cannot read");
   }
   if (!add_sim_human(human, config, error)) return usage_error(kRun, error);
+  backends::BackendWrapper wrap;
+  if (terminal) {
+    wrap = [](std::unique_ptr<exec::Backend> robot) -> std::unique_ptr<exec::Backend> {
+      return std::make_unique<backends::TerminalHuman>(std::move(robot), 0, std::cout);
+    };
+  }
   backends::SessionResult result;
   {
     InterruptGuard guard;
-    result = backends::run_session(config, nullptr, [&](exec::Executor* e) { guard.attach(e); });
+    result = backends::run_session(
+        config, nullptr, [&](exec::Executor* e) { guard.attach(e); }, wrap,
+        quiet ? nullptr : &std::cout);
   }
   if (!result.error.empty()) {
     std::cerr << "coplan run: " << result.error << "\n";
@@ -187,7 +212,7 @@ int run_run(Args args) {
     std::string werr = exec::write_file_atomic(trace_path, result.trace);
     if (!werr.empty()) std::cerr << "coplan run: " << werr << "\n";
   }
-  if (!quiet) print_summary(result);
+  print_summary(result);
   if (result.run.status == exec::RunStatus::interrupted) return 130;
   return result.run.status == exec::RunStatus::completed ? kExitOk : kExitErrors;
 }

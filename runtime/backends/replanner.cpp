@@ -1,0 +1,90 @@
+#include "runtime/backends/replanner.hpp"
+
+#include <algorithm>
+
+namespace coplan::backends {
+
+namespace {
+
+std::vector<ir::FactValue> live_state(const exec::Plan& plan, const std::vector<int>& state) {
+  std::vector<ir::FactValue> out;
+  for (std::size_t f = 0; f < state.size() && f < plan.facts.size(); ++f) {
+    out.push_back({plan.facts[f], plan.values[static_cast<std::size_t>(state[f])]});
+  }
+  return out;
+}
+
+bool under(const std::vector<std::string>& path, const std::vector<std::string>& prefix,
+           std::size_t n) {
+  return path.size() >= n && std::equal(prefix.begin(), prefix.begin() + n, path.begin());
+}
+
+}  // namespace
+
+PlannerReplanner::PlannerReplanner(planner::LoweredFiles files, planner::PlanOptions options)
+    : files_(std::move(files)), options_(std::move(options)) {}
+
+std::optional<exec::Replacement> PlannerReplanner::replan(const exec::ReplanRequest& request) {
+  const exec::Plan& plan = request.plan;
+  if (request.failed >= 0) {
+    const exec::Operator& failed = plan.ops[static_cast<std::size_t>(request.failed)];
+    hooks_.exclude.push_back({failed.label, failed.variant});
+  } else if (!request.subtask.empty()) {
+    hooks_.outcomes[request.subtask.back()] = request.outcome;
+  }
+  last_error_.clear();
+  std::vector<ir::FactValue> state = live_state(plan, request.state);
+  // Paths alternate task, method, task, ...: tasks sit at even indices.
+  for (std::size_t level = request.subtask.size(); level >= 1; level = level > 2 ? level - 2 : 0) {
+    if (auto r = replan_level(request, level, state)) return r;
+  }
+  return std::nullopt;
+}
+
+// Re-plans the task at subtask[level - 1], unless one of its operators is still running.
+std::optional<exec::Replacement> PlannerReplanner::replan_level(
+    const exec::ReplanRequest& request, std::size_t level,
+    const std::vector<ir::FactValue>& state) {
+  exec::Plan& plan = request.plan;
+  const auto& prefix = request.subtask;
+  const std::string& task = prefix[level - 1];
+  for (int id : request.running) {
+    if (under(plan.ops[static_cast<std::size_t>(id)].path, prefix, level)) return std::nullopt;
+  }
+  DiagnosticSink sink;
+  auto graph = planner::replan(*files_.domain, {state, task, hooks_}, options_, sink);
+  if (!graph) {
+    if (last_error_.empty() && !sink.diagnostics().empty()) {
+      last_error_ = task + ": " + sink.diagnostics().front().message;
+    }
+    return std::nullopt;
+  }
+  exec::Replacement r;
+  r.task = task;
+  for (int id : request.pending) {
+    if (under(plan.ops[static_cast<std::size_t>(id)].path, prefix, level)) r.drop.push_back(id);
+  }
+  std::vector<std::string> above(prefix.begin(), prefix.begin() + static_cast<long>(level) - 1);
+  const int base = static_cast<int>(plan.ops.size());
+  std::string error;
+  for (const ir::PlanNode& node : graph->nodes) {
+    auto op = exec::operator_from_node(plan, node, error);
+    if (!op) {
+      last_error_ = task + ": " + error;
+      return std::nullopt;
+    }
+    op->path.insert(op->path.begin(), above.begin(), above.end());
+    r.add.push_back(std::move(*op));
+  }
+  for (const ir::PlanEdge& e : graph->edges) {
+    r.add[static_cast<std::size_t>(e.to)].deps.push_back(base + e.from);
+  }
+  for (const ir::AskPoint& a : graph->ask_points) {
+    std::vector<std::string> path = above;
+    path.insert(path.end(), a.path.begin(), a.path.end());
+    r.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates, path});
+  }
+  return r;
+}
+
+}  // namespace coplan::backends
