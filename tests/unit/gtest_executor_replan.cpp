@@ -204,6 +204,28 @@ TEST(ExecutorReplan, AReplannedRunReplaysByteForByte) {
   EXPECT_EQ(first.trace, second.trace);
 }
 
+TEST(ExecutorReplan, APlannerReplansTheAskedTaskWithTheAnswer) {
+  std::string task = std::string(COPLAN_SOURCE_DIR) + "/tests/data/executor/ask_point.task";
+  auto compiled = planner::compile_files({task});
+  ASSERT_TRUE(compiled.graph);
+  ASSERT_EQ(compiled.graph->ask_points.size(), 1u);
+  backends::RunConfig c;
+  c.plan_text = ir::write_plan_graph(*compiled.graph);
+  c.faults_text = R"J({"answers":{"bring(P)":"Support"}})J";
+  c.task_files = {task};
+  auto r = backends::run_session(c);
+  ASSERT_EQ(r.error, "");
+  ASSERT_EQ(r.run.status, RunStatus::completed) << r.run.report;
+  EXPECT_EQ(r.run.summary.replans, 1);
+  auto replanned = events_of(r.trace, "replanned");
+  ASSERT_EQ(replanned.size(), 1u);
+  EXPECT_EQ(replanned[0]["reason"], "answer Support");
+  EXPECT_EQ(events_of(r.trace, "operator_dropped")[0]["label"], "take(human, P)");
+  auto done = events_of(r.trace, "operator_succeeded");
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0]["label"], "fetch(arm, P)");
+}
+
 TEST(ExecutorReplan, BrokenTaskFilesAreReportedBeforeTheRun) {
   auto config = stool_config(true);
   config.task_files = {kStoolDir + "no_such_file.task"};

@@ -273,6 +273,17 @@ TEST_F(RunCli, TerminalHumanFailureErrorButtonAndOtherAnswer) {
   EXPECT_NE(r.out.find("status: completed"), std::string::npos) << r.out;
 }
 
+TEST_F(RunCli, TerminalAnswerOtherThanThePlansReplans) {
+  Result r = coplan("run " + kSource + "/tests/data/executor/ask_point.task --human terminal",
+                    "Support\n");
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("re-planned bring(P) (answer Support): 1 dropped, 1 added"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("fetch(arm, P): done"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("replans: 1"), std::string::npos);
+}
+
 TEST_F(RunCli, TerminalHumanEndOfInputStopsTheRunCleanly) {
   std::string plan = file("small.json", small_plan());
   auto start = std::chrono::steady_clock::now();
