@@ -1,11 +1,14 @@
 // Executor benchmarks: dispatch latency under the real clock (completion event -> next operator
-// started) and operator throughput under the virtual clock with the scripted backend.
+// started), operator throughput under the virtual clock with the scripted backend, and the time
+// the planner-backed replanner takes to re-plan a task of the stool (Test 2 CASE II).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <vector>
 
+#include "compiler/ir/plan_graph.hpp"
+#include "runtime/backends/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/plan_builder.hpp"
@@ -87,5 +90,31 @@ void BM_VirtualThroughput(benchmark::State& state) {
 BENCHMARK(BM_VirtualThroughput)->Args({1000, 1})->Args({1000, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// One re-planning of bring(RL) after get(left_arm, RL) failed: exclusion, search from the live
+// state, conversion of the fragment into operators (the domain is lowered once, outside).
+void BM_ReplanStoolTask(benchmark::State& state) {
+  const std::string task = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/test2_case2.task";
+  auto compiled = planner::compile_files({task});
+  if (!compiled.graph) {
+    state.SkipWithError("the stool does not compile");
+    return;
+  }
+  const exec::Plan plan = exec::plan_from_graph(*compiled.graph);
+  int failed = plan.find_op("get(left_arm, RL)");
+  std::vector<int> live(plan.facts.size(), plan.false_value());
+  for (const exec::Atom& a : plan.initial) live[static_cast<std::size_t>(a.fact)] = a.value;
+  backends::PlannerReplanner replanner(planner::lower_files({task}));
+  for (auto _ : state) {
+    exec::Plan copy = plan;
+    std::vector<std::string> subtask = copy.ops[static_cast<std::size_t>(failed)].path;
+    subtask.pop_back();
+    exec::ReplanRequest request{copy, failed, live, {}, subtask, "grasp-lost", {}, {}};
+    auto r = replanner.replan(request);
+    if (!r) state.SkipWithError("no re-plan");
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_ReplanStoolTask)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -28,7 +28,9 @@ std::optional<exec::Replacement> PlannerReplanner::replan(const exec::ReplanRequ
   const exec::Plan& plan = request.plan;
   if (request.failed >= 0) {
     const exec::Operator& failed = plan.ops[static_cast<std::size_t>(request.failed)];
-    hooks_.exclude.push_back({failed.label, failed.variant});
+    if (!hooks_.excluded(failed.label, failed.variant)) {
+      hooks_.exclude.push_back({failed.label, failed.variant});
+    }
   } else if (!request.subtask.empty()) {
     hooks_.outcomes[request.subtask.back()] = request.outcome;
   }
