@@ -42,6 +42,7 @@ constexpr std::array kCodes{
     DiagnosticCode{"E0604", "ambiguous choice"},
     DiagnosticCode{"E0605", "BN query cannot be evaluated"},
     DiagnosticCode{"E0606", "no problem to plan"},
+    DiagnosticCode{"E0607", "learned model does not fit the network"},
     DiagnosticCode{"W0101", "unused declaration"},
     DiagnosticCode{"W0102", "shadowed name"},
     DiagnosticCode{"W0201", "task with no method"},

@@ -134,7 +134,10 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
 
 static std::unique_ptr<PlannerReplanner> make_replanner(const RunConfig& config,
                                                         std::string& error) {
-  planner::LoweredFiles files = planner::lower_files(config.task_files);
+  // The models the run starts from: the plan was made with them.
+  planner::PlanOptions options;
+  options.models_dir = config.models_dir;
+  planner::LoweredFiles files = planner::lower_files(config.task_files, options);
   if (!files.domain) {
     error = "cannot load the task files for re-planning";
     for (const Diagnostic& d : files.front.diagnostics.diagnostics()) {
@@ -145,7 +148,7 @@ static std::unique_ptr<PlannerReplanner> make_replanner(const RunConfig& config,
     }
     return nullptr;
   }
-  return std::make_unique<PlannerReplanner>(std::move(files));
+  return std::make_unique<PlannerReplanner>(std::move(files), options);
 }
 
 SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,

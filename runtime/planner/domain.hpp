@@ -144,6 +144,8 @@ struct Domain {
   std::vector<Method> methods;
   std::vector<bn::Network> networks;
   std::vector<bn::CompiledQuery> queries;
+  std::vector<int> query_networks;          // the network of each compiled query
+  std::vector<SourceRange> network_ranges;  // where each network is declared
   std::vector<InitFact> init;
   Step root;  // the problem's tasks block
   SourceRange problem_range;

@@ -204,6 +204,7 @@ class Lowerer {
       throw LowerError("cannot compile the query: " + compiled.error().message, q.range);
     const int at = static_cast<int>(d.queries.size());
     d.queries.push_back(std::move(*compiled));
+    d.query_networks.push_back(q.network);
     compiled_.emplace(std::move(key), at);
     return at;
   }
@@ -371,6 +372,7 @@ void lower_all(const FrontEndResult& front, int problem, Domain& d, double thres
       throw LowerError("network '" + m.networks[i].name + "': " + net.error().message,
                        m.networks[i].decl->name.range);
     d.networks.push_back(std::move(*net));
+    d.network_ranges.push_back(m.networks[i].decl->name.range);
   }
   for (const auto& t : m.tasks) d.tasks.push_back(l.task(t, d, threshold));
   for (const auto& o : m.operators) d.operators.push_back(l.op(o, d));

@@ -1,6 +1,10 @@
 #include "runtime/planner/planner.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <filesystem>
+
+#include "runtime/bn/model_file.hpp"
 
 #include "runtime/planner/lower.hpp"
 #include "runtime/planner/search.hpp"
@@ -29,12 +33,49 @@ CompileResult finish(CompileResult r, const PlanOptions& options) {
   if (r.front.io_error || sink.has_errors()) return r;
   int problem = find_problem(r.front, options.problem, sink);
   if (problem < 0) return r;
-  auto domain = lower_problem(r.front, problem, sink, options.default_threshold);
+  auto domain = lower_for_planning(r.front, problem, options, sink);
   if (domain) r.graph = plan(*domain, options, sink);
   return r;
 }
 
+std::string lower_case(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// Overlays DIR/<network>.json where it exists and recompiles the queries on changed networks.
+bool apply_models(Domain& d, const std::string& dir, DiagnosticSink& sink) {
+  std::vector<bool> changed(d.networks.size(), false);
+  for (std::size_t i = 0; i < d.networks.size(); ++i) {
+    bn::Network& net = d.networks[i];
+    const std::string path =
+        (std::filesystem::path(dir) / (lower_case(net.name()) + ".json")).string();
+    if (!std::filesystem::exists(path)) continue;
+    if (auto s = bn::load_model(net, path); !s) {
+      sink.report("E0607", d.network_ranges[i],
+                  "learned model " + path + " does not fit network '" + net.name() +
+                      "': " + s.error().describe())
+          .note("delete the file to plan with the tables in the task file, or retrain it");
+      return false;
+    }
+    changed[i] = true;
+  }
+  for (std::size_t q = 0; q < d.queries.size(); ++q) {
+    const auto net = static_cast<std::size_t>(d.query_networks[q]);
+    if (changed[net]) (void)d.queries[q].refresh(d.networks[net]);
+  }
+  return true;
+}
+
 }  // namespace
+
+std::unique_ptr<Domain> lower_for_planning(const FrontEndResult& front, int problem,
+                                           const PlanOptions& options, DiagnosticSink& sink) {
+  auto domain = lower_problem(front, problem, sink, options.default_threshold);
+  if (domain && !options.models_dir.empty() && !apply_models(*domain, options.models_dir, sink))
+    return nullptr;
+  return domain;
+}
 
 std::optional<ir::PlanGraph> plan(const Domain& domain, const PlanOptions& options,
                                   DiagnosticSink& sink) {

@@ -3,6 +3,7 @@
 // choice, agent binding, and lowering of the resulting plan into a concurrent plan graph.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +23,15 @@ struct PlanOptions {
   long long max_steps = 10'000'000;  // method and operator expansions, backtracking included
   double default_threshold = 0.5;    // for `choose` clauses without `threshold`
   std::string problem;               // empty: the only problem of the root files
+  // Learned tables: a network N is overlaid with DIR/<n>.json (n = N in lower case) when that
+  // file exists, as `coplan run --models DIR` saves them, so a new plan follows what was learned.
+  std::string models_dir;
 };
+
+// Lowers the problem and overlays the learned models of options.models_dir; nullptr on errors
+// (reported into `sink`).
+std::unique_ptr<Domain> lower_for_planning(const FrontEndResult& front, int problem,
+                                           const PlanOptions& options, DiagnosticSink& sink);
 
 // Plans a lowered problem; failures are reported into `sink` (E0601..E0605).
 std::optional<ir::PlanGraph> plan(const Domain& domain, const PlanOptions& options,

@@ -128,7 +128,7 @@ LoweredFiles lower_files(const std::vector<std::string>& paths, const PlanOption
   auto& sink = out.front.diagnostics;
   if (out.front.io_error || sink.has_errors()) return out;
   int problem = find_problem(out.front, options.problem, sink);
-  if (problem >= 0) out.domain = lower_problem(out.front, problem, sink, options.default_threshold);
+  if (problem >= 0) out.domain = lower_for_planning(out.front, problem, options, sink);
   return out;
 }
 

@@ -1,6 +1,7 @@
 // `coplan compile`: plans a problem and writes the plan graph (JSON) for the runtime.
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -23,7 +24,7 @@ const bool kTaskLoader = (planner::register_task_network_loader(), true);
 
 constexpr std::string_view kUsage =
     "coplan compile [DOMAIN.task] PROBLEM.task -o PLAN.json [--ambiguity ask|best|fail] "
-    "[--problem NAME] [--max-depth N] [--max-steps N]";
+    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR]";
 
 int run_compile(Args args);
 const Command kCompile{"compile", "", kUsage, nullptr};
@@ -68,6 +69,12 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
   planner::PlanOptions options;
   std::string ambiguity = opts.value("--ambiguity").value_or("ask");
   options.problem = opts.value("--problem").value_or("");
+  options.models_dir = opts.value("--models").value_or("");
+  if (!options.models_dir.empty() && !std::filesystem::is_directory(options.models_dir)) {
+    exit_code = kExitUsage;
+    usage_error(command, "--models " + options.models_dir + " is not a directory");
+    return std::nullopt;
+  }
   std::string depth = opts.value("--max-depth").value_or("10000");
   std::string steps = opts.value("--max-steps").value_or("10000000");
   auto files = opts.positional();

@@ -168,7 +168,10 @@ int run_run(Args args) {
   std::string human;  // the simulated human's model (sim backend only)
   if (task_files) {
     // Plan on the fly: the same compile as `coplan compile`, then run its plan graph.
-    auto compiled = planner::compile_files(files);
+    // Plans with what earlier runs learned (--models DIR), as the executor's feedback saves it.
+    planner::PlanOptions plan_options;
+    plan_options.models_dir = config.models_dir;
+    auto compiled = planner::compile_files(files, plan_options);
     render_text(compiled.front.program->sources, compiled.front.diagnostics, std::cerr);
     if (compiled.front.io_error) return kExitUsage;
     if (!compiled.graph) return kExitErrors;
