@@ -46,7 +46,12 @@ void BM_ParseAndCheck(benchmark::State& state) {
   state.counters["peak_rss_MB"] = peak_rss_mb();
   state.counters["input_MB"] = static_cast<double>(text.size()) / (1 << 20);
 }
-BENCHMARK(BM_ParseAndCheck)->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ParseAndCheck)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 void BM_ParseOnly(benchmark::State& state) {
   const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));

@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "bench/task_generator.hpp"
 #include "runtime/planner/lower.hpp"
 #include "runtime/planner/planner.hpp"
 
@@ -150,54 +151,16 @@ BENCHMARK(BM_AssemblyParts)
     ->Complexity();
 
 // N blocks in random towers with a random goal of towers (fixed seed).
-std::string blocks_problem(int n) {
-  std::mt19937 rng(12345u + static_cast<unsigned>(n));
-  auto towers = [&](std::vector<int>& below) {
-    std::vector<int> order(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
-    std::shuffle(order.begin(), order.end(), rng);
-    below.assign(static_cast<std::size_t>(n), -1);
-    for (std::size_t i = 1; i < order.size(); ++i) {
-      if (rng() % 3 != 0) below[static_cast<std::size_t>(order[i])] = order[i - 1];
-    }
-  };
-  std::vector<int> pos, goal;
-  towers(pos);
-  towers(goal);
-  std::vector<int> done(static_cast<std::size_t>(n), -1);  // -1 unknown
-  auto is_done = [&](auto&& self, int b) -> bool {
-    auto u = static_cast<std::size_t>(b);
-    if (done[u] < 0) {
-      done[u] = pos[u] == goal[u] && (pos[u] < 0 || self(self, pos[u])) ? 1 : 0;
-    }
-    return done[u] == 1;
-  };
-  auto name = [](int b) { return b < 0 ? std::string("table") : "b" + std::to_string(b); };
-  std::vector<bool> covered(static_cast<std::size_t>(n), false);
-  for (int b = 0; b < n; ++b) {
-    if (pos[static_cast<std::size_t>(b)] >= 0)
-      covered[static_cast<std::size_t>(pos[static_cast<std::size_t>(b)])] = true;
-  }
-  std::string s = "import \"" + std::string(COPLAN_SOURCE_DIR) +
-                  "/domains/blocks/blocks.task\";\nproblem random_blocks for blocks {\n  agent "
-                  "hand : Gripper;\n";
-  for (int b = 0; b < n; ++b) s += "  object " + name(b) + " : Block;\n";
-  s += "  init {\n";
-  for (int b = 0; b < n; ++b) {
-    auto u = static_cast<std::size_t>(b);
-    s += "    pos(" + name(b) + ") = " + name(pos[u]) + ";\n    goal(" + name(b) +
-         ") = " + name(goal[u]) + ";\n";
-    if (!covered[u]) s += "    clear(" + name(b) + ");\n";
-    if (is_done(is_done, b)) s += "    done(" + name(b) + ");\n";
-  }
-  return s + "  }\n  tasks {\n    stack_all();\n  }\n}\n";
-}
 
 void BM_Blocks(benchmark::State& state) {
   FrontEndOptions options;
   options.lints = false;
-  auto front = run_front_end_texts(
-      {{"/tmp/random_blocks.task", blocks_problem(static_cast<int>(state.range(0)))}}, options);
+  auto front =
+      run_front_end_texts({{"/tmp/random_blocks.task",
+                            bench::generate_blocks_problem(
+                                static_cast<int>(state.range(0)),
+                                std::string(COPLAN_SOURCE_DIR) + "/domains/blocks/blocks.task")}},
+                          options);
   plan_loop(state, front);
 }
 BENCHMARK(BM_Blocks)->Arg(10)->Arg(19)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond);

@@ -126,6 +126,8 @@ class Search {
   void note_failure(const Choice& c);
   void report_failure();
   std::vector<int> ordered(int type) const;
+  std::vector<int> candidates(const Method& m, std::size_t level) const;
+  int generator(const Method& m, std::size_t level) const;
 
   const Domain& d_;
   const PlanOptions& options_;
@@ -138,6 +140,7 @@ class Search {
   std::vector<Choice> choices_;
   std::vector<double> load_;
   std::vector<int> scratch_;
+  std::vector<std::vector<char>> member_;  // [type][object]: the object has the type
   long long steps_ = 0;
   std::optional<Failure> best_;
   std::string last_op_failure_;
@@ -476,6 +479,37 @@ std::vector<int> Search::ordered(int type) const {
   return objs;
 }
 
+// A precondition conjunct `p(v)` checked at the level where v is bound (p a predicate of one
+// argument, v of a type that is not an agent kind, whose candidates keep declaration order) must
+// hold for every binding: v's candidates can be the objects p holds for. -1 when there is none.
+int Search::generator(const Method& m, std::size_t level) const {
+  const int type = m.var_types[level];
+  if (d_.types[static_cast<std::size_t>(type)].is_kind) return -1;
+  for (std::size_t i = 0; i < m.pre.size(); ++i) {
+    const Formula& f = m.pre[i];
+    if (m.level[i] != static_cast<int>(level) || f.kind != Formula::Kind::Atom) continue;
+    if (d_.predicates[static_cast<std::size_t>(f.pred)].is_state || f.args.size() != 1) continue;
+    const Term& arg = f.args[0];
+    if (arg.kind == Term::Kind::Var && arg.index == m.var_slots[level]) return f.pred;
+  }
+  return -1;
+}
+
+// The candidates for a method variable, in the order the search tries them: from the indexed
+// facts of a generator conjunct when there is one (the same objects that would pass it, in the
+// same order), otherwise every object of the type.
+std::vector<int> Search::candidates(const Method& m, std::size_t level) const {
+  const int gen = generator(m, level);
+  const int type = m.var_types[level];
+  if (gen < 0) return ordered(type);
+  const std::vector<char>& member = member_[static_cast<std::size_t>(type)];
+  std::vector<int> out;
+  for (int o : *state_.holders(gen)) {
+    if (member[static_cast<std::size_t>(o)]) out.push_back(o);
+  }
+  return out;
+}
+
 std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& node, Choice& c) {
   if (!task.choose) return task.methods;
   std::vector<int> env(r_.pool.begin() + node.args_at, r_.pool.begin() + node.args_at + node.nargs);
@@ -575,7 +609,7 @@ void Search::start_binding(Choice& c, const Method& m) {
     c.env[static_cast<std::size_t>(i)] = r_.pool[static_cast<std::size_t>(node.args_at + i)];
   }
   c.cands.clear();
-  for (int t : m.var_types) c.cands.push_back(ordered(t));
+  for (std::size_t l = 0; l < m.var_types.size(); ++l) c.cands.push_back(candidates(m, l));
   c.idx.assign(m.var_slots.size(), -1);
   c.failed = -1;
   c.applied = false;
@@ -714,6 +748,10 @@ std::optional<SearchResult> Search::run() {
   std::vector<int> arities;
   for (const auto& p : d_.predicates) arities.push_back(p.arity);
   state_.init(arities, d_.objects.size());
+  member_.assign(d_.types.size(), std::vector<char>(d_.objects.size(), 0));
+  for (std::size_t t = 0; t < d_.types.size(); ++t) {
+    for (int o : d_.types[t].objects) member_[t][static_cast<std::size_t>(o)] = 1;
+  }
   load_.assign(d_.objects.size(), 0);
   for (const auto& f : d_.init) state_.set(f.pred, state_.key(f.args), f.value);
   std::vector<Item> items;

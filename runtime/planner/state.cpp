@@ -1,5 +1,7 @@
 #include "runtime/planner/state.hpp"
 
+#include <algorithm>
+
 namespace coplan::planner {
 
 namespace {
@@ -35,6 +37,15 @@ std::vector<int> State::args_of(int pred, std::uint64_t key) const {
 
 void State::put(int pred, std::uint64_t key, int value) {
   Table& t = tables_[static_cast<std::size_t>(pred)];
+  if (t.arity == 1 && (get(pred, key) == kAbsent) != (value == kAbsent)) {
+    const int object = static_cast<int>(key);
+    auto at = std::lower_bound(t.holders.begin(), t.holders.end(), object);
+    if (value == kAbsent) {
+      t.holders.erase(at);
+    } else {
+      t.holders.insert(at, object);
+    }
+  }
   if (t.dense) {
     t.values[key] = value;
   } else if (value == kAbsent) {

@@ -33,6 +33,14 @@ class State {
   }
   void set(int pred, std::uint64_t key, int value);
 
+  // For one-argument predicates and state variables: the objects for which it holds (has a
+  // value), in ascending order; nullptr for other arities. Lets a method variable be bound from
+  // the facts instead of from every object of its type.
+  const std::vector<int>* holders(int pred) const {
+    const Table& t = tables_[static_cast<std::size_t>(pred)];
+    return t.arity == 1 ? &t.holders : nullptr;
+  }
+
   std::size_t mark() const { return trail_.size(); }
   void undo(std::size_t mark);
 
@@ -42,6 +50,7 @@ class State {
     int arity = 0;
     std::vector<int> values;
     std::unordered_map<std::uint64_t, int> map;
+    std::vector<int> holders;  // arity 1: sorted objects with a value
   };
   struct Change {
     int pred;

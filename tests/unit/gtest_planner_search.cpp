@@ -5,9 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/planner/planner.hpp"
+#include "tests/support/plan_text.hpp"
 
 namespace coplan::planner {
 namespace {
+
+using testing_plan::action_text;
 
 // A tiny domain: two robots, boxes, places; `carry` needs the robot at the box's place.
 const std::string kDomain = R"task(domain depot;
@@ -94,12 +97,6 @@ const std::string kInit =
     "    at(b1) = dock;\n    at(b2) = shelf;\n    at(b3) = dock;\n    free(r1);\n    free(r2);\n"
     "    near(r1, shelf);\n    near(r2, dock);\n    near(r2, shelf);\n";
 
-std::string action(const ir::PlanNode& n) {
-  std::string s = n.op + "(";
-  for (std::size_t i = 0; i < n.params.size(); ++i) s += (i ? "," : "") + n.params[i].second;
-  return s + ")";
-}
-
 bool has_edge(const ir::PlanGraph& g, int a, int b) {
   for (const auto& e : g.edges) {
     if (e.from == a && e.to == b) return true;
@@ -112,8 +109,8 @@ TEST(PlannerSearch, BacktracksOverAgentBindings) {
   auto r = run(problem(kInit, "    deliver(b1);\n"));
   ASSERT_TRUE(r.graph);
   ASSERT_EQ(r.graph->nodes.size(), 2u);
-  EXPECT_EQ(action(r.graph->nodes[0]), "carry(r2,b1,bench)");
-  EXPECT_EQ(action(r.graph->nodes[1]), "pack(r2,b1)");
+  EXPECT_EQ(action_text(r.graph->nodes[0]), "carry(r2,b1,bench)");
+  EXPECT_EQ(action_text(r.graph->nodes[1]), "pack(r2,b1)");
   EXPECT_TRUE(has_edge(*r.graph, 0, 1));
 }
 
@@ -122,8 +119,8 @@ TEST(PlannerSearch, ParallelBranchesStayUnordered) {
   ASSERT_TRUE(r.graph);
   const auto& g = *r.graph;
   ASSERT_EQ(g.nodes.size(), 4u);
-  EXPECT_EQ(action(g.nodes[0]), "carry(r1,b2,bench)");
-  EXPECT_EQ(action(g.nodes[2]), "carry(r2,b1,bench)");  // least-loaded robot first
+  EXPECT_EQ(action_text(g.nodes[0]), "carry(r1,b2,bench)");
+  EXPECT_EQ(action_text(g.nodes[2]), "carry(r2,b1,bench)");  // least-loaded robot first
   EXPECT_EQ(g.edges.size(), 2u);  // carry -> pack in each branch, nothing across
   EXPECT_TRUE(has_edge(g, 0, 1));
   EXPECT_TRUE(has_edge(g, 2, 3));
@@ -236,7 +233,7 @@ TEST(PlannerSearch, CycleIsPrunedAndTheNextMethodTried) {
   for (const auto& d : r.front.diagnostics.diagnostics()) ADD_FAILURE() << d.message;
   ASSERT_TRUE(r.graph);
   ASSERT_EQ(r.graph->nodes.size(), 2u);
-  EXPECT_EQ(action(r.graph->nodes[0]), "carry(r2,b1,bench)");
+  EXPECT_EQ(action_text(r.graph->nodes[0]), "carry(r2,b1,bench)");
   const auto& path = r.graph->nodes[0].path;
   EXPECT_NE(std::find(path.begin(), path.end(), "fetch_now"), path.end());
   EXPECT_EQ(std::find(path.begin(), path.end(), "fetch_later"), path.end());
@@ -275,6 +272,33 @@ TEST(PlannerIr, ReductionKeepsOnlyNecessaryEdges) {
   ir::compute_derived(g);
   EXPECT_DOUBLE_EQ(g.makespan, 4);
   EXPECT_EQ(validate(g), "");
+}
+
+}  // namespace
+}  // namespace coplan::planner
+
+namespace coplan::planner {
+namespace {
+
+TEST(PlannerState, HoldersOfOneArgumentPredicatesFollowSetAndUndo) {
+  State s;
+  s.init({1, 2}, 5);
+  ASSERT_NE(s.holders(0), nullptr);
+  EXPECT_EQ(s.holders(1), nullptr);  // two arguments: not indexed
+  const std::size_t start = s.mark();
+  s.set(0, 3, 1);
+  s.set(0, 1, 1);
+  s.set(0, 4, 1);
+  s.set(0, 3, kAbsent);
+  EXPECT_EQ(*s.holders(0), (std::vector<int>{1, 4}));
+  const std::size_t middle = s.mark();
+  s.set(0, 0, 1);
+  s.set(0, 4, kAbsent);
+  EXPECT_EQ(*s.holders(0), (std::vector<int>{0, 1}));
+  s.undo(middle);
+  EXPECT_EQ(*s.holders(0), (std::vector<int>{1, 4}));
+  s.undo(start);
+  EXPECT_TRUE(s.holders(0)->empty());
 }
 
 }  // namespace

@@ -9,10 +9,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "runtime/bn/model_file.hpp"
 #include "runtime/planner/planner.hpp"
+#include "runtime/planner/replan.hpp"
+#include "tests/support/plan_text.hpp"
 
 namespace coplan::planner {
 namespace {
+
+using testing_plan::action_text;
 
 namespace fs = std::filesystem;
 const std::string kStool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/";
@@ -32,15 +37,9 @@ ir::PlanGraph compile_ok(const std::vector<std::string>& files, PlanOptions opti
   return r.graph ? *r.graph : ir::PlanGraph{};
 }
 
-std::string text(const ir::PlanNode& n) {
-  std::string s = n.op + "(";
-  for (std::size_t i = 0; i < n.params.size(); ++i) s += (i ? "," : "") + n.params[i].second;
-  return s + ")";
-}
-
 int find(const ir::PlanGraph& g, const std::string& action) {
   for (const auto& n : g.nodes) {
-    if (text(n) == action) return n.id;
+    if (action_text(n) == action) return n.id;
   }
   ADD_FAILURE() << "no action " << action;
   return -1;
@@ -120,7 +119,7 @@ TEST(PlannerStool, CaseTwoHumanTakesTheLegs) {
     bool leg = false;
     for (const auto& p : n.params) leg = leg || p.second == "LL" || p.second == "RL";
     if (leg) {
-      EXPECT_EQ(n.agents, std::vector<std::string>{"human"}) << text(n);
+      EXPECT_EQ(n.agents, std::vector<std::string>{"human"}) << action_text(n);
     }
   }
 }
@@ -144,7 +143,7 @@ TEST(PlannerStool, PreferenceChangeChangesOnlyTheVariant) {
   ASSERT_EQ(base.nodes.size(), changed.nodes.size());
   int hold = find(base, "hold(right_arm,CF)");
   for (std::size_t i = 0; i < base.nodes.size(); ++i) {
-    EXPECT_EQ(text(base.nodes[i]), text(changed.nodes[i]));
+    EXPECT_EQ(action_text(base.nodes[i]), action_text(changed.nodes[i]));
     if (static_cast<int>(i) == hold) {
       EXPECT_EQ(changed.nodes[i].variant->value, "HoldCenter");
     } else if (base.nodes[i].variant) {
@@ -172,6 +171,73 @@ TEST(PlannerStool, AmbiguousHumanModelGivesAnAskPoint) {
   EXPECT_FALSE(f.graph);
   ASSERT_EQ(f.front.diagnostics.diagnostics().size(), 1u);
   EXPECT_EQ(f.front.diagnostics.diagnostics()[0].code, "E0604");
+}
+
+// A learned Robot model in which this user prefers HoldCenter for the frame, saved where
+// `coplan run --models DIR` saves it.
+std::string learned_models_dir() {
+  auto lowered = lower_files({kStool + "test1_case1.task"});
+  EXPECT_TRUE(lowered.domain);
+  if (!lowered.domain) return {};
+  bn::Network* robot = nullptr;
+  for (auto& net : lowered.domain->networks)
+    if (net.name() == "Robot") robot = &net;
+  EXPECT_NE(robot, nullptr);
+  if (!robot) return {};
+  const bn::NodeId action = *robot->node_id("Action");
+  std::vector<int> assignment(static_cast<std::size_t>(robot->size()), 0);
+  assignment[static_cast<std::size_t>(*robot->node_id("ObjectId"))] =
+      *robot->value_index(*robot->node_id("ObjectId"), "CF");
+  assignment[static_cast<std::size_t>(*robot->node_id("Effect"))] =
+      *robot->value_index(*robot->node_id("Effect"), "Held");
+  const int row = robot->row_of(action, assignment);
+  std::vector<double> counts = robot->node(action).table;
+  const auto width = static_cast<std::size_t>(robot->cardinality(action));
+  const auto side = static_cast<std::size_t>(*robot->value_index(action, "HoldSide"));
+  const auto center = static_cast<std::size_t>(*robot->value_index(action, "HoldCenter"));
+  std::swap(counts[static_cast<std::size_t>(row) * width + side],
+            counts[static_cast<std::size_t>(row) * width + center]);
+  EXPECT_TRUE(robot->set_counts(action, counts).ok());
+  fs::path dir = fs::temp_directory_path() / ("coplan_models_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  EXPECT_TRUE(bn::save_model(*robot, (dir / "robot.json").string()).ok());
+  return dir.string();
+}
+
+TEST(PlannerStool, LearnedModelsInTheModelsDirectoryChangeTheVariant) {
+  const std::string dir = learned_models_dir();
+  PlanOptions options;
+  options.models_dir = dir;
+  auto learned = compile_ok({kStool + "test1_case1.task"}, options);
+  auto base = compile_ok({kStool + "test1_case1.task"});
+  const int hold = find(base, "hold(right_arm,CF)");
+  ASSERT_GE(hold, 0);
+  EXPECT_EQ(base.nodes[static_cast<std::size_t>(hold)].variant->value, "HoldSide");
+  EXPECT_EQ(learned.nodes[static_cast<std::size_t>(hold)].variant->value, "HoldCenter");
+  // Only that variant changes.
+  for (std::size_t i = 0; i < base.nodes.size(); ++i) {
+    EXPECT_EQ(action_text(base.nodes[i]), action_text(learned.nodes[i]));
+    if (static_cast<int>(i) != hold && base.nodes[i].variant)
+      EXPECT_EQ(base.nodes[i].variant->value, learned.nodes[i].variant->value);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PlannerStool, ALearnedModelOfAnotherShapeIsE0607) {
+  fs::path dir = fs::temp_directory_path() / ("coplan_bad_models_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "human.json") << R"json({"format": "coplan-bn-model", "version": 1,
+    "network": "Human", "nodes": [{"name": "Action", "values": ["Yes", "No"], "parents": [],
+    "counts": [[1, 1]]}]})json";
+  PlanOptions options;
+  options.models_dir = dir.string();
+  auto r = compile_files({kStool + "test1_case1.task"}, options);
+  EXPECT_FALSE(r.graph);
+  const auto& ds = r.front.diagnostics.diagnostics();
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_EQ(ds[0].code, "E0607");
+  EXPECT_NE(ds[0].message.find("human.json"), std::string::npos) << ds[0].message;
+  fs::remove_all(dir);
 }
 
 // The paper's Test 2 faults happen at run time: both problems plan exactly like Test 1 CASE I.
