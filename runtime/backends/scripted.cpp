@@ -59,8 +59,9 @@ Micros ScriptedBackend::duration_of(const exec::Operator& op) {
   return std::max<Micros>(d, 0);
 }
 
-const ScriptedFailure* ScriptedBackend::failure_for(const exec::Operator& op, int attempt) const {
-  for (const ScriptedFailure& f : script_.failures) {
+const ScriptedFailure* find_failure(const FaultScript& script, const exec::Operator& op,
+                                    int attempt) {
+  for (const ScriptedFailure& f : script.failures) {
     if (!matches(f.op, op) || (!f.variant.empty() && f.variant != op.variant)) continue;
     if (f.attempts.empty() ||
         std::find(f.attempts.begin(), f.attempts.end(), attempt) != f.attempts.end()) {
@@ -68,6 +69,10 @@ const ScriptedFailure* ScriptedBackend::failure_for(const exec::Operator& op, in
     }
   }
   return nullptr;
+}
+
+const ScriptedFailure* ScriptedBackend::failure_for(const exec::Operator& op, int attempt) const {
+  return find_failure(script_, op, attempt);
 }
 
 void ScriptedBackend::start(const exec::Operator& op, int attempt) {

@@ -37,5 +37,10 @@ class ScriptedBackend : public exec::Backend {
 };
 
 bool matches(const std::string& pattern, const exec::Operator& op);
+// The script's failure for this attempt of the operator (its label or name, its variant when the
+// failure names one, the attempt when it lists some), or nullptr. Every backend that reads fault
+// scripts applies failures through this.
+const ScriptedFailure* find_failure(const FaultScript& script, const exec::Operator& op,
+                                    int attempt);
 
 }  // namespace coplan::backends

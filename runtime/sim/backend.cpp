@@ -187,10 +187,7 @@ void SimBackend::schedule_vacuum(const exec::Operator& op, int attempt) {
 
 const backends::ScriptedFailure* SimBackend::scripted_failure(const exec::Operator& op,
                                                               int attempt) const {
-  for (const backends::ScriptedFailure& f : faults_.script.failures) {
-    if (backends::matches(f.op, op) && listed(f.attempts, attempt)) return &f;
-  }
-  return nullptr;
+  return backends::find_failure(faults_.script, op, attempt);
 }
 
 void SimBackend::press_button(const std::string& agent, int op, double at) {

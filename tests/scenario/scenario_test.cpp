@@ -281,6 +281,18 @@ TEST(Test2, CaseTwoTheSameGraspRunsThreeTimesThenThePlanFails) {
   EXPECT_NE(r.output.find("failed 3 of 3 attempts"), std::string::npos);
 }
 
+TEST(Test2, CaseTwoWithReplanningTheArmGrabsTheLegAnotherWay) {
+  // Only the GrabRight grasp loses the leg; after its three attempts the planner excludes that
+  // variant and the assembly completes with another grip, the other work carrying on.
+  CliRun r =
+      coplan_run("t2c2r", stool("test2_case2.task") + " --seed 1 --on-exhausted replan --faults " +
+                              kSource + "/domains/stool/faults/test2_case2_grab_right.json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary()["status"], "completed");
+  EXPECT_EQ(r.events("replanned").size(), 1u) << r.trace_text;
+  EXPECT_EQ(r.of("get(left_arm, RL)").size(), 4u) << r.trace_text;  // 3 x GrabRight, 1 other
+}
+
 TEST(Test1, SameSeedSameTraceAndItReplays) {
   std::string args = stool("test1_case1.task") + " --seed 3";
   CliRun a = coplan_run("det_a", args);
