@@ -49,10 +49,13 @@ class CliTest : public testing::Test {
     return dir_ / name;
   }
 
-  // `args` is passed through the shell unquoted; tests quote what needs quoting.
-  Result coplan(const std::string& args) {
-    std::string cmd = std::string(COPLAN_BINARY) + " " + args + " >" + (dir_ / "out").string() +
-                      " 2>" + (dir_ / "err").string() + " </dev/null";
+  // `args` is passed through the shell unquoted; tests quote what needs quoting. `input` is the
+  // command's standard input. A command that hangs is killed after a minute (status 124).
+  Result coplan(const std::string& args, const std::string& input = "") {
+    spit(dir_ / "stdin", input);
+    std::string cmd = "timeout 60 " + std::string(COPLAN_BINARY) + " " + args + " <" +
+                      (dir_ / "stdin").string() + " >" + (dir_ / "out").string() + " 2>" +
+                      (dir_ / "err").string();
     Result r;
     int raw = std::system(cmd.c_str());
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

@@ -21,10 +21,12 @@ TEST_F(PlannerCli, CompileWritesAValidPlanGraph) {
   EXPECT_EQ(j["format"], "coplan-plan-graph");
   EXPECT_EQ(j["problem"], "test1_case1");
   EXPECT_EQ(j["nodes"].size(), 14u);
-  // No temporary file is left beside the output.
+  // No temporary file is left beside the output (out, err and stdin are the fixture's).
   int files = 0;
-  for (const auto& e : fs::directory_iterator(dir_))
-    files += e.path().filename() != "out" && e.path().filename() != "err";
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    files += name != "out" && name != "err" && name != "stdin";
+  }
   EXPECT_EQ(files, 1);
 }
 

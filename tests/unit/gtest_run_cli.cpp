@@ -17,6 +17,8 @@
 #include <string>
 #include <thread>
 
+#include "tests/support/cli_fixture.hpp"
+
 namespace run_cli_test {
 
 namespace fs = std::filesystem;
@@ -28,17 +30,8 @@ const std::string kStoolTask = kSource + "/domains/stool/test2_case2.task";
 const std::string kFaults = kSource + "/domains/stool/faults/test2_case2.json";
 const std::string kGrabRight = kSource + "/domains/stool/faults/test2_case2_grab_right.json";
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using coplan::testing_cli::Result;
+using coplan::testing_cli::slurp;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> out;
@@ -96,35 +89,13 @@ std::string small_plan() {
   return g.dump(2);
 }
 
-class RunCli : public testing::Test {
+// The shared CLI fixture, with paths as strings for building command lines.
+class RunCli : public coplan::testing_cli::CliTest {
  protected:
-  void SetUp() override {
-    static std::atomic<int> counter{0};
-    dir_ = fs::temp_directory_path() /
-           ("coplan_run_cli_" + std::to_string(getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string file(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-    return (dir_ / name).string();
+    return CliTest::file(name, text).string();
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  Result coplan(const std::string& args, const std::string& input = "") {
-    std::string in = file("stdin", input);
-    std::string cmd = "timeout 60 " + std::string(COPLAN_BINARY) + " " + args + " <" + in + " >" +
-                      path("out") + " 2>" + path("err");
-    Result r;
-    int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / "out");
-    r.err = slurp(dir_ / "err");
-    return r;
-  }
-
-  fs::path dir_;
 };
 
 // ---- exit codes and errors -------------------------------------------------------------------
