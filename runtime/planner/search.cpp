@@ -543,6 +543,29 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
     int cv = d_.methods[static_cast<std::size_t>(m)].case_value;
     if (cv == -1 || cv == best) out.push_back(m);
   }
+  if (forced >= 0) return out;  // the person's answer is not second-guessed
+  // The network ranks the outcomes; it does not make the others impossible. When every method
+  // for the most probable one fails (the person would rather act, but the part is out of their
+  // reach), the methods of the next outcomes are tried, most probable first.
+  std::vector<int> rest;
+  for (std::size_t v = 0; v < post.size(); ++v) {
+    if (static_cast<int>(v) != best && post[v] > 0) rest.push_back(static_cast<int>(v));
+  }
+  std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) {
+    return post[static_cast<std::size_t>(a)] > post[static_cast<std::size_t>(b)];
+  });
+  for (int v : rest) {
+    bool any = false;
+    for (int m : task.methods) {
+      if (d_.methods[static_cast<std::size_t>(m)].case_value != v) continue;
+      out.push_back(m);
+      any = true;
+    }
+    if (!any) continue;
+    std::snprintf(p, sizeof p, "%.3f", post[static_cast<std::size_t>(v)]);
+    c.outcome +=
+        ", then " + net.node(q.node).values[static_cast<std::size_t>(v)] + " (p = " + p + ")";
+  }
   return out;
 }
 

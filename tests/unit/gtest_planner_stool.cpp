@@ -251,6 +251,37 @@ TEST(PlannerStool, TestTwoProblemsPlanLikeTestOneCaseOne) {
   }
 }
 
+TEST(PlannerStool, AnOutcomeThatCannotBeDoneFallsBackToTheNextOne) {
+  // This person would rather take the left leg themselves (Act, 0.9), but it is on the robot's
+  // table, out of their reach: the arm brings it, as the less probable outcome.
+  auto path = edited_copy("LL, table, Got: 2, 18;", "LL, table, Got: 18, 2;", "test1_case1.task");
+  auto g = compile_ok({path});
+  const int get = find(g, "get(left_arm,LL)");
+  ASSERT_GE(get, 0);
+  const auto& way = g.nodes[static_cast<std::size_t>(get)].path;
+  EXPECT_NE(std::find(way.begin(), way.end(), "bring_by_arm"), way.end());
+  EXPECT_TRUE(g.ask_points.empty());  // 0.9 is above the threshold: nothing to ask
+}
+
+TEST(PlannerStool, WhenNoOutcomeCanBeDoneTheReportNamesThemInOrder) {
+  // Neither the person nor an arm can bring a part that is nowhere: every outcome fails.
+  auto path = edited_copy("LL, table, Got: 2, 18;", "LL, table, Got: 18, 2;", "test1_case1.task");
+  std::string problem = read(path);
+  auto at = problem.find("loose(LL);");
+  ASSERT_NE(at, std::string::npos);
+  problem.erase(at, std::string("loose(LL);").size());
+  std::ofstream(path) << problem;
+  auto r = compile_files({path});
+  ASSERT_FALSE(r.graph);
+  const auto& ds = r.front.diagnostics.diagnostics();
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_EQ(ds[0].code, "E0601");
+  ASSERT_FALSE(ds[0].notes.empty());
+  EXPECT_NE(ds[0].notes[0].message.find("Human.Action = Act (p = 0.900), then Support (p = 0.100)"),
+            std::string::npos)
+      << ds[0].notes[0].message;
+}
+
 TEST(PlannerStool, OutputIsByteIdentical) {
   auto a = ir::write_plan_graph(compile_ok({kStool + "test1_case1.task"}));
   auto b = ir::write_plan_graph(compile_ok({kStool + "stool.task", kStool + "test1_case1.task"}));
