@@ -53,7 +53,7 @@ bool apply_models(Domain& d, const std::string& dir, DiagnosticSink& sink) {
     if (!std::filesystem::exists(path)) continue;
     if (auto s = bn::load_model(net, path); !s) {
       sink.report("E0607", d.network_ranges[i],
-                  "learned model " + path + " does not fit network '" + net.name() +
+                  "learned model " + path + " cannot be used for network '" + net.name() +
                       "': " + s.error().describe())
           .note("delete the file to plan with the tables in the task file, or retrain it");
       return false;
