@@ -173,15 +173,22 @@ class CallTexts {
 
 std::vector<std::string> path_of(const Domain& d, const SearchResult& r, int tree,
                                  CallTexts& texts) {
-  std::vector<std::string> out;
+  // Sized first and filled from the end: paths are as long as the recursion is deep.
+  std::size_t length = 0;
+  for (int v = r.tree[static_cast<std::size_t>(tree)].parent; v >= 0;
+       v = r.tree[static_cast<std::size_t>(v)].parent) {
+    const TreeNode& t = r.tree[static_cast<std::size_t>(v)];
+    if (t.kind == Step::Kind::Call) length += t.method >= 0 ? 2 : 1;
+  }
+  std::vector<std::string> out(length);
+  std::size_t at = length;
   for (int v = r.tree[static_cast<std::size_t>(tree)].parent; v >= 0;
        v = r.tree[static_cast<std::size_t>(v)].parent) {
     const TreeNode& t = r.tree[static_cast<std::size_t>(v)];
     if (t.kind != Step::Kind::Call) continue;
-    if (t.method >= 0) out.push_back(d.methods[static_cast<std::size_t>(t.method)].name);
-    out.push_back(texts(v));
+    if (t.method >= 0) out[--at] = d.methods[static_cast<std::size_t>(t.method)].name;
+    out[--at] = texts(v);
   }
-  std::reverse(out.begin(), out.end());
   return out;
 }
 

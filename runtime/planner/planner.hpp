@@ -22,7 +22,10 @@ struct PlanOptions {
   int max_depth = 10'000;            // task nesting; deeper is reported as E0603
   long long max_steps = 10'000'000;  // method and operator expansions, backtracking included
   double default_threshold = 0.5;    // for `choose` clauses without `threshold`
-  std::string problem;               // empty: the only problem of the root files
+  // Complete plans to compare: 1 keeps the first plan found; N > 1 searches on and keeps the
+  // first of the shortest makespans among the first N alternatives it finds.
+  int plans = 1;
+  std::string problem;  // empty: the only problem of the root files
   // Learned tables: a network N is overlaid with DIR/<n>.json (n = N in lower case) when that
   // file exists, as `coplan run --models DIR` saves them, so a new plan follows what was learned.
   std::string models_dir;

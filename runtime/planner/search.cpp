@@ -87,6 +87,7 @@ class Search {
       : d_(d), options_(o), hooks_(hooks), sink_(sink) {}
 
   std::optional<SearchResult> run();
+  bool find_plan();
 
  private:
   // ---- evaluation ----
@@ -767,6 +768,28 @@ void Search::report_failure() {
   }
 }
 
+// Runs the agenda until it is empty (a plan: true) or no choice is left (false).
+bool Search::find_plan() {
+  while (agenda_ != -1) {
+    const int cell = agenda_;
+    const Item item = cells_[static_cast<std::size_t>(cell)].item;
+    if (item.step->is_operator) {
+      if (apply_operator(item)) {
+        agenda_ = cells_[static_cast<std::size_t>(cell)].next;
+        continue;
+      }
+      if (!backtrack()) return false;
+      continue;
+    }
+    open_task(cell);
+    if (advance(choices_.back())) continue;
+    note_failure(choices_.back());
+    choices_.pop_back();
+    if (!backtrack()) return false;
+  }
+  return true;
+}
+
 std::optional<SearchResult> Search::run() {
   std::vector<int> arities;
   for (const auto& p : d_.predicates) arities.push_back(p.arity);
@@ -780,32 +803,23 @@ std::optional<SearchResult> Search::run() {
   std::vector<Item> items;
   expand(d_.root, -1, {}, items);
   push_front(items, -1);
+  std::optional<SearchResult> best;
+  double best_makespan = 0;
   try {
-    while (agenda_ != -1) {
-      const int cell = agenda_;
-      const Item item = cells_[static_cast<std::size_t>(cell)].item;
-      if (item.step->is_operator) {
-        if (apply_operator(item)) {
-          agenda_ = cells_[static_cast<std::size_t>(cell)].next;
-          continue;
-        }
-        if (!backtrack()) break;
-        continue;
-      }
-      open_task(cell);
-      if (advance(choices_.back())) continue;
-      note_failure(choices_.back());
-      choices_.pop_back();
-      if (!backtrack()) break;
+    for (int found = 1;; ++found) {
+      if (!find_plan()) break;
+      if (options_.plans <= 1) return std::move(r_);
+      // Compare complete plans: keep the first of the shortest makespans.
+      const double makespan = build_graph(d_, r_).makespan;
+      if (!best || makespan < best_makespan - 1e-9) best = r_, best_makespan = makespan;
+      if (found >= options_.plans || !backtrack()) break;
     }
   } catch (const Abort&) {
     return std::nullopt;
   }
-  if (agenda_ != -1) {
-    report_failure();
-    return std::nullopt;
-  }
-  return std::move(r_);
+  if (best) return best;
+  report_failure();
+  return std::nullopt;
 }
 
 }  // namespace

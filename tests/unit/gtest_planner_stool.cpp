@@ -282,6 +282,31 @@ TEST(PlannerStool, WhenNoOutcomeCanBeDoneTheReportNamesThemInOrder) {
       << ds[0].notes[0].message;
 }
 
+// The paper's cell: both arms reach the parts' table. The first plan found hands the frame over;
+// comparing alternatives finds the paper's arrangement, one arm holding the frame while the
+// other brings the legs and the top, which is shorter.
+TEST(PlannerStool, ComparingPlansFindsTheShorterTwoArmArrangement) {
+  auto path = edited_copy("", "", "test1_case1.task");
+  std::string problem = read(path);
+  auto at = problem.find("    loose(TO);\n");
+  ASSERT_NE(at, std::string::npos);
+  problem.insert(at, "    reaches(right_arm, table);\n");
+  std::ofstream(path) << problem;
+  auto first = compile_ok({path});
+  PlanOptions compare;
+  compare.plans = 100;
+  auto best = compile_ok({path}, compare);
+  EXPECT_LT(best.makespan, first.makespan);
+  EXPECT_GE(find(first, "hand_over(left_arm,right_arm,CF)"), 0);
+  EXPECT_GE(find(best, "hold(left_arm,CF)"), 0);
+  EXPECT_GE(find(best, "get(right_arm,LL)"), 0);
+  EXPECT_GE(find(best, "get(right_arm,TO)"), 0);
+  // Where one arm alone reaches the table, the first plan is already the shortest.
+  auto planned = compile_ok({kStool + "test1_case1.task"}, compare);
+  EXPECT_EQ(ir::write_plan_graph(planned),
+            ir::write_plan_graph(compile_ok({kStool + "test1_case1.task"})));
+}
+
 TEST(PlannerStool, OutputIsByteIdentical) {
   auto a = ir::write_plan_graph(compile_ok({kStool + "test1_case1.task"}));
   auto b = ir::write_plan_graph(compile_ok({kStool + "stool.task", kStool + "test1_case1.task"}));

@@ -24,7 +24,7 @@ const bool kTaskLoader = (planner::register_task_network_loader(), true);
 
 constexpr std::string_view kUsage =
     "coplan compile [DOMAIN.task] PROBLEM.task -o PLAN.json [--ambiguity ask|best|fail] "
-    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR]";
+    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR] [--plans N]";
 
 int run_compile(Args args);
 const Command kCompile{"compile", "", kUsage, nullptr};
@@ -77,6 +77,7 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
   }
   std::string depth = opts.value("--max-depth").value_or("10000");
   std::string steps = opts.value("--max-steps").value_or("10000000");
+  std::string plans = opts.value("--plans").value_or("1");
   auto files = opts.positional();
   exit_code = kExitUsage;
   if (!opts.error().empty()) return usage_error(command, opts.error()), std::nullopt;
@@ -86,11 +87,12 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
   auto policy = planner::parse_ambiguity(ambiguity);
   if (!policy) return usage_error(command, "--ambiguity must be ask, best or fail"), std::nullopt;
   options.ambiguity = *policy;
-  long long d = 0, s = 0;
-  if (!parse_number(depth, d) || !parse_number(steps, s)) {
-    return usage_error(command, "--max-depth and --max-steps take positive whole numbers"),
+  long long d = 0, s = 0, n = 0;
+  if (!parse_number(depth, d) || !parse_number(steps, s) || !parse_number(plans, n)) {
+    return usage_error(command, "--max-depth, --max-steps and --plans take positive whole numbers"),
            std::nullopt;
   }
+  options.plans = static_cast<int>(std::min<long long>(n, 1'000'000));
   options.max_depth = static_cast<int>(std::min<long long>(d, 1'000'000));
   options.max_steps = s;
   auto result = planner::compile_files(files, options);

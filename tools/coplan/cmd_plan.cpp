@@ -14,7 +14,7 @@ namespace {
 
 constexpr std::string_view kUsage =
     "coplan plan [DOMAIN.task] PROBLEM.task [--format table|json] [--ambiguity ask|best|fail] "
-    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR]";
+    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR] [--plans N]";
 
 int run_plan(Args args);
 const Command kPlan{"plan", "", kUsage, nullptr};
