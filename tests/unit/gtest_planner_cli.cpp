@@ -97,6 +97,33 @@ TEST_F(PlannerCli, UsageAndInputErrorsExitTwo) {
   EXPECT_EQ(format.status, 2);
 }
 
+// The paper's cell, where both arms reach the parts' table.
+std::string paper_cell_problem() {
+  std::string text = slurp(kStool + "test1_case1.task");
+  text.replace(text.find("import \"stool.task\";"), 20, "import \"" + kStool + "stool.task\";");
+  text.insert(text.find("    loose(TO);\n"), "    reaches(right_arm, table);\n");
+  return text;
+}
+
+TEST_F(PlannerCli, PlansNComparesPlansInPlanAndRun) {
+  fs::path problem = file("cell.task", paper_cell_problem());
+  Result first = coplan("plan " + problem.string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  EXPECT_NE(first.out.find("hand_over(left_arm, right_arm, CF)"), std::string::npos) << first.out;
+  Result best = coplan("plan " + problem.string() + " --plans 100");
+  ASSERT_EQ(best.status, 0) << best.err;
+  EXPECT_NE(best.out.find("hold(left_arm, CF)"), std::string::npos) << best.out;
+  EXPECT_NE(best.out.find("get(right_arm, LL)"), std::string::npos) << best.out;
+  EXPECT_EQ(coplan("plan " + problem.string() + " --plans 0").status, 2);
+  // Executed in the simulator's version of that cell.
+  fs::path scene = file("scene.json", R"json({"sim": {"scene": "stool_paper"}})json");
+  Result run = coplan("run " + problem.string() + " --backend sim --quiet --plans 100 --faults " +
+                      scene.string());
+  EXPECT_EQ(run.status, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("status: completed"), std::string::npos) << run.out;
+  EXPECT_EQ(coplan("run " + problem.string() + " --backend sim --plans x").status, 2);
+}
+
 TEST_F(PlannerCli, GraphRejectsACorruptPlanWithItsLocation) {
   fs::path plan = dir_ / "plan.json";
   ASSERT_EQ(coplan("compile " + kStool + "test1_case1.task -o " + plan.string()).status, 0);

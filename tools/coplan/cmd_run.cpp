@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -25,7 +26,7 @@ constexpr std::string_view kUsage =
     "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process|sim] [--process CMD] "
     "[--seed N] [--faults F] [--trace OUT.jsonl] [--clock virtual|real] "
     "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
-    "[--max-attempts N] [--models DIR] [--human scripted|terminal] [--quiet]";
+    "[--max-attempts N] [--models DIR] [--plans N] [--human scripted|terminal] [--quiet]";
 
 const Command kRun{"run", "", kUsage, nullptr};
 
@@ -158,6 +159,7 @@ int run_run(Args args) {
   bool ok = parse_options(opts, config, terminal, error);
   std::string faults = opts.value("--faults").value_or("");
   std::string trace_path = opts.value("--trace").value_or("");
+  std::string plans = opts.value("--plans").value_or("1");
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kRun, opts.error());
   if (!ok) return usage_error(kRun, error);
@@ -171,6 +173,11 @@ int run_run(Args args) {
     // Plans with what earlier runs learned (--models DIR), as the executor's feedback saves it.
     planner::PlanOptions plan_options;
     plan_options.models_dir = config.models_dir;
+    char* end = nullptr;
+    const long n = std::strtol(plans.c_str(), &end, 10);
+    if (plans.empty() || *end != '\0' || n < 1 || n > 1'000'000)
+      return usage_error(kRun, "--plans takes a whole number from 1 to 1000000");
+    plan_options.plans = static_cast<int>(n);
     auto compiled = planner::compile_files(files, plan_options);
     render_text(compiled.front.program->sources, compiled.front.diagnostics, std::cerr);
     if (compiled.front.io_error) return kExitUsage;
