@@ -2,8 +2,10 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+
 #include <sstream>
 #include <stdexcept>
+#include "runtime/executor/file_io.hpp"
 
 namespace coplan::backends {
 
@@ -157,14 +159,9 @@ std::optional<FaultScript> parse_fault_script(std::string_view text, std::string
 }
 
 std::optional<FaultScript> load_fault_script(const std::string& path, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot read";
-    return std::nullopt;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  auto script = parse_fault_script(buffer.str(), error);
+  auto text = exec::read_text_file(path, error);
+  if (!text) return std::nullopt;
+  auto script = parse_fault_script(*text, error);
   if (!script) error = path + ": " + error;
   return script;
 }

@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "compiler/ir/plan_graph.hpp"
+#include "runtime/executor/file_io.hpp"
 
 namespace coplan::exec {
 
@@ -120,14 +119,9 @@ std::optional<Plan> parse_plan(std::string_view text, std::string& error) {
 }
 
 std::optional<Plan> load_plan(const std::string& path, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot read";
-    return std::nullopt;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  auto plan = parse_plan(buffer.str(), error);
+  auto text = exec::read_text_file(path, error);
+  if (!text) return std::nullopt;
+  auto plan = parse_plan(*text, error);
   if (!plan) error = path + ": " + error;
   return plan;
 }

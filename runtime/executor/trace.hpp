@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "runtime/executor/file_io.hpp"
 #include "runtime/executor/plan.hpp"
 
 namespace coplan::exec {
@@ -56,8 +57,5 @@ class Trace {
   std::ostream* echo_ = nullptr;
   std::function<void(std::string_view)> listener_;
 };
-
-// Writes `data` to `path` atomically (temp file + fsync + rename). "" or an error message.
-std::string write_file_atomic(const std::string& path, std::string_view data);
 
 }  // namespace coplan::exec

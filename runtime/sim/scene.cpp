@@ -3,9 +3,11 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include "runtime/executor/file_io.hpp"
 
 #include "runtime/kinematics/robot.hpp"
 
@@ -212,14 +214,9 @@ std::optional<Scene> parse_scene(std::string_view text, std::string& error) {
 }
 
 std::optional<Scene> load_scene(const std::string& path, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot read";
-    return std::nullopt;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  auto scene = parse_scene(buffer.str(), error);
+  auto text = exec::read_text_file(path, error);
+  if (!text) return std::nullopt;
+  auto scene = parse_scene(*text, error);
   if (!scene) {
     error = path + ": " + error;
     return scene;

@@ -8,7 +8,7 @@
 
 #include "runtime/bn/bif.hpp"
 #include "runtime/bn/inference.hpp"
-#include "runtime/executor/trace.hpp"
+#include "runtime/executor/file_io.hpp"
 #include "tools/coplan/command.hpp"
 #include "tools/coplan/network_input.hpp"
 #include "tools/coplan/options.hpp"

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "compiler/diagnostics/render.hpp"
-#include "runtime/executor/trace.hpp"
+#include "runtime/executor/file_io.hpp"
 #include "runtime/planner/lower.hpp"
 #include "runtime/planner/planner.hpp"
 #include "tools/coplan/options.hpp"

@@ -5,15 +5,14 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <mutex>
-#include <sstream>
 #include <thread>
 
 #include "compiler/diagnostics/render.hpp"
 #include "runtime/backends/session.hpp"
 #include "runtime/backends/terminal_human.hpp"
+#include "runtime/executor/file_io.hpp"
 #include "runtime/planner/planner.hpp"
 #include "runtime/sim/backend.hpp"
 #include "tools/coplan/options.hpp"
@@ -29,15 +28,6 @@ constexpr std::string_view kUsage =
     "[--max-attempts N] [--models DIR] [--plans N] [--human scripted|terminal] [--quiet]";
 
 const Command kRun{"run", "", kUsage, nullptr};
-
-bool read_text(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  out = buffer.str();
-  return true;
-}
 
 // SIGINT is blocked in every thread and taken by one thread with sigwait, which asks the
 // executor to stop; the run then cancels what is running and the trace is still written.
@@ -194,11 +184,14 @@ int run_run(Args args) {
                          "(coplan run PROBLEM.task ...) instead of the plan file " +
                              files[0]);
     }
-    if (!read_text(files[0], config.plan_text))
-      return usage_error(kRun, files[0] + ": cannot read");
+    auto plan = exec::read_text_file(files[0], error);
+    if (!plan) return usage_error(kRun, error);
+    config.plan_text = std::move(*plan);
   }
-  if (!faults.empty() && !read_text(faults, config.faults_text)) {
-    return usage_error(kRun, faults + ": cannot read");
+  if (!faults.empty()) {
+    auto script = exec::read_text_file(faults, error);
+    if (!script) return usage_error(kRun, error);
+    config.faults_text = std::move(*script);
   }
   if (!add_sim_human(human, config, error)) return usage_error(kRun, error);
   backends::BackendWrapper wrap;
