@@ -510,22 +510,34 @@ SimBackend::Outcome SimBackend::hand_over(const exec::Operator& op) {
   return out;
 }
 
+// Moves the arm named by the operator's first parameter, holding the part named by parameter
+// `part`, to the scene pose `KIND.VARIANT` (or `KIND`). Nothing, with out.reason set, when the
+// arm does not hold the part, the scene has no such pose, or no IK solution reaches it.
+std::optional<SimBackend::HeldMove> SimBackend::move_held(const exec::Operator& op,
+                                                          const std::string& kind, std::size_t part,
+                                                          Outcome& out) {
+  HeldMove h{param(op, 0), arm(param(op, 0)), world_.part(param(op, part)), {}};
+  const Pose* target = scene_.pose(kind + "." + op.variant);
+  if (!target) target = scene_.pose(kind);
+  if (!h.arm || !h.part || !World::believes_holding(*h.part, h.agent) || !target) {
+    out.reason = h.arm && target ? "not-holding" : "no-pose";
+    return std::nullopt;
+  }
+  h.move = h.arm->move_to(*target, now_s());
+  if (!h.move.ok) {
+    out.reason = "ik-failed";
+    return std::nullopt;
+  }
+  return h;
+}
+
 SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
   Outcome out;
-  std::string agent = param(op, 0);
-  SimArm* a = arm(agent);
-  PartState* p = world_.part(param(op, 2));
-  const Pose* target = scene_.pose("pass." + op.variant);
-  if (!target) target = scene_.pose("pass");
-  if (!a || !p || !World::believes_holding(*p, agent) || !target) {
-    out.reason = a && target ? "not-holding" : "no-pose";
-    return out;
-  }
-  Move m = a->move_to(*target, now_s());
-  if (!m.ok) {
-    out.reason = "ik-failed";
-    return out;
-  }
+  auto held = move_held(op, "pass", 2, out);
+  if (!held) return out;
+  const std::string& agent = held->agent;
+  PartState* p = held->part;
+  const Move& m = held->move;
   double pulled = m.duration + scene_.human.pull_delay;
   exec::WorldEvent w;
   w.kind = exec::WorldKind::force;
@@ -543,21 +555,11 @@ SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
 
 SimBackend::Outcome SimBackend::hold(const exec::Operator& op) {
   Outcome out;
-  std::string agent = param(op, 0);
-  SimArm* a = arm(agent);
-  PartState* p = world_.part(param(op, 1));
-  const Pose* target = scene_.pose("hold." + op.variant);
-  if (!target) target = scene_.pose("hold");
-  if (!a || !p || !World::believes_holding(*p, agent) || !target) {
-    out.reason = a && target ? "not-holding" : "no-pose";
-    return out;
-  }
-  Move m = a->move_to(*target, now_s());
-  if (!m.ok) {
-    out.reason = "ik-failed";
-    return out;
-  }
-  out.duration = m.duration;
+  auto held = move_held(op, "hold", 1, out);
+  if (!held) return out;
+  const std::string& agent = held->agent;
+  PartState* p = held->part;
+  out.duration = held->move.duration;
   p->held = World::holds(*p, agent);
   out.arms.push_back({agent, p->id, 0, out.duration, true});
   return out;

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,14 @@ class SimBackend : public exec::Backend {
   Outcome perform(const exec::Operator& op);
   Outcome get(const exec::Operator& op);
   Outcome hand_over(const exec::Operator& op);
+  struct HeldMove {
+    std::string agent;
+    SimArm* arm;
+    PartState* part;
+    Move move;
+  };
+  std::optional<HeldMove> move_held(const exec::Operator& op, const std::string& kind,
+                                    std::size_t part, Outcome& out);
   Outcome pass(const exec::Operator& op);
   Outcome hold(const exec::Operator& op);
   Outcome release(const exec::Operator& op);
