@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <tuple>
 
 namespace coplan::ir {
 
@@ -20,6 +21,19 @@ std::string to_string(EdgeKind k) {
       return "interference";
   }
   return "?";
+}
+
+std::vector<std::string> path_of(const PlanGraph& g, int entry) {
+  std::size_t length = 0;
+  for (int e = entry; e >= 0; e = g.tree[static_cast<std::size_t>(e)].parent)
+    length += g.tree[static_cast<std::size_t>(e)].method.empty() ? 1 : 2;
+  std::vector<std::string> out(length);
+  for (int e = entry; e >= 0; e = g.tree[static_cast<std::size_t>(e)].parent) {
+    const TaskEntry& t = g.tree[static_cast<std::size_t>(e)];
+    if (!t.method.empty()) out[--length] = t.method;
+    out[--length] = t.task;
+  }
+  return out;
 }
 
 namespace {
@@ -157,8 +171,8 @@ json node_to_json(const PlanNode& n) {
             {"duration", n.duration},
             {"attempts", n.attempts},
             {"pre", facts_to_json(n.pre)},
-            {"effects", facts_to_json(n.effects)},
-            {"path", n.path}};
+            {"effects", facts_to_json(n.effects)}};
+  if (n.parent >= 0) j["parent"] = n.parent;
   if (n.variant) {
     j["variant"] = {{"network", n.variant->network},
                     {"node", n.variant->node},
@@ -184,8 +198,15 @@ json to_json(const PlanGraph& g) {
                     {"node", a.node},
                     {"chosen", a.chosen},
                     {"threshold", a.threshold},
-                    {"candidates", a.candidates},
-                    {"path", a.path}});
+                    {"candidates", a.candidates}});
+    if (a.parent >= 0) asks.back()["parent"] = a.parent;
+  }
+  json tree = json::array();
+  for (std::size_t i = 0; i < g.tree.size(); ++i) {
+    const TaskEntry& t = g.tree[i];
+    tree.push_back({{"id", i}, {"task", t.task}});
+    if (!t.method.empty()) tree.back()["method"] = t.method;
+    if (t.parent >= 0) tree.back()["parent"] = t.parent;
   }
   return {{"format", kPlanGraphFormat},
           {"version", kPlanGraphVersion},
@@ -193,6 +214,7 @@ json to_json(const PlanGraph& g) {
           {"problem", g.problem},
           {"agents", agents},
           {"initial_state", facts_to_json(g.initial_state)},
+          {"tree", tree},
           {"nodes", nodes},
           {"edges", edges},
           {"ask_points", asks},
@@ -281,6 +303,51 @@ std::vector<FactValue> get_facts(const json& j, const std::string& key, const st
   return out;
 }
 
+// "parent": absent at the root, else an index into the tree (range-checked by validate).
+int get_parent(const json& j, const std::string& where) {
+  if (!j.contains("parent")) return -1;
+  int p = get_int(j, "parent", where);
+  if (p < 0) throw ReadError(where + ".parent: expected a tree index (0 or more)");
+  return p;
+}
+
+// Version 1 stored every node's whole decomposition path; version 2 stores the tree once. A
+// version 1 graph is read by rebuilding the tree from the paths, sharing common prefixes.
+class TreeFromPaths {
+ public:
+  explicit TreeFromPaths(std::vector<TaskEntry>& tree) : tree_(tree) {}
+  int entry(const std::vector<std::string>& path) {
+    int parent = -1;
+    for (std::size_t k = 0; k < path.size(); k += 2) {
+      TaskEntry t{path[k], k + 1 < path.size() ? path[k + 1] : "", parent};
+      auto [it, added] =
+          index_.try_emplace(std::tie(t.parent, t.task, t.method), static_cast<int>(tree_.size()));
+      if (added) tree_.push_back(std::move(t));
+      parent = it->second;
+    }
+    return parent;
+  }
+
+ private:
+  std::vector<TaskEntry>& tree_;
+  std::map<std::tuple<int, std::string, std::string>, int> index_;
+};
+
+std::vector<TaskEntry> read_tree(const json& j) {
+  std::vector<TaskEntry> tree;
+  const json& a = get_array(j, "tree", "plan graph");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    std::string at = "tree[" + std::to_string(i) + "]";
+    if (get_int(a[i], "id", at) != static_cast<int>(i)) {
+      throw ReadError(at + ".id: expected " + std::to_string(i));
+    }
+    TaskEntry t{get_string(a[i], "task", at), "", get_parent(a[i], at)};
+    if (a[i].contains("method")) t.method = get_string(a[i], "method", at);
+    tree.push_back(std::move(t));
+  }
+  return tree;
+}
+
 PlanNode read_node(const json& j, const std::string& at) {
   PlanNode n;
   n.id = get_int(j, "id", at);
@@ -295,7 +362,7 @@ PlanNode read_node(const json& j, const std::string& at) {
   n.attempts = get_int(j, "attempts", at);
   n.pre = get_facts(j, "pre", at);
   n.effects = get_facts(j, "effects", at);
-  n.path = get_strings(j, "path", at);
+  n.parent = get_parent(j, at);
   if (j.contains("variant")) {
     const json& v = j["variant"];
     std::string p = at + ".variant";
@@ -325,7 +392,7 @@ AskPoint read_ask(const json& j, const std::string& at) {
   a.chosen = get_string(j, "chosen", at);
   a.threshold = get_number(j, "threshold", at);
   a.candidates = get_distribution(j, "candidates", at);
-  a.path = get_strings(j, "path", at);
+  a.parent = get_parent(j, at);
   return a;
 }
 
@@ -335,10 +402,10 @@ PlanGraph read_graph(const json& j) {
     throw ReadError("format: this is not a Coplan plan graph");
   }
   int version = get_int(j, "version", "plan graph");
-  if (version != kPlanGraphVersion) {
+  if (version != 1 && version != kPlanGraphVersion) {
     throw ReadError("version: plan graph version " + std::to_string(version) +
-                    " is not supported (this build reads version " +
-                    std::to_string(kPlanGraphVersion) + ")");
+                    " is not supported (this build reads versions 1 to " +
+                    std::to_string(kPlanGraphVersion) + "; recompile the plan)");
   }
   PlanGraph g;
   g.domain = get_string(j, "domain", "plan graph");
@@ -350,9 +417,13 @@ PlanGraph read_graph(const json& j) {
                         get_number(agents[i], "busy", at)});
   }
   g.initial_state = get_facts(j, "initial_state", "plan graph");
+  if (version >= 2) g.tree = read_tree(j);
+  TreeFromPaths from_paths(g.tree);
   const json& nodes = get_array(j, "nodes", "plan graph");
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    g.nodes.push_back(read_node(nodes[i], "nodes[" + std::to_string(i) + "]"));
+    std::string at = "nodes[" + std::to_string(i) + "]";
+    g.nodes.push_back(read_node(nodes[i], at));
+    if (version == 1) g.nodes.back().parent = from_paths.entry(get_strings(nodes[i], "path", at));
   }
   const json& edges = get_array(j, "edges", "plan graph");
   for (std::size_t i = 0; i < edges.size(); ++i) {
@@ -360,7 +431,10 @@ PlanGraph read_graph(const json& j) {
   }
   const json& asks = get_array(j, "ask_points", "plan graph");
   for (std::size_t i = 0; i < asks.size(); ++i) {
-    g.ask_points.push_back(read_ask(asks[i], "ask_points[" + std::to_string(i) + "]"));
+    std::string at = "ask_points[" + std::to_string(i) + "]";
+    g.ask_points.push_back(read_ask(asks[i], at));
+    if (version == 1)
+      g.ask_points.back().parent = from_paths.entry(get_strings(asks[i], "path", at));
   }
   g.makespan = get_number(j, "makespan", "plan graph");
   const json& path = get_array(j, "critical_path", "plan graph");
@@ -379,6 +453,9 @@ std::string validate_node(const PlanGraph& g, std::size_t i) {
   if (!(n.duration >= 0)) return at + ".duration: must be 0 or more";
   if (n.attempts < 1) return at + ".attempts: must be at least 1";
   if (n.agents.empty()) return at + ".agents: an action needs an agent";
+  if (n.parent >= static_cast<int>(g.tree.size())) {
+    return at + ".parent: refers to a tree entry that does not exist";
+  }
   for (const auto& name : n.agents) {
     bool known = std::any_of(g.agents.begin(), g.agents.end(),
                              [&](const AgentInfo& a) { return a.name == name; });
@@ -390,6 +467,12 @@ std::string validate_node(const PlanGraph& g, std::size_t i) {
 }  // namespace
 
 std::string validate(const PlanGraph& g) {
+  for (std::size_t i = 0; i < g.tree.size(); ++i) {
+    // Parents come first, which also rules out cycles in the tree.
+    if (g.tree[i].parent >= static_cast<int>(i)) {
+      return "tree[" + std::to_string(i) + "].parent: must name an earlier entry of the tree";
+    }
+  }
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     if (std::string e = validate_node(g, i); !e.empty()) return e;
   }
@@ -402,6 +485,12 @@ std::string validate(const PlanGraph& g) {
     }
     // Node ids are an execution order, so every edge points forward; this also rules out cycles.
     if (e.from >= e.to) return at + ": edges must go from an earlier to a later node (cycle?)";
+  }
+  for (std::size_t i = 0; i < g.ask_points.size(); ++i) {
+    if (g.ask_points[i].parent >= static_cast<int>(g.tree.size())) {
+      return "ask_points[" + std::to_string(i) +
+             "].parent: refers to a tree entry that does not exist";
+    }
   }
   for (int v : g.critical_path) {
     if (v < 0 || v >= n) return "critical_path: refers to a node that does not exist";

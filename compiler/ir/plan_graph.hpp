@@ -11,7 +11,7 @@
 
 namespace coplan::ir {
 
-inline constexpr int kPlanGraphVersion = 1;
+inline constexpr int kPlanGraphVersion = 2;
 inline constexpr const char* kPlanGraphFormat = "coplan-plan-graph";
 
 // One ground fact and its value: "true"/"false" for predicates, an object for state variables.
@@ -25,6 +25,14 @@ struct Variant {
   std::map<std::string, double> posterior;  // over the allowed values (the `among` list)
 };
 
+// One task of the decomposition tree: the task call as planned, the method that decomposed it and
+// the task whose method called it. Stored once however many actions it is above.
+struct TaskEntry {
+  std::string task;    // e.g. "attach_legs(CF, LL, RL)"
+  std::string method;  // empty when no method decomposed it
+  int parent = -1;     // index into PlanGraph::tree, always below this entry's own; -1 at a root
+};
+
 struct PlanNode {
   int id = 0;
   std::string op;
@@ -35,7 +43,7 @@ struct PlanNode {
   int attempts = 3;
   std::vector<FactValue> pre;      // facts the planner relied on, with their values
   std::vector<FactValue> effects;  // facts set by the action
-  std::vector<std::string> path;   // task -> method -> ... decomposition that produced it
+  int parent = -1;  // PlanGraph::tree entry whose method produced it; -1: a root action
 };
 
 enum class EdgeKind { sequence = 1, causal = 2, resource = 4, interference = 8 };
@@ -51,7 +59,7 @@ struct AskPoint {
   std::string chosen;
   double threshold = 0;
   std::map<std::string, double> candidates;  // outcome -> probability
-  std::vector<std::string> path;
+  int parent = -1;  // PlanGraph::tree entry whose method made the query; -1: a root task
 };
 
 struct AgentInfo {
@@ -63,6 +71,7 @@ struct PlanGraph {
   std::string domain, problem;
   std::vector<AgentInfo> agents;
   std::vector<FactValue> initial_state;
+  std::vector<TaskEntry> tree;  // the decomposition tree, parents before children
   std::vector<PlanNode> nodes;  // ids 0..n-1 in a valid execution order
   std::vector<PlanEdge> edges;
   std::vector<AskPoint> ask_points;
@@ -73,6 +82,10 @@ struct PlanGraph {
 };
 
 std::string to_string(EdgeKind k);
+
+// The decomposition from the root down to tree entry `entry` (included): task call, method, task
+// call, method, ...; empty for -1.
+std::vector<std::string> path_of(const PlanGraph& g, int entry);
 
 // Removes edges implied by other paths; merges duplicate edges (their kinds are united).
 void reduce_edges(PlanGraph& g);

@@ -70,7 +70,7 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
   const int base = static_cast<int>(plan.ops.size());
   std::string error;
   for (const ir::PlanNode& node : graph->nodes) {
-    auto op = exec::operator_from_node(plan, node, error);
+    auto op = exec::operator_from_node(plan, *graph, node, error);
     if (!op) {
       last_error_ = task + ": " + error;
       return std::nullopt;
@@ -83,7 +83,8 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
   }
   for (const ir::AskPoint& a : graph->ask_points) {
     std::vector<std::string> path = above;
-    path.insert(path.end(), a.path.begin(), a.path.end());
+    std::vector<std::string> below = ir::path_of(*graph, a.parent);
+    path.insert(path.end(), below.begin(), below.end());
     r.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates, path});
   }
   return r;

@@ -62,8 +62,8 @@ std::string make_label(const std::string& name,
   return out + ")";
 }
 
-std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanNode& node,
-                                           std::string& error) {
+std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanGraph& graph,
+                                           const ir::PlanNode& node, std::string& error) {
   Operator op;
   op.id = node.id;
   op.name = node.op;
@@ -85,7 +85,7 @@ std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanNode& node,
   for (const ir::FactValue& f : node.effects) {
     op.effects.push_back({plan.intern_fact(f.fact), plan.intern_value(f.value)});
   }
-  op.path = node.path;
+  op.path = ir::path_of(graph, node.parent);
   if (node.variant) op.variant = node.variant->value;
   return op;
 }
@@ -102,12 +102,13 @@ Plan plan_from_graph(const ir::PlanGraph& g) {
     plan.initial.push_back({plan.intern_fact(f.fact), plan.intern_value(f.value)});
   }
   std::string error;
-  for (const ir::PlanNode& n : g.nodes) plan.ops.push_back(*operator_from_node(plan, n, error));
+  for (const ir::PlanNode& n : g.nodes) plan.ops.push_back(*operator_from_node(plan, g, n, error));
   for (const ir::PlanEdge& e : g.edges)
     plan.ops[static_cast<std::size_t>(e.to)].deps.push_back(e.from);
   for (Operator& op : plan.ops) std::sort(op.deps.begin(), op.deps.end());
   for (const ir::AskPoint& a : g.ask_points) {
-    plan.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates, a.path});
+    plan.asks.push_back(
+        {a.task, a.network, a.node, a.chosen, a.candidates, ir::path_of(g, a.parent)});
   }
   return plan;
 }

@@ -78,8 +78,8 @@ std::string make_label(const std::string& name,
 Plan plan_from_graph(const ir::PlanGraph& graph);
 // One plan-graph node as an operator of `plan` (its facts and values interned). Fails when an
 // agent is not one of the plan's.
-std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanNode& node,
-                                           std::string& error);
+std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanGraph& graph,
+                                           const ir::PlanNode& node, std::string& error);
 
 // Reads the plan-graph JSON text with ir::read_plan_graph. On failure returns nullopt and sets
 // `error` with the JSON location of the problem ("nodes[2].agents: unknown agent 'x'").

@@ -155,44 +155,59 @@ std::vector<ir::FactValue> fact_values(const Domain& d, const std::vector<FactRe
   return out;
 }
 
-// Texts of the decomposition tree's calls, each built once however many actions it is above.
-class CallTexts {
+// The plan graph's decomposition tree: one entry per task call that some action or ask point is
+// below, numbered in order of first use (parents first), each built once.
+class TreeEntries {
  public:
-  CallTexts(const Domain& d, const SearchResult& r) : d_(d), r_(r), texts_(r.tree.size()) {}
-  const std::string& operator()(int v) {
-    std::string& s = texts_[static_cast<std::size_t>(v)];
-    if (s.empty()) s = call_text(d_, r_.tree[static_cast<std::size_t>(v)], r_.pool);
-    return s;
+  TreeEntries(const Domain& d, const SearchResult& r, std::vector<ir::TaskEntry>& out)
+      : d_(d), r_(r), out_(out), entry_(r.tree.size(), kNone) {}
+
+  // The entry of the nearest task call above search tree node `v`; -1 when there is none.
+  int above(int v) {
+    int call = nearest_call(r_.tree[static_cast<std::size_t>(v)].parent);
+    if (call < 0) return -1;
+    // Walk up to the first call that already has an entry, then number the chain top-down.
+    chain_.clear();
+    for (int c = call; c >= 0 && entry_[static_cast<std::size_t>(c)] == kNone;
+         c = nearest_call(r_.tree[static_cast<std::size_t>(c)].parent)) {
+      chain_.push_back(c);
+    }
+    for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) add(*it);
+    return entry_[static_cast<std::size_t>(call)];
+  }
+
+  // The text of task call `v`, e.g. "attach_legs(CF, LL, RL)".
+  std::string text(int v) const {
+    return call_text(d_, r_.tree[static_cast<std::size_t>(v)], r_.pool);
   }
 
  private:
+  static constexpr int kNone = -2;
+
+  int nearest_call(int v) const {
+    while (v >= 0 && r_.tree[static_cast<std::size_t>(v)].kind != Step::Kind::Call)
+      v = r_.tree[static_cast<std::size_t>(v)].parent;
+    return v;
+  }
+
+  void add(int v) {
+    const TreeNode& t = r_.tree[static_cast<std::size_t>(v)];
+    int parent = nearest_call(t.parent);
+    ir::TaskEntry e{text(v),
+                    t.method >= 0 ? d_.methods[static_cast<std::size_t>(t.method)].name : "",
+                    parent >= 0 ? entry_[static_cast<std::size_t>(parent)] : -1};
+    entry_[static_cast<std::size_t>(v)] = static_cast<int>(out_.size());
+    out_.push_back(std::move(e));
+  }
+
   const Domain& d_;
   const SearchResult& r_;
-  std::vector<std::string> texts_;
+  std::vector<ir::TaskEntry>& out_;
+  std::vector<int> entry_;  // search tree node -> plan graph tree entry
+  std::vector<int> chain_;
 };
 
-std::vector<std::string> path_of(const Domain& d, const SearchResult& r, int tree,
-                                 CallTexts& texts) {
-  // Sized first and filled from the end: paths are as long as the recursion is deep.
-  std::size_t length = 0;
-  for (int v = r.tree[static_cast<std::size_t>(tree)].parent; v >= 0;
-       v = r.tree[static_cast<std::size_t>(v)].parent) {
-    const TreeNode& t = r.tree[static_cast<std::size_t>(v)];
-    if (t.kind == Step::Kind::Call) length += t.method >= 0 ? 2 : 1;
-  }
-  std::vector<std::string> out(length);
-  std::size_t at = length;
-  for (int v = r.tree[static_cast<std::size_t>(tree)].parent; v >= 0;
-       v = r.tree[static_cast<std::size_t>(v)].parent) {
-    const TreeNode& t = r.tree[static_cast<std::size_t>(v)];
-    if (t.kind != Step::Kind::Call) continue;
-    if (t.method >= 0) out[--at] = d.methods[static_cast<std::size_t>(t.method)].name;
-    out[--at] = texts(v);
-  }
-  return out;
-}
-
-ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, CallTexts& texts) {
+ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, TreeEntries& tree) {
   const Action& a = r.actions[i];
   const Operator& op = d.operators[static_cast<std::size_t>(a.op)];
   ir::PlanNode n;
@@ -209,7 +224,7 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, Ca
   n.attempts = op.attempts;
   n.pre = fact_values(d, a.reads);
   n.effects = fact_values(d, a.writes);
-  n.path = path_of(d, r, a.tree, texts);
+  n.parent = tree.above(a.tree);
   if (op.variant) {
     const bn::Network& net = d.networks[static_cast<std::size_t>(op.variant->network)];
     const bn::Node& node = net.node(op.variant->node);
@@ -226,20 +241,20 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, Ca
 }
 
 ir::AskPoint ask_point(const Domain& d, const SearchResult& r, const AskRecord& ask,
-                       CallTexts& texts) {
+                       TreeEntries& tree) {
   const TreeNode& t = r.tree[static_cast<std::size_t>(ask.tree)];
   const Query& q = *d.tasks[static_cast<std::size_t>(t.callee)].choose;
   const bn::Network& net = d.networks[static_cast<std::size_t>(q.network)];
   const bn::Node& node = net.node(q.node);
   ir::AskPoint out;
-  out.task = texts(ask.tree);
+  out.task = tree.text(ask.tree);
   out.network = net.name();
   out.node = node.name;
   out.chosen = node.values[static_cast<std::size_t>(ask.chosen)];
   out.threshold = q.threshold;
   for (std::size_t v = 0; v < ask.probabilities.size(); ++v)
     out.candidates[node.values[v]] = ask.probabilities[v];
-  out.path = path_of(d, r, ask.tree, texts);
+  out.parent = tree.above(ask.tree);
   return out;
 }
 
@@ -266,14 +281,14 @@ ir::PlanGraph build_graph(const Domain& d, const SearchResult& r) {
   g.domain = d.domain_name;
   g.problem = d.problem_name;
   describe_state(d, g);
-  CallTexts texts(d, r);
+  TreeEntries tree(d, r, g.tree);
   g.nodes.reserve(r.actions.size());
-  for (std::size_t i = 0; i < r.actions.size(); ++i) g.nodes.push_back(plan_node(d, r, i, texts));
+  for (std::size_t i = 0; i < r.actions.size(); ++i) g.nodes.push_back(plan_node(d, r, i, tree));
   sequence_edges(r, g.edges);
   data_edges(r, g.edges);
   resource_edges(d, r, g.edges);
   ir::reduce_edges(g);
-  for (const auto& ask : r.asks) g.ask_points.push_back(ask_point(d, r, ask, texts));
+  for (const auto& ask : r.asks) g.ask_points.push_back(ask_point(d, r, ask, tree));
   ir::compute_derived(g);
   return g;
 }

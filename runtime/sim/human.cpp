@@ -178,19 +178,25 @@ std::vector<HumanChoice> plan_choices(const planner::Domain& domain, const ir::P
   std::map<std::string, std::string> state;
   for (const ir::FactValue& f : graph.initial_state) state[f.fact] = f.value;
   std::vector<HumanChoice> out;
-  std::map<std::string, int> seen;  // decomposition prefix -> choice index (-1: no choice)
+  std::vector<int> choice(graph.tree.size(),
+                          -2);  // tree entry -> choice index (-1: none; -2: unseen)
+  std::vector<int> chain;
   for (const ir::PlanNode& n : graph.nodes) {
-    std::string prefix;
-    for (std::size_t k = 0; k + 1 < n.path.size(); k += 2) {
-      prefix += n.path[k] + "/" + n.path[k + 1] + "/";
-      auto [it, fresh] = seen.emplace(prefix, -1);
-      if (fresh) {
-        if (auto c = make_choice(domain, n.path[k], n.path[k + 1], state)) {
-          it->second = static_cast<int>(out.size());
-          out.push_back(std::move(*c));
+    chain.clear();
+    for (int e = n.parent; e >= 0; e = graph.tree[static_cast<std::size_t>(e)].parent)
+      chain.push_back(e);
+    for (auto e = chain.rbegin(); e != chain.rend(); ++e) {
+      const ir::TaskEntry& t = graph.tree[static_cast<std::size_t>(*e)];
+      int& c = choice[static_cast<std::size_t>(*e)];
+      if (c == -2) {
+        c = -1;
+        if (t.method.empty()) continue;
+        if (auto made = make_choice(domain, t.task, t.method, state)) {
+          c = static_cast<int>(out.size());
+          out.push_back(std::move(*made));
         }
       }
-      if (it->second >= 0) out[static_cast<std::size_t>(it->second)].ops.push_back(n.id);
+      if (c >= 0) out[static_cast<std::size_t>(c)].ops.push_back(n.id);
     }
     for (const ir::FactValue& f : n.effects) state[f.fact] = f.value;
   }

@@ -60,7 +60,7 @@ TEST_F(PlannerReplan, PlansTheTaskFromTheGivenState) {
             (std::vector<std::string>{"get(left_arm, RL)", "pass(left_arm, human, RL)"}));
   ASSERT_TRUE(g->nodes[0].variant);
   EXPECT_EQ(g->nodes[0].variant->value, "GrabRight");  // the robot model's favourite
-  EXPECT_EQ(g->nodes[0].path.front(), "bring(RL)");
+  EXPECT_EQ(ir::path_of(*g, g->nodes[0].parent).front(), "bring(RL)");
   EXPECT_EQ(g->edges.size(), 1u);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "runtime/planner/planner.hpp"
 #include "tests/support/plan_text.hpp"
@@ -166,7 +167,8 @@ TEST(PlannerSearch, GroundPreconditionsAndEffectsAreRecorded) {
   EXPECT_EQ(carry.effects[0].fact, "at(b2)");
   EXPECT_EQ(carry.effects[0].value, "bench");
   EXPECT_EQ(carry.attempts, 3);
-  EXPECT_EQ(carry.path, (std::vector<std::string>{"deliver(b2)", "by_any"}));
+  EXPECT_EQ(ir::path_of(*r.graph, carry.parent),
+            (std::vector<std::string>{"deliver(b2)", "by_any"}));
 }
 
 TEST(PlannerSearch, DefaultDurationIsOneSecond) {
@@ -234,7 +236,7 @@ TEST(PlannerSearch, CycleIsPrunedAndTheNextMethodTried) {
   ASSERT_TRUE(r.graph);
   ASSERT_EQ(r.graph->nodes.size(), 2u);
   EXPECT_EQ(action_text(r.graph->nodes[0]), "carry(r2,b1,bench)");
-  const auto& path = r.graph->nodes[0].path;
+  const auto path = ir::path_of(*r.graph, r.graph->nodes[0].parent);
   EXPECT_NE(std::find(path.begin(), path.end(), "fetch_now"), path.end());
   EXPECT_EQ(std::find(path.begin(), path.end(), "fetch_later"), path.end());
 }
@@ -261,10 +263,80 @@ TEST(PlannerIr, RoundTripsAndRejectsCorruptGraphs) {
   EXPECT_FALSE(ir::read_plan_graph("{ not json", error));
 }
 
+TEST(PlannerIr, TheDecompositionTreeIsStoredOncePerTask) {
+  auto r = run(problem(kInit, "    deliver(b1);\n    deliver(b2);\n"));
+  ASSERT_TRUE(r.graph);
+  const ir::PlanGraph& g = *r.graph;
+  // Every entry names an earlier parent, and each task call appears once.
+  for (std::size_t i = 0; i < g.tree.size(); ++i) EXPECT_LT(g.tree[i].parent, static_cast<int>(i));
+  std::set<std::pair<int, std::string>> seen;
+  for (const auto& t : g.tree) EXPECT_TRUE(seen.emplace(t.parent, t.task).second) << t.task;
+  ASSERT_GE(g.nodes.size(), 2u);
+  EXPECT_EQ(ir::path_of(g, g.nodes[0].parent), (std::vector<std::string>{"deliver(b1)", "by_any"}));
+  EXPECT_EQ(ir::path_of(g, g.nodes.back().parent),
+            (std::vector<std::string>{"deliver(b2)", "by_any"}));
+  EXPECT_TRUE(ir::path_of(g, -1).empty());
+  auto j = ir::to_json(g);
+  EXPECT_EQ(j["version"], 2);
+  EXPECT_FALSE(j["nodes"][0].contains("path"));
+  EXPECT_EQ(j["tree"][0]["task"], "deliver(b1)");
+}
+
+TEST(PlannerIr, ReadsVersionOneGraphsByRebuildingTheTree) {
+  auto r = run(problem(kInit, "    deliver(b1);\n    deliver(b2);\n"));
+  ASSERT_TRUE(r.graph);
+  // The same graph in version 1's form: a whole path on every node, no tree.
+  auto j = ir::to_json(*r.graph);
+  j["version"] = 1;
+  j.erase("tree");
+  for (std::size_t i = 0; i < r.graph->nodes.size(); ++i) {
+    j["nodes"][i].erase("parent");
+    j["nodes"][i]["path"] = ir::path_of(*r.graph, r.graph->nodes[i].parent);
+  }
+  std::string error;
+  auto old = ir::from_json(j, error);
+  ASSERT_TRUE(old) << error;
+  EXPECT_EQ(old->tree.size(), r.graph->tree.size());  // shared prefixes become one entry
+  for (std::size_t i = 0; i < r.graph->nodes.size(); ++i) {
+    EXPECT_EQ(ir::path_of(*old, old->nodes[i].parent),
+              ir::path_of(*r.graph, r.graph->nodes[i].parent));
+  }
+  j["nodes"][0]["path"] = 5;
+  EXPECT_FALSE(ir::from_json(j, error));
+  EXPECT_EQ(error, "nodes[0].path: expected an array");
+}
+
+TEST(PlannerIr, RejectsTreeReferencesThatDoNotExist) {
+  auto r = run(problem(kInit, "    deliver(b1);\n"));
+  ASSERT_TRUE(r.graph);
+  const auto text = ir::write_plan_graph(*r.graph);
+  std::string error;
+  auto j = nlohmann::json::parse(text);
+  j["nodes"][0]["parent"] = 40;
+  EXPECT_FALSE(ir::from_json(j, error));
+  EXPECT_EQ(error, "nodes[0].parent: refers to a tree entry that does not exist");
+  j = nlohmann::json::parse(text);
+  j["nodes"][0]["parent"] = -3;
+  EXPECT_FALSE(ir::from_json(j, error));
+  EXPECT_EQ(error, "nodes[0].parent: expected a tree index (0 or more)");
+  j = nlohmann::json::parse(text);
+  j["tree"][0]["parent"] = 0;  // its own parent: a cycle
+  EXPECT_FALSE(ir::from_json(j, error));
+  EXPECT_EQ(error, "tree[0].parent: must name an earlier entry of the tree");
+  j = nlohmann::json::parse(text);
+  j["tree"][0]["id"] = 3;
+  EXPECT_FALSE(ir::from_json(j, error));
+  EXPECT_EQ(error, "tree[0].id: expected 0");
+  j = nlohmann::json::parse(text);
+  j["tree"][0].erase("task");
+  EXPECT_FALSE(ir::from_json(j, error));
+  EXPECT_EQ(error, "tree[0]: missing field 'task'");
+}
+
 TEST(PlannerIr, ReductionKeepsOnlyNecessaryEdges) {
   ir::PlanGraph g;
   g.agents = {{"a", "K", 0}};
-  for (int i = 0; i < 4; ++i) g.nodes.push_back({i, "op", {"a"}, {}, {}, 1, 3, {}, {}, {}});
+  for (int i = 0; i < 4; ++i) g.nodes.push_back({i, "op", {"a"}, {}, {}, 1, 3, {}, {}, -1});
   g.edges = {{0, 1, 1}, {1, 2, 1}, {0, 2, 2}, {2, 3, 1}, {0, 3, 4}, {0, 1, 2}};
   ir::reduce_edges(g);
   ASSERT_EQ(g.edges.size(), 3u);

@@ -217,8 +217,9 @@ TEST(PlannerStool, LearnedModelsInTheModelsDirectoryChangeTheVariant) {
   // Only that variant changes.
   for (std::size_t i = 0; i < base.nodes.size(); ++i) {
     EXPECT_EQ(action_text(base.nodes[i]), action_text(learned.nodes[i]));
-    if (static_cast<int>(i) != hold && base.nodes[i].variant)
+    if (static_cast<int>(i) != hold && base.nodes[i].variant) {
       EXPECT_EQ(base.nodes[i].variant->value, learned.nodes[i].variant->value);
+    }
   }
   fs::remove_all(dir);
 }
@@ -258,7 +259,7 @@ TEST(PlannerStool, AnOutcomeThatCannotBeDoneFallsBackToTheNextOne) {
   auto g = compile_ok({path});
   const int get = find(g, "get(left_arm,LL)");
   ASSERT_GE(get, 0);
-  const auto& way = g.nodes[static_cast<std::size_t>(get)].path;
+  const auto way = ir::path_of(g, g.nodes[static_cast<std::size_t>(get)].parent);
   EXPECT_NE(std::find(way.begin(), way.end(), "bring_by_arm"), way.end());
   EXPECT_TRUE(g.ask_points.empty());  // 0.9 is above the threshold: nothing to ask
 }
