@@ -1,6 +1,7 @@
 // The typed AST of a Coplan module. Every node carries the source range it was parsed from.
 // Small closed sets of alternatives are std::variant; recursive nodes hold their children in
-// vectors. The AST is what the parser produces and what sema, the formatter and the LSP read.
+// lists whose memory comes from the module's arena (ast/arena.hpp). The AST is what the parser
+// produces and what sema, the formatter and the LSP read.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "compiler/ast/arena.hpp"
 #include "compiler/diagnostics/source.hpp"
 
 namespace coplan::ast {
@@ -20,21 +22,13 @@ template <typename T>
 class Box {
  public:
   Box() = default;
-  Box(T value) : p_(std::make_unique<T>(std::move(value))) {}
-  Box(const Box& o) : p_(o.p_ ? std::make_unique<T>(*o.p_) : nullptr) {}
-  Box(Box&&) noexcept = default;
-  Box& operator=(const Box& o) {
-    if (this != &o) p_ = o.p_ ? std::make_unique<T>(*o.p_) : nullptr;
-    return *this;
-  }
-  Box& operator=(Box&&) noexcept = default;
+  Box(T value) : p_(Owned<T>::make(std::move(value))) {}
   Box& operator=(T value) {
-    p_ = std::make_unique<T>(std::move(value));
+    p_ = Owned<T>::make(std::move(value));
     return *this;
   }
-  ~Box() = default;
 
-  const T& get() const { return p_ ? *p_ : empty(); }
+  const T& get() const { return p_.get() ? *p_.get() : empty(); }
   operator const T&() const { return get(); }
   const T* operator->() const { return &get(); }
   const T& operator*() const { return get(); }
@@ -44,7 +38,46 @@ class Box {
     static const T value{};
     return value;
   }
-  std::unique_ptr<T> p_;
+  Owned<T> p_;
+};
+
+// An optional member kept on the heap: it reads and assigns like std::optional<T> but costs one
+// pointer when absent, so that clauses most declarations leave out do not make every node large.
+template <typename T>
+class HeapOptional {
+ public:
+  HeapOptional() = default;
+  HeapOptional(std::nullopt_t) {}
+  HeapOptional(T value) : p_(Owned<T>::make(std::move(value))) {}
+  HeapOptional& operator=(std::nullopt_t) {
+    p_.reset();
+    return *this;
+  }
+  HeapOptional& operator=(T value) {
+    p_ = Owned<T>::make(std::move(value));
+    return *this;
+  }
+
+  template <typename... Args>
+  T& emplace(Args&&... args) {
+    p_ = Owned<T>::make(std::forward<Args>(args)...);
+    return *p_.get();
+  }
+  void reset() { p_.reset(); }
+  bool has_value() const { return p_.get() != nullptr; }
+  explicit operator bool() const { return has_value(); }
+  const T& operator*() const { return *p_.get(); }
+  T& operator*() { return *p_.get(); }
+  const T* operator->() const { return p_.get(); }
+  T* operator->() { return p_.get(); }
+  const T& value() const {
+    if (!has_value()) throw std::bad_optional_access();
+    return *p_.get();
+  }
+  T value_or(T fallback) const { return has_value() ? *p_.get() : std::move(fallback); }
+
+ private:
+  Owned<T> p_;
 };
 
 struct Name {
@@ -55,7 +88,7 @@ struct Name {
 // A variable, a constant, or a state-variable application such as position(p).
 struct Term {
   Name head;
-  std::vector<Term> args;
+  List<Term> args;
   bool is_call = false;  // written with parentheses
   SourceRange range;
 };
@@ -63,7 +96,7 @@ struct Term {
 // A predicate applied to arguments, as in holding(a, p). Also the left side of assignments.
 struct Atom {
   Name head;
-  std::vector<Term> args;
+  List<Term> args;
   bool is_call = false;
   SourceRange range;
 };
@@ -78,21 +111,21 @@ struct Formula {
   enum class Kind { True, False, Atom, Equal, NotEqual, Not, And, Or, Forall, Exists };
   Kind kind = Kind::True;
   SourceRange range;
-  Atom atom;                      // Atom
-  Box<Term> lhs, rhs;             // Equal, NotEqual
-  std::vector<Formula> children;  // Not (1), And, Or (2+), Forall/Exists (1)
-  std::vector<Param> vars;        // Forall, Exists
+  Atom atom;               // Atom
+  Box<Term> lhs, rhs;      // Equal, NotEqual
+  List<Formula> children;  // Not (1), And, Or (2+), Forall/Exists (1)
+  List<Param> vars;        // Forall, Exists
 };
 
 struct Effect {
   enum class Kind { Add, Delete, Assign, When, Forall };
   Kind kind = Kind::Add;
   SourceRange range;
-  Atom atom;                 // Add, Delete, Assign (the state variable)
-  Box<Term> value;           // Assign
-  Box<Formula> condition;    // When
-  std::vector<Param> vars;   // Forall
-  std::vector<Effect> body;  // When, Forall
+  Atom atom;               // Add, Delete, Assign (the state variable)
+  Box<Term> value;         // Assign
+  Box<Formula> condition;  // When
+  List<Param> vars;        // Forall
+  List<Effect> body;       // When, Forall
 };
 
 // Network.Node given Node = term, ...
@@ -105,7 +138,7 @@ struct Binding {
 struct BnQuery {
   Name network;
   Name node;
-  std::vector<Binding> evidence;
+  List<Binding> evidence;
   SourceRange range;
 };
 
@@ -122,27 +155,27 @@ struct DomainDecl {
 struct TypeDecl {
   Name name;
   std::optional<Name> parent;
-  std::vector<Name> values;
+  List<Name> values;
   bool is_enum = false;
   bool is_kind = false;
 };
 
 struct ObjectDecl {
-  std::vector<Name> names;
+  List<Name> names;
   Name type;
 };
 
 struct AgentDecl {
   Name name;
   Name kind;
-  std::vector<Name> capabilities;
+  List<Name> capabilities;
   bool has_capabilities = false;
 };
 
 // `predicate p(...)` or, with a value type, `state f(...) : T`.
 struct PredicateDecl {
   Name name;
-  std::vector<Param> params;
+  List<Param> params;
   std::optional<Name> value_type;
 };
 
@@ -152,7 +185,7 @@ struct Clause {
 
 struct VariantClause {
   BnQuery query;
-  std::vector<Name> among;
+  List<Name> among;
   SourceRange range;
 };
 
@@ -164,50 +197,50 @@ struct NumberClause {
 
 struct OperatorDecl {
   Name name;
-  std::vector<Param> params;
-  std::vector<Name> performers;
-  std::vector<Formula> preconditions;  // one per `pre` clause; all must hold
-  std::vector<Effect> effects;
-  std::vector<SourceRange> effect_clauses;
-  std::optional<NumberClause> duration;
-  std::optional<NumberClause> attempts;
-  std::optional<VariantClause> variant;
+  List<Param> params;
+  List<Name> performers;
+  List<Formula> preconditions;  // one per `pre` clause; all must hold
+  List<Effect> effects;
+  List<SourceRange> effect_clauses;
+  HeapOptional<NumberClause> duration;
+  HeapOptional<NumberClause> attempts;
+  HeapOptional<VariantClause> variant;
   // Clause order as written, for the formatter: 'p' pre, 'e' effect, 'd', 'a', 'v'.
   std::string clause_order;
 };
 
 struct TaskDecl {
   Name name;
-  std::vector<Param> params;
-  std::optional<BnQuery> choose;
-  std::optional<NumberClause> threshold;
+  List<Param> params;
+  HeapOptional<BnQuery> choose;
+  HeapOptional<NumberClause> threshold;
 };
 
 struct Step {
   enum class Kind { Call, Sequence, Parallel };
   Kind kind = Kind::Call;
-  Name task;               // Call
-  std::vector<Term> args;  // Call
-  std::vector<Step> children;
+  Name task;        // Call
+  List<Term> args;  // Call
+  List<Step> children;
   SourceRange range;
 };
 
 struct MethodDecl {
   Name name;
   Name task;
-  std::vector<Name> args;
-  std::optional<Name> case_value;
-  std::vector<Param> vars;
-  std::vector<Formula> preconditions;
-  std::optional<Step> body;  // a Sequence
+  List<Name> args;
+  HeapOptional<Name> case_value;
+  List<Param> vars;
+  List<Formula> preconditions;
+  HeapOptional<Step> body;   // a Sequence
   std::string clause_order;  // 'v' vars, 'p' pre, 'd' do
 };
 
 struct CptRow {
-  std::vector<Name> key;  // parent values, in the node's parent order
-  std::vector<double> values;
-  std::vector<std::string> value_texts;
-  std::vector<SourceRange> value_ranges;
+  List<Name> key;  // parent values, in the node's parent order
+  List<double> values;
+  List<std::string> value_texts;
+  List<SourceRange> value_ranges;
   SourceRange range;
 };
 
@@ -215,34 +248,34 @@ struct CptDecl {
   std::optional<Name> network;  // qualified form outside a bn block
   Name node;
   bool counts = false;
-  std::vector<CptRow> rows;
+  List<CptRow> rows;
   SourceRange range;
 };
 
 struct BnNode {
   Name name;
-  std::optional<Name> type;  // values are the objects of a type
-  std::vector<Name> values;  // or listed
-  std::vector<Name> parents;
+  HeapOptional<Name> type;  // values are the objects of a type
+  List<Name> values;        // or listed
+  List<Name> parents;
   SourceRange range;
   std::string doc;
 };
 
 struct BnDecl {
   Name name;
-  std::vector<BnNode> nodes;
-  std::vector<CptDecl> cpts;
+  List<BnNode> nodes;
+  List<CptDecl> cpts;
   std::string item_order;  // 'n' node, 'c' cpt
 };
 
 struct Fact {
   Atom atom;
-  std::optional<Term> value;
+  HeapOptional<Term> value;
   SourceRange range;
 };
 
 struct InitBlock {
-  std::vector<Fact> facts;
+  List<Fact> facts;
 };
 
 struct TasksBlock {
@@ -252,12 +285,12 @@ struct TasksBlock {
 struct ProblemDecl {
   Name name;
   Name domain;
-  std::vector<ObjectDecl> objects;
-  std::vector<AgentDecl> agents;
-  std::vector<Fact> init;
-  std::optional<Step> tasks;
+  List<ObjectDecl> objects;
+  List<AgentDecl> agents;
+  List<Fact> init;
+  HeapOptional<Step> tasks;
   std::string item_order;  // 'o' object, 'a' agent, 'i' init, 't' tasks
-  std::vector<SourceRange> item_ranges;
+  List<SourceRange> item_ranges;
 };
 
 using DeclNode =
@@ -271,6 +304,7 @@ struct Decl {
 };
 
 struct Module {
+  std::shared_ptr<Arena> arena;  // the nodes' memory: first, so that it is released last
   uint32_t file = 0;
   std::vector<Decl> decls;
   // Names of declarations dropped because of syntax errors: uses of them are not reported

@@ -35,7 +35,7 @@ std::string atom_string(const Atom& a) {
   return to_string(Term{a.head, a.args, a.is_call, a.range});
 }
 
-std::string params_string(const std::vector<Param>& ps) {
+std::string params_string(const List<Param>& ps) {
   std::string s;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     s += (i ? ", " : "") + ps[i].name.text + ": " + ps[i].type.text;
@@ -143,7 +143,7 @@ class Dumper {
     for (const auto& c : s.children) step(depth + 1, c);
   }
 
-  static std::string names_string(const std::vector<Name>& ns) {
+  static std::string names_string(const List<Name>& ns) {
     std::string s;
     for (std::size_t i = 0; i < ns.size(); ++i) s += (i ? ", " : "") + ns[i].text;
     return s;

@@ -11,20 +11,20 @@ namespace {
 
 constexpr std::size_t kWidth = 100;
 
-std::string join_names(const std::vector<ast::Name>& names) {
+std::string join_names(const ast::List<ast::Name>& names) {
   std::string s;
   for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i].text;
   return s;
 }
 
-std::string params_text(const std::vector<ast::Param>& ps) {
+std::string params_text(const ast::List<ast::Param>& ps) {
   std::string s;
   for (std::size_t i = 0; i < ps.size(); ++i)
     s += (i ? ", " : "") + ps[i].name.text + ": " + ps[i].type.text;
   return s;
 }
 
-std::string terms_text(const std::vector<ast::Term>& ts) {
+std::string terms_text(const ast::List<ast::Term>& ts) {
   std::string s;
   for (std::size_t i = 0; i < ts.size(); ++i) s += (i ? ", " : "") + ast::to_string(ts[i]);
   return s;
@@ -418,7 +418,7 @@ class Printer {
     close(0, r);
   }
 
-  void facts(int depth, const std::vector<ast::Fact>& fs, std::size_t from, std::size_t to) {
+  void facts(int depth, const ast::List<ast::Fact>& fs, std::size_t from, std::size_t to) {
     bool f = true;
     for (std::size_t i = from; i < to; ++i) {
       const auto& fact = fs[i];

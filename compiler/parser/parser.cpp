@@ -189,8 +189,8 @@ class Builder {
 
   ast::Name name(const Node& n) const { return {std::string(n.string_view()), range(n)}; }
 
-  std::vector<ast::Name> names(const Node& n) const {
-    std::vector<ast::Name> out;
+  ast::List<ast::Name> names(const Node& n) const {
+    ast::List<ast::Name> out;
     out.reserve(n.children().size());
     for (const auto& c : n.children()) {
       if (c->is_type<g::identifier>()) out.push_back(name(*c));
@@ -220,8 +220,8 @@ class Builder {
     return {name(*n.children().at(0)), name(*n.children().at(1)), range(n)};
   }
 
-  std::vector<ast::Param> params(const Node& n) const {
-    std::vector<ast::Param> out;
+  ast::List<ast::Param> params(const Node& n) const {
+    ast::List<ast::Param> out;
     out.reserve(n.children().size());
     for (const auto& c : n.children()) {
       if (c->is_type<g::param>()) out.push_back(param(*c));
@@ -778,6 +778,8 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   std::string_view text = f.text;
   ast::Module module;
   module.file = file;
+  module.arena = std::make_shared<ast::Arena>();
+  ast::ArenaScope in_arena(module.arena.get());
   module.decls.reserve(declaration_lines(text) + 8);  // declarations are large: avoid moving them
   Builder builder(file);
   Tree tree;

@@ -56,10 +56,10 @@ class Analyzer {
   void check_effect(const ast::Effect& e, const Scope& scope);
   void check_step(const ast::Step& step, const Scope& scope, int method);
   void check_call(const ast::Step& step, const Scope& scope, int method);
-  void check_args(const std::vector<ast::Term>& args, const std::vector<int>& types,
+  void check_args(const ast::List<ast::Term>& args, const std::vector<int>& types,
                   const ast::Name& callee, SourceRange range, const Scope& scope);
-  Scope params_scope(const std::vector<ast::Param>& params, uint32_t module,
-                     std::vector<int>* types, const Scope* parent, std::vector<char>* used);
+  Scope params_scope(const ast::List<ast::Param>& params, uint32_t module, std::vector<int>* types,
+                     const Scope* parent, std::vector<char>* used);
   void check_shadowing(const ast::Name& name, const Scope* outer, uint32_t module);
 
   // ---- networks (sema/networks.cpp)

@@ -37,7 +37,7 @@ void Analyzer::check_shadowing(const ast::Name& name, const Scope* outer, uint32
   }
 }
 
-Scope Analyzer::params_scope(const std::vector<ast::Param>& params, uint32_t module,
+Scope Analyzer::params_scope(const ast::List<ast::Param>& params, uint32_t module,
                              std::vector<int>* types, const Scope* parent,
                              std::vector<char>* used) {
   Scope scope;
@@ -119,7 +119,7 @@ int Analyzer::term_type(const ast::Term& term, const Scope& scope) {
   return p.value_type;
 }
 
-void Analyzer::check_args(const std::vector<ast::Term>& args, const std::vector<int>& types,
+void Analyzer::check_args(const ast::List<ast::Term>& args, const std::vector<int>& types,
                           const ast::Name& callee, SourceRange range, const Scope& scope) {
   if (args.size() != types.size()) {
     sink_.report("E0201", range,

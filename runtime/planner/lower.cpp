@@ -75,14 +75,14 @@ class Lowerer {
     return out;
   }
 
-  std::vector<Term> terms(const std::vector<ast::Term>& ts, const Scope& scope) const {
+  std::vector<Term> terms(const ast::List<ast::Term>& ts, const Scope& scope) const {
     std::vector<Term> out;
     out.reserve(ts.size());
     for (const auto& t : ts) out.push_back(term(t, scope));
     return out;
   }
 
-  void quantify(const std::vector<ast::Param>& vars, Scope& scope, std::vector<int>& slots,
+  void quantify(const ast::List<ast::Param>& vars, Scope& scope, std::vector<int>& slots,
                 std::vector<int>& types) const {
     for (const auto& v : vars) {
       slots.push_back(scope.add(v.name.text));
@@ -209,7 +209,7 @@ class Lowerer {
     return at;
   }
 
-  std::vector<int> among(const Query& q, const std::vector<ast::Name>& names) const {
+  std::vector<int> among(const Query& q, const ast::List<ast::Name>& names) const {
     const sema::BnNode& node =
         m_.networks[static_cast<std::size_t>(q.network)].nodes[static_cast<std::size_t>(q.node)];
     std::vector<int> out;

@@ -14,7 +14,7 @@ namespace {
 
 constexpr std::string_view kUsage = "coplan summary FILE...";
 
-std::string names_of(const std::vector<ast::Name>& names) {
+std::string names_of(const ast::List<ast::Name>& names) {
   std::string s;
   for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i].text;
   return s;
@@ -38,7 +38,8 @@ void print_operators(const sema::Model& m) {
     if (d.duration) std::cout << ", " << d.duration->text << " s";
     std::cout << ", " << (d.attempts ? d.attempts->text : std::string("3")) << " attempts";
     if (d.variant) {
-      std::cout << ", variant from " << d.variant->query.network.text << "." << d.variant->query.node.text;
+      std::cout << ", variant from " << d.variant->query.network.text << "."
+                << d.variant->query.node.text;
       if (!d.variant->among.empty()) std::cout << " among {" << names_of(d.variant->among) << "}";
     }
     std::cout << "\n";
@@ -50,7 +51,8 @@ void print_tasks(const sema::Model& m) {
   for (const auto& t : m.tasks) {
     std::cout << "  " << t.decl->name.text << "(" << t.param_types.size() << ")";
     if (t.decl->choose) {
-      std::cout << " chosen by " << t.decl->choose->network.text << "." << t.decl->choose->node.text;
+      std::cout << " chosen by " << t.decl->choose->network.text << "."
+                << t.decl->choose->node.text;
       if (t.decl->threshold) std::cout << " (threshold " << t.decl->threshold->text << ")";
     }
     std::cout << ": ";
@@ -71,7 +73,8 @@ void print_networks(const sema::Model& m) {
       std::cout << " " << n.name << "(" << n.values.size() << ")";
       if (!n.parents.empty()) {
         std::cout << "<-";
-        for (std::size_t i = 0; i < n.parents.size(); ++i) std::cout << (i ? "," : "") << net.nodes[n.parents[i]].name;
+        for (std::size_t i = 0; i < n.parents.size(); ++i)
+          std::cout << (i ? "," : "") << net.nodes[n.parents[i]].name;
       }
     }
     std::cout << "\n";
@@ -91,7 +94,8 @@ void print_problems(const sema::Model& m) {
       for (const auto& s : d.tasks->children) {
         if (s.kind != ast::Step::Kind::Call) continue;
         std::cout << " " << s.task.text << "(";
-        for (std::size_t i = 0; i < s.args.size(); ++i) std::cout << (i ? ", " : "") << ast::to_string(s.args[i]);
+        for (std::size_t i = 0; i < s.args.size(); ++i)
+          std::cout << (i ? ", " : "") << ast::to_string(s.args[i]);
         std::cout << ")";
       }
     }
@@ -112,8 +116,9 @@ int run_summary(Args args) {
   const sema::Model& m = r.model;
   std::size_t facts = m.domain_init.size();
   std::cout << "modules: " << r.program->modules.size() << ", types: " << m.types.size()
-            << ", objects: " << m.objects.size() << ", predicates and state variables: "
-            << m.predicates.size() << ", initial facts: " << facts << "\n";
+            << ", objects: " << m.objects.size()
+            << ", predicates and state variables: " << m.predicates.size()
+            << ", initial facts: " << facts << "\n";
   print_agents(m);
   print_operators(m);
   print_tasks(m);

@@ -45,7 +45,7 @@ namespace {
 
 using ast::Name;
 
-std::string params_text(const std::vector<ast::Param>& params) {
+std::string params_text(const ast::List<ast::Param>& params) {
   std::string out;
   for (const auto& p : params) {
     if (!out.empty()) out += ", ";
@@ -54,7 +54,7 @@ std::string params_text(const std::vector<ast::Param>& params) {
   return out;
 }
 
-std::string names_text(const std::vector<Name>& names) {
+std::string names_text(const ast::List<Name>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n.text;
   return out;
@@ -189,7 +189,7 @@ class IndexBuilder {
     return id;
   }
 
-  void declare_params(const std::vector<ast::Param>& params, const std::string& what) {
+  void declare_params(const ast::List<ast::Param>& params, const std::string& what) {
     for (const auto& p : params) {
       declare_var(p.name, p.type.text, what);
       use_global(p.type);

@@ -63,7 +63,7 @@ class SymbolBuilder {
             {"children", std::move(children)}};
   }
 
-  json params(const std::vector<ast::Param>& ps) const {
+  json params(const ast::List<ast::Param>& ps) const {
     json out = json::array();
     for (const auto& p : ps) out.push_back(symbol(p.name, kVariable, p.range, p.type.text));
     return out;
