@@ -27,9 +27,15 @@ class Arena {
   std::size_t bytes_reserved() const { return reserved_; }
 
  private:
+  struct Block {
+    void* start;
+    std::size_t size;
+    static void* take(std::size_t size);
+    static void give_back(void* p, std::size_t size);
+  };
   void* next_block(std::size_t bytes);
 
-  std::vector<void*> blocks_;
+  std::vector<Block> blocks_;
   char* at_ = nullptr;
   char* end_ = nullptr;
   std::size_t reserved_ = 0;

@@ -239,8 +239,7 @@ struct MethodDecl {
 struct CptRow {
   List<Name> key;  // parent values, in the node's parent order
   List<double> values;
-  List<std::string> value_texts;
-  List<SourceRange> value_ranges;
+  List<SourceRange> value_ranges;  // each value as written (the formatter keeps that text)
   SourceRange range;
 };
 

@@ -156,8 +156,10 @@ class Dumper {
          c.range);
     for (const auto& r : c.rows) {
       std::string vals;
-      for (std::size_t i = 0; i < r.value_texts.size(); ++i)
-        vals += (i ? ", " : "") + r.value_texts[i];
+      for (std::size_t i = 0; i < r.value_ranges.size(); ++i) {
+        SourceRange v = r.value_ranges[i];
+        vals += (i ? ", " : "") + sm_.file(v.file).text.substr(v.begin, v.end - v.begin);
+      }
       line(depth + 1, "row " + names_string(r.key) + (r.key.empty() ? "" : " : ") + vals, r.range);
     }
   }

@@ -374,10 +374,12 @@ class Printer {
   void cpt(int depth, const ast::CptDecl& c, bool first) {
     std::string head = "cpt " + (c.network ? c.network->text + "." : "") + c.node.text +
                        (c.counts ? " counts" : " probabilities");
-    auto row_text = [](const ast::CptRow& row) {
+    auto row_text = [&](const ast::CptRow& row) {
       std::string s = join_names(row.key) + (row.key.empty() ? "" : ": ");
-      for (std::size_t i = 0; i < row.value_texts.size(); ++i)
-        s += (i ? ", " : "") + row.value_texts[i];
+      for (std::size_t i = 0; i < row.value_ranges.size(); ++i) {
+        SourceRange r = row.value_ranges[i];
+        s += (i ? ", " : "") + std::string(src_.substr(r.begin, r.end - r.begin));
+      }
       return s + ";";
     };
     bool inline_row = c.rows.size() == 1 && c.rows[0].key.empty() && !has_comment_in(c.range);

@@ -222,7 +222,9 @@ class Builder {
 
   ast::List<ast::Param> params(const Node& n) const {
     ast::List<ast::Param> out;
-    out.reserve(n.children().size());
+    std::size_t count = 0;
+    for (const auto& c : n.children()) count += c->is_type<g::param>();
+    out.reserve(count);
     for (const auto& c : n.children()) {
       if (c->is_type<g::param>()) out.push_back(param(*c));
     }
@@ -349,6 +351,9 @@ class Builder {
   ast::OperatorDecl operator_decl(const Node& n) const {
     ast::OperatorDecl op;
     op.name = name(*n.children().at(0));
+    std::size_t params = 0;
+    for (const auto& c : n.children()) params += c->is_type<g::param>();
+    op.params.reserve(params);
     for (std::size_t i = 1; i < n.children().size(); ++i) {
       const Node& c = *n.children()[i];
       if (c.is_type<g::param>()) {
@@ -410,7 +415,12 @@ class Builder {
         m.case_value = name(*c.children().at(0));
       } else if (c.is_type<g::vars_clause>()) {
         auto vars = params(c);
-        m.vars.insert(m.vars.end(), vars.begin(), vars.end());
+        if (m.vars.empty()) {
+          m.vars = std::move(vars);
+        } else {
+          m.vars.insert(m.vars.end(), std::make_move_iterator(vars.begin()),
+                        std::make_move_iterator(vars.end()));
+        }
         m.clause_order += 'v';
       } else if (c.is_type<g::pre_clause>()) {
         m.preconditions.push_back(formula(*c.children().at(0)));
@@ -451,11 +461,9 @@ class Builder {
       }
       Children values = c->children();
       row.values.reserve(values.size());
-      row.value_texts.reserve(values.size());
       row.value_ranges.reserve(values.size());
       for (const auto& v : values) {
-        row.value_texts.emplace_back(v->string_view());
-        row.values.push_back(std::strtod(row.value_texts.back().c_str(), nullptr));
+        row.values.push_back(std::strtod(std::string(v->string_view()).c_str(), nullptr));
         row.value_ranges.push_back(range(*v));
       }
     }
@@ -479,6 +487,10 @@ class Builder {
   ast::BnDecl bn_decl(const Node& n) const {
     ast::BnDecl bn;
     bn.name = name(*n.children().at(0));
+    std::size_t nodes = 0;
+    for (const auto& c : n.children()) nodes += c->is_type<g::node_decl>();
+    bn.nodes.reserve(nodes);
+    bn.cpts.reserve(n.children().size() - 1 - nodes);
     for (std::size_t i = 1; i < n.children().size(); ++i) {
       const Node& c = *n.children()[i];
       if (c.is_type<g::node_decl>()) {
