@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <mutex>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -21,6 +22,37 @@ constexpr std::size_t kMappedBlock = 1024 * 1024;
 constexpr std::uint64_t kFromHeap = 0x68656170;   // "heap"
 constexpr std::uint64_t kFromArena = 0x6172656e;  // "aren"
 
+// Full-size blocks that arenas gave back, kept for the next module parsed in this process (a
+// language server parses the same large files again and again) up to a limit: their pages are
+// already present, so reusing them costs nothing.
+constexpr std::size_t kPoolLimit = 128 * 1024 * 1024;
+
+class BlockPool {
+ public:
+  void* take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return nullptr;
+    void* p = free_.back();
+    free_.pop_back();
+    return p;
+  }
+  bool keep(void* p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if ((free_.size() + 1) * kLargestBlock > kPoolLimit) return false;
+    free_.push_back(p);
+    return true;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<void*> free_;
+};
+
+BlockPool& pool() {
+  static BlockPool* p = new BlockPool;  // never destroyed: modules may be released at exit
+  return *p;
+}
+
 thread_local Arena* tls_arena = nullptr;
 
 std::size_t round_up(std::size_t bytes) {
@@ -30,6 +62,9 @@ std::size_t round_up(std::size_t bytes) {
 }  // namespace
 
 void* Arena::Block::take(std::size_t size) {
+  if (size == kLargestBlock) {
+    if (void* p = pool().take()) return p;
+  }
 #if defined(__linux__) && defined(MAP_POPULATE)
   if (size >= kMappedBlock) {
     void* p = mmap(nullptr, size, PROT_READ | PROT_WRITE,
@@ -44,6 +79,7 @@ void* Arena::Block::take(std::size_t size) {
 }
 
 void Arena::Block::give_back(void* p, std::size_t size) {
+  if (size == kLargestBlock && pool().keep(p)) return;
 #if defined(__linux__) && defined(MAP_POPULATE)
   if (size >= kMappedBlock) {
     munmap(p, size);

@@ -23,11 +23,11 @@ FrontEndResult run_front_end(const std::vector<std::string>& paths,
   return r;
 }
 
-FrontEndResult run_front_end_texts(const std::vector<std::pair<std::string, std::string>>& files,
+FrontEndResult run_front_end_texts(std::vector<std::pair<std::string, std::string>> files,
                                    const FrontEndOptions& options) {
   FrontEndResult r;
   Loader loader(*r.program, r.diagnostics, options.load);
-  for (const auto& [path, text] : files) loader.load_text(path, text);
+  for (auto& [path, text] : files) loader.load_text(path, std::move(text));
   loader.finish();
   analyse(r, options);
   return r;

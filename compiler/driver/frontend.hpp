@@ -25,8 +25,9 @@ struct FrontEndResult {
 
 FrontEndResult run_front_end(const std::vector<std::string>& paths,
                              const FrontEndOptions& options = {});
-// Front end over in-memory texts (path, text), for editors and tests.
-FrontEndResult run_front_end_texts(const std::vector<std::pair<std::string, std::string>>& files,
+// Front end over in-memory texts (path, text), for editors and tests. The texts are moved into
+// the program: pass temporaries (or std::move) to avoid copying large ones.
+FrontEndResult run_front_end_texts(std::vector<std::pair<std::string, std::string>> files,
                                    const FrontEndOptions& options = {});
 
 }  // namespace coplan

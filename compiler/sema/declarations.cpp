@@ -95,6 +95,13 @@ std::vector<int> Model::objects_of(int type) const {
   return out;
 }
 
+int Network::find_node(std::string_view node) const {
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    if (nodes[i].name == node) return static_cast<int>(i);
+  }
+  return kNone;
+}
+
 const Symbol* Model::find(std::string_view name) const {
   auto it = symbols.find(std::string(name));
   return it == symbols.end() ? nullptr : &it->second;

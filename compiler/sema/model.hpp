@@ -84,7 +84,10 @@ struct Network {
   const ast::BnDecl* decl = nullptr;
   uint32_t module = 0;
   std::vector<BnNode> nodes;
-  std::unordered_map<std::string, int> node_index;
+
+  // The index of the node with this name, or kNone. Networks are small (tens of nodes), so a
+  // scan beats a hash table per network.
+  int find_node(std::string_view name) const;
 };
 
 struct Domain {

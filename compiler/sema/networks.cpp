@@ -54,21 +54,19 @@ void Analyzer::check_network(Network& net) {
         node.values.push_back(v.text);
       }
     }
-    auto [it, inserted] =
-        net.node_index.try_emplace(n.name.text, static_cast<int>(net.nodes.size()));
-    if (!inserted) {
+    if (int previous = net.find_node(n.name.text); previous != kNone) {
       sink_
           .report("E0103", n.name.range,
                   "node '" + n.name.text + "' is already declared in network '" + net.name + "'")
-          .note("previous declaration is here", net.nodes[it->second].decl->name.range);
+          .note("previous declaration is here", net.nodes[previous].decl->name.range);
       continue;
     }
     net.nodes.push_back(std::move(node));
   }
   for (auto& node : net.nodes) {
     for (const auto& p : node.decl->parents) {
-      auto it = net.node_index.find(p.text);
-      if (it == net.node_index.end()) {
+      int parent = net.find_node(p.text);
+      if (parent == kNone) {
         auto& d = sink_.report("E0102", p.range,
                                "unknown node '" + p.text + "' in network '" + net.name + "'");
         std::vector<std::string> names;
@@ -77,11 +75,11 @@ void Analyzer::check_network(Network& net) {
           d.note("did you mean '" + c + "'?").fix(p.range, c);
         continue;
       }
-      if (std::find(node.parents.begin(), node.parents.end(), it->second) != node.parents.end()) {
+      if (std::find(node.parents.begin(), node.parents.end(), parent) != node.parents.end()) {
         sink_.report("E0103", p.range, "parent '" + p.text + "' is listed twice");
         continue;
       }
-      node.parents.push_back(it->second);
+      node.parents.push_back(parent);
     }
   }
   // Acyclicity: depth-first search, reporting the first cycle found through each node.
@@ -131,8 +129,8 @@ void Analyzer::attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* own
                      cpt.network->text + "'");
     return;
   }
-  auto it = net->node_index.find(cpt.node.text);
-  if (it == net->node_index.end()) {
+  int index = net->find_node(cpt.node.text);
+  if (index == kNone) {
     std::vector<std::string> names;
     for (const auto& n : net->nodes) names.push_back(n.name);
     auto& d = sink_.report("E0102", cpt.node.range,
@@ -142,7 +140,7 @@ void Analyzer::attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* own
     }
     return;
   }
-  BnNode& node = net->nodes[it->second];
+  BnNode& node = net->nodes[index];
   if (node.cpt) {
     sink_
         .report("E0406", cpt.node.range,
@@ -261,11 +259,10 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
   const Symbol* s = lookup(q.network, scope.module, SymbolKind::Network);
   if (!s) return;
   Network& net = m_.networks[s->index];
-  std::vector<std::string> names;
-  for (const auto& n : net.nodes) names.push_back(n.name);
   auto find_node = [&](const ast::Name& n) -> int {
-    auto it = net.node_index.find(n.text);
-    if (it != net.node_index.end()) return it->second;
+    if (int index = net.find_node(n.text); index != kNone) return index;
+    std::vector<std::string> names;
+    for (const auto& other : net.nodes) names.push_back(other.name);
     auto& d =
         sink_.report("E0407", n.range, "network '" + net.name + "' has no node '" + n.text + "'");
     if (auto c = closest(names, n.text); !c.empty())

@@ -164,9 +164,9 @@ class Lowerer {
     out.network = symbol(q.network, sema::SymbolKind::Network);
     const sema::Network& net = m_.networks[static_cast<std::size_t>(out.network)];
     auto node_of = [&](const ast::Name& n) {
-      auto it = net.node_index.find(n.text);
-      if (it == net.node_index.end()) throw LowerError("no node '" + n.text + "'", n.range);
-      return it->second;
+      int index = net.find_node(n.text);
+      if (index == sema::kNone) throw LowerError("no node '" + n.text + "'", n.range);
+      return index;
     };
     out.node = node_of(q.node);
     for (const auto& b : q.evidence) {

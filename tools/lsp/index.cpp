@@ -211,8 +211,8 @@ class IndexBuilder {
 
   static const sema::BnNode* node_named(const sema::Network* net, std::string_view name) {
     if (!net) return nullptr;
-    auto it = net->node_index.find(std::string(name));
-    return it == net->node_index.end() ? nullptr : &net->nodes[it->second];
+    int index = net->find_node(name);
+    return index == sema::kNone ? nullptr : &net->nodes[static_cast<std::size_t>(index)];
   }
 
   int node_entity(const sema::BnNode* node) const {
