@@ -22,30 +22,45 @@ constexpr std::size_t kMappedBlock = 1024 * 1024;
 constexpr std::uint64_t kFromHeap = 0x68656170;   // "heap"
 constexpr std::uint64_t kFromArena = 0x6172656e;  // "aren"
 
-// Full-size blocks that arenas gave back, kept for the next module parsed in this process (a
+// Mapped blocks that arenas gave back, kept for the next module parsed in this process (a
 // language server parses the same large files again and again) up to a limit: their pages are
 // already present, so reusing them costs nothing.
-constexpr std::size_t kPoolLimit = 128 * 1024 * 1024;
+constexpr std::size_t kPoolLimit = 256 * 1024 * 1024;
 
 class BlockPool {
  public:
-  void* take() {
+  // A kept block of at least `size` bytes and at most twice that; its size in `size`.
+  void* take(std::size_t& size) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return nullptr;
-    void* p = free_.back();
-    free_.pop_back();
+    auto best = free_.end();
+    for (auto it = free_.begin(); it != free_.end(); ++it) {
+      if (it->second >= size && it->second <= 2 * size &&
+          (best == free_.end() || it->second < best->second))
+        best = it;
+    }
+    if (best == free_.end()) return nullptr;
+    void* p = best->first;
+    size = best->second;
+    kept_ -= size;
+    free_.erase(best);
     return p;
   }
-  bool keep(void* p) {
+  std::size_t kept() {
     std::lock_guard<std::mutex> lock(mutex_);
-    if ((free_.size() + 1) * kLargestBlock > kPoolLimit) return false;
-    free_.push_back(p);
+    return kept_;
+  }
+  bool keep(void* p, std::size_t size) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (kept_ + size > kPoolLimit) return false;
+    free_.emplace_back(p, size);
+    kept_ += size;
     return true;
   }
 
  private:
   std::mutex mutex_;
-  std::vector<void*> free_;
+  std::vector<std::pair<void*, std::size_t>> free_;
+  std::size_t kept_ = 0;
 };
 
 BlockPool& pool() {
@@ -61,12 +76,10 @@ std::size_t round_up(std::size_t bytes) {
 
 }  // namespace
 
-void* Arena::Block::take(std::size_t size) {
-  if (size == kLargestBlock) {
-    if (void* p = pool().take()) return p;
-  }
+void* Arena::Block::take(std::size_t& size) {
 #if defined(__linux__) && defined(MAP_POPULATE)
   if (size >= kMappedBlock) {
+    if (void* p = pool().take(size)) return p;
     void* p = mmap(nullptr, size, PROT_READ | PROT_WRITE,
                    MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
     if (p == MAP_FAILED) throw std::bad_alloc();
@@ -79,14 +92,18 @@ void* Arena::Block::take(std::size_t size) {
 }
 
 void Arena::Block::give_back(void* p, std::size_t size) {
-  if (size == kLargestBlock && pool().keep(p)) return;
 #if defined(__linux__) && defined(MAP_POPULATE)
   if (size >= kMappedBlock) {
+    if (pool().keep(p, size)) return;
     munmap(p, size);
     return;
   }
 #endif
   std::free(p);
+}
+
+std::size_t Arena::bytes_pooled() {
+  return pool().kept();
 }
 
 Arena::~Arena() {
@@ -105,17 +122,15 @@ void* Arena::next_block(std::size_t bytes) {
   // Blocks double up to a limit; a request larger than a quarter of a block gets its own, so
   // that the rest of the current block is not wasted.
   std::size_t size = blocks_.empty() ? kFirstBlock : std::min(reserved_, kLargestBlock);
-  if (bytes > size / 4) {
-    void* own = Block::take(bytes);
-    blocks_.push_back({own, bytes});
-    reserved_ += bytes;
-    return own;
-  }
+  const bool own = bytes > size / 4;
+  if (own) size = bytes;
   void* block = Block::take(size);
   blocks_.push_back({block, size});
   reserved_ += size;
-  at_ = static_cast<char*>(block) + bytes;
-  end_ = static_cast<char*>(block) + size;
+  if (!own) {
+    at_ = static_cast<char*>(block) + bytes;
+    end_ = static_cast<char*>(block) + size;
+  }
   return block;
 }
 

@@ -25,12 +25,14 @@ class Arena {
   // `bytes` bytes aligned to 8.
   void* allocate(std::size_t bytes);
   std::size_t bytes_reserved() const { return reserved_; }
+  // Bytes of large blocks released arenas keep for reuse in this process.
+  static std::size_t bytes_pooled();
 
  private:
   struct Block {
     void* start;
     std::size_t size;
-    static void* take(std::size_t size);
+    static void* take(std::size_t& size);  // may give a larger block: `size` is updated
     static void give_back(void* p, std::size_t size);
   };
   void* next_block(std::size_t bytes);

@@ -305,7 +305,7 @@ struct Decl {
 struct Module {
   std::shared_ptr<Arena> arena;  // the nodes' memory: first, so that it is released last
   uint32_t file = 0;
-  std::vector<Decl> decls;
+  List<Decl> decls;
   // Names of declarations dropped because of syntax errors: uses of them are not reported
   // again as unknown names.
   std::vector<std::string> poisoned_names;

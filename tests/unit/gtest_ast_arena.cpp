@@ -53,6 +53,24 @@ TEST(AstArena, LargeRequestsGetTheirOwnBlock) {
   EXPECT_EQ(big[99999], 1.5);
 }
 
+TEST(AstArena, LargeBlocksAreReusedByTheNextArena) {
+  const std::size_t big = 3 * 1024 * 1024 / sizeof(double);
+  const std::size_t pooled = ast::Arena::bytes_pooled();
+  {
+    ast::Arena arena;
+    ast::ArenaScope scope(&arena);
+    ast::List<double> values(big, 2.0);
+  }
+#if defined(__linux__)
+  EXPECT_GE(ast::Arena::bytes_pooled(), pooled + big * sizeof(double));
+#endif
+  ast::Arena again;
+  ast::ArenaScope scope(&again);
+  ast::List<double> values(big, 3.0);  // takes the kept block, whatever it held before
+  EXPECT_EQ(values[big - 1], 3.0);
+  EXPECT_LE(ast::Arena::bytes_pooled(), pooled + big * sizeof(double));
+}
+
 TEST(AstArena, CopiesOutliveTheModuleTheyWereMadeFrom) {
   SourceManager sm;
   DiagnosticSink sink;
