@@ -103,7 +103,7 @@ int Network::find_node(std::string_view node) const {
 }
 
 const Symbol* Model::find(std::string_view name) const {
-  auto it = symbols.find(std::string(name));
+  auto it = symbols.find(name);
   return it == symbols.end() ? nullptr : &it->second;
 }
 

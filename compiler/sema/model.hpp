@@ -10,6 +10,7 @@
 #include "compiler/ast/ast.hpp"
 #include "compiler/diagnostics/diagnostic.hpp"
 #include "compiler/driver/loader.hpp"
+#include "compiler/sema/name_table.hpp"
 
 namespace coplan::sema {
 
@@ -129,8 +130,8 @@ struct Model {
   std::vector<Domain> domains;
   std::vector<Problem> problems;
   std::vector<InitFact> domain_init;
-  std::unordered_map<std::string, Symbol> symbols;
-  std::unordered_map<std::string, int> method_names;
+  NameTable<Symbol> symbols;
+  NameTable<int> method_names;
 
   bool is_subtype(int sub, int super) const;
   bool compatible(int a, int b) const;
