@@ -351,14 +351,10 @@ class Builder {
   ast::OperatorDecl operator_decl(const Node& n) const {
     ast::OperatorDecl op;
     op.name = name(*n.children().at(0));
-    std::size_t params = 0;
-    for (const auto& c : n.children()) params += c->is_type<g::param>();
-    op.params.reserve(params);
+    op.params = params(n);
     for (std::size_t i = 1; i < n.children().size(); ++i) {
       const Node& c = *n.children()[i];
-      if (c.is_type<g::param>()) {
-        op.params.push_back(param(c));
-      } else if (c.is_type<g::performers>()) {
+      if (c.is_type<g::performers>()) {
         op.performers = names(c);
       } else if (c.is_type<g::pre_clause>()) {
         op.preconditions.push_back(formula(*c.children().at(0)));

@@ -28,6 +28,15 @@ std::string closest(const std::vector<std::string>& options, std::string_view wo
   return best;
 }
 
+// Adds "did you mean" with a fix-it when a node of `net` is close to the unknown `name`.
+void suggest_node(Diagnostic& d, const Network& net, const ast::Name& name) {
+  std::vector<std::string> names;
+  for (const auto& n : net.nodes) names.push_back(n.name);
+  if (auto c = closest(names, name.text); !c.empty()) {
+    d.note("did you mean '" + c + "'?").fix(name.range, c);
+  }
+}
+
 }  // namespace
 
 void Analyzer::check_network(Network& net) {
@@ -67,12 +76,9 @@ void Analyzer::check_network(Network& net) {
     for (const auto& p : node.decl->parents) {
       int parent = net.find_node(p.text);
       if (parent == kNone) {
-        auto& d = sink_.report("E0102", p.range,
-                               "unknown node '" + p.text + "' in network '" + net.name + "'");
-        std::vector<std::string> names;
-        for (const auto& other : net.nodes) names.push_back(other.name);
-        if (auto c = closest(names, p.text); !c.empty())
-          d.note("did you mean '" + c + "'?").fix(p.range, c);
+        suggest_node(sink_.report("E0102", p.range,
+                                  "unknown node '" + p.text + "' in network '" + net.name + "'"),
+                     net, p);
         continue;
       }
       if (std::find(node.parents.begin(), node.parents.end(), parent) != node.parents.end()) {
@@ -131,13 +137,10 @@ void Analyzer::attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* own
   }
   int index = net->find_node(cpt.node.text);
   if (index == kNone) {
-    std::vector<std::string> names;
-    for (const auto& n : net->nodes) names.push_back(n.name);
-    auto& d = sink_.report("E0102", cpt.node.range,
-                           "unknown node '" + cpt.node.text + "' in network '" + net->name + "'");
-    if (auto c = closest(names, cpt.node.text); !c.empty()) {
-      d.note("did you mean '" + c + "'?").fix(cpt.node.range, c);
-    }
+    suggest_node(
+        sink_.report("E0102", cpt.node.range,
+                     "unknown node '" + cpt.node.text + "' in network '" + net->name + "'"),
+        *net, cpt.node);
     return;
   }
   BnNode& node = net->nodes[index];
@@ -261,12 +264,9 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
   Network& net = m_.networks[s->index];
   auto find_node = [&](const ast::Name& n) -> int {
     if (int index = net.find_node(n.text); index != kNone) return index;
-    std::vector<std::string> names;
-    for (const auto& other : net.nodes) names.push_back(other.name);
-    auto& d =
-        sink_.report("E0407", n.range, "network '" + net.name + "' has no node '" + n.text + "'");
-    if (auto c = closest(names, n.text); !c.empty())
-      d.note("did you mean '" + c + "'?").fix(n.range, c);
+    suggest_node(
+        sink_.report("E0407", n.range, "network '" + net.name + "' has no node '" + n.text + "'"),
+        net, n);
     return kNone;
   };
   *network = s->index;
