@@ -7,17 +7,13 @@
 #include "runtime/bn/model_file.hpp"
 #include "runtime/planner/domain.hpp"
 #include "runtime/planner/lower.hpp"
+#include "runtime/sim/input_error.hpp"
 
 namespace coplan::sim {
 
 using nlohmann::json;
 
 namespace {
-
-struct HumanError : std::runtime_error {
-  HumanError(const std::string& where, const std::string& what)
-      : std::runtime_error(where + ": " + what) {}
-};
 
 // "bring(LL)" -> {"bring", {"LL"}}; "attach_legs(CF, LL, RL)" -> three arguments.
 std::pair<std::string, std::vector<std::string>> split_call(const std::string& call) {
@@ -144,29 +140,29 @@ json choice_json(const HumanChoice& c) {
 
 std::string text_at(const json& j, const char* key, const std::string& at) {
   if (!j.contains(key) || !j[key].is_string())
-    throw HumanError(at + "." + key, "expected a string");
+    throw InputError(at + "." + key, "expected a string");
   return j[key].get<std::string>();
 }
 
 HumanChoice choice_from_json(const json& j, const std::string& at) {
-  if (!j.is_object()) throw HumanError(at, "expected an object");
+  if (!j.is_object()) throw InputError(at, "expected an object");
   HumanChoice c;
   c.task = text_at(j, "task", at);
   c.network = text_at(j, "network", at);
   c.node = text_at(j, "node", at);
   c.planned = text_at(j, "planned", at);
   if (j.contains("given")) {
-    if (!j["given"].is_object()) throw HumanError(at + ".given", "expected {node: value}");
+    if (!j["given"].is_object()) throw InputError(at + ".given", "expected {node: value}");
     for (const auto& [k, v] : j["given"].items()) {
-      if (!v.is_string()) throw HumanError(at + ".given." + k, "expected a string");
+      if (!v.is_string()) throw InputError(at + ".given." + k, "expected a string");
       c.given.emplace_back(k, v.get<std::string>());
     }
   }
   if (!j.contains("ops") || !j["ops"].is_array()) {
-    throw HumanError(at + ".ops", "expected a list of operator ids");
+    throw InputError(at + ".ops", "expected a list of operator ids");
   }
   for (const json& o : j["ops"]) {
-    if (!o.is_number_integer()) throw HumanError(at + ".ops", "expected a list of operator ids");
+    if (!o.is_number_integer()) throw InputError(at + ".ops", "expected a list of operator ids");
     c.ops.push_back(o.get<int>());
   }
   return c;
@@ -240,19 +236,19 @@ bn::Result<bn::Network> network_from_model(const json& model) {
 std::optional<HumanModel> human_from_json(const json& j, std::string& error) {
   HumanModel m;
   try {
-    if (!j.is_object()) throw HumanError("sim.human", "expected an object");
+    if (!j.is_object()) throw InputError("sim.human", "expected an object");
     if (j.contains("model")) m.model = text_at(j, "model", "sim.human");
     const json nets = j.value("networks", json::array());
-    if (!nets.is_array()) throw HumanError("sim.human.networks", "expected a list of models");
+    if (!nets.is_array()) throw InputError("sim.human.networks", "expected a list of models");
     for (std::size_t i = 0; i < nets.size(); ++i) {
       auto net = network_from_model(nets[i]);
       if (!net) {
-        throw HumanError("sim.human.networks[" + std::to_string(i) + "]", net.error().message);
+        throw InputError("sim.human.networks[" + std::to_string(i) + "]", net.error().message);
       }
       m.networks.push_back(std::move(*net));
     }
     const json choices = j.value("choices", json::array());
-    if (!choices.is_array()) throw HumanError("sim.human.choices", "expected a list");
+    if (!choices.is_array()) throw InputError("sim.human.choices", "expected a list");
     for (std::size_t i = 0; i < choices.size(); ++i) {
       m.choices.push_back(
           choice_from_json(choices[i], "sim.human.choices[" + std::to_string(i) + "]"));

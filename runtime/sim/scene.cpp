@@ -10,6 +10,7 @@
 #include "runtime/executor/file_io.hpp"
 
 #include "runtime/kinematics/robot.hpp"
+#include "runtime/sim/input_error.hpp"
 
 namespace coplan::sim {
 
@@ -17,40 +18,35 @@ using nlohmann::json;
 
 namespace {
 
-struct SceneError : std::runtime_error {
-  SceneError(const std::string& where, const std::string& what)
-      : std::runtime_error(where + ": " + what) {}
-};
-
 const json& need(const json& j, const char* key, const std::string& at) {
   if (!j.is_object() || !j.contains(key))
-    throw SceneError(at, std::string("missing '") + key + "'");
+    throw InputError(at, std::string("missing '") + key + "'");
   return j[key];
 }
 
 double number(const json& j, const char* key, const std::string& at, double fallback) {
   if (!j.contains(key)) return fallback;
-  if (!j[key].is_number()) throw SceneError(at + "." + key, "expected a number");
+  if (!j[key].is_number()) throw InputError(at + "." + key, "expected a number");
   return j[key].get<double>();
 }
 
 double non_negative(const json& j, const char* key, const std::string& at, double fallback) {
   double v = number(j, key, at, fallback);
-  if (v < 0) throw SceneError(at + "." + key, "expected a number >= 0");
+  if (v < 0) throw InputError(at + "." + key, "expected a number >= 0");
   return v;
 }
 
 std::string text(const json& j, const char* key, const std::string& at) {
   const json& v = need(j, key, at);
-  if (!v.is_string()) throw SceneError(at + "." + key, "expected a string");
+  if (!v.is_string()) throw InputError(at + "." + key, "expected a string");
   return v.get<std::string>();
 }
 
 Eigen::Vector3d vec3(const json& j, const std::string& at) {
-  if (!j.is_array() || j.size() != 3) throw SceneError(at, "expected [x, y, z]");
+  if (!j.is_array() || j.size() != 3) throw InputError(at, "expected [x, y, z]");
   Eigen::Vector3d v;
   for (int i = 0; i < 3; ++i) {
-    if (!j[i].is_number()) throw SceneError(at, "expected [x, y, z]");
+    if (!j[i].is_number()) throw InputError(at, "expected [x, y, z]");
     v[i] = j[i].get<double>();
   }
   return v;
@@ -67,13 +63,13 @@ GripperSpec read_gripper(const json& j, const std::string& at) {
   GripperSpec g;
   std::string type = text(j, "type", at);
   if (type != "electric" && type != "vacuum") {
-    throw SceneError(at + ".type", "expected \"electric\" or \"vacuum\", got \"" + type + "\"");
+    throw InputError(at + ".type", "expected \"electric\" or \"vacuum\", got \"" + type + "\"");
   }
   g.type = type == "vacuum" ? GripperType::vacuum : GripperType::electric;
   g.close_time = non_negative(j, "close_time", at, g.close_time);
   g.open_time = non_negative(j, "open_time", at, g.open_time);
   g.miss_probability = non_negative(j, "miss_probability", at, 0);
-  if (g.miss_probability > 1) throw SceneError(at + ".miss_probability", "expected 0..1");
+  if (g.miss_probability > 1) throw InputError(at + ".miss_probability", "expected 0..1");
   return g;
 }
 
@@ -82,12 +78,12 @@ ArmSpec read_arm(const json& j, const std::string& at) {
   a.agent = text(j, "agent", at);
   a.side = text(j, "side", at);
   if (!kinematics::parse_side(a.side)) {
-    throw SceneError(at + ".side", "expected \"left\" or \"right\", got \"" + a.side + "\"");
+    throw InputError(at + ".side", "expected \"left\" or \"right\", got \"" + a.side + "\"");
   }
   a.gripper = read_gripper(need(j, "gripper", at), at + ".gripper");
   if (j.contains("home")) {
     if (!j["home"].is_array() || j["home"].size() != 7) {
-      throw SceneError(at + ".home", "expected 7 joint positions");
+      throw InputError(at + ".home", "expected 7 joint positions");
     }
     for (const json& q : j["home"]) a.home.push_back(q.get<double>());
   }
@@ -98,10 +94,10 @@ PartSpec read_part(const json& j, const std::string& at) {
   PartSpec p;
   p.id = text(j, "id", at);
   const json& marker = need(j, "marker", at);
-  if (!marker.is_number_integer()) throw SceneError(at + ".marker", "expected an integer");
+  if (!marker.is_number_integer()) throw InputError(at + ".marker", "expected an integer");
   p.marker = marker.get<int>();
   const json& slots = need(j, "slots", at);
-  if (!slots.is_object() || slots.empty()) throw SceneError(at + ".slots", "expected an object");
+  if (!slots.is_object() || slots.empty()) throw InputError(at + ".slots", "expected an object");
   for (auto& [place, v] : slots.items()) p.slots[place] = vec3(v, at + ".slots." + place);
   return p;
 }
@@ -114,12 +110,12 @@ HumanSpec read_human(const json& j, const std::string& at) {
   h.pull_delay = non_negative(j, "pull_delay", at, h.pull_delay);
   h.notice_delay = non_negative(j, "notice_delay", at, h.notice_delay);
   h.time_noise = non_negative(j, "time_noise", at, h.time_noise);
-  if (h.time_noise >= 1) throw SceneError(at + ".time_noise", "expected a fraction below 1");
+  if (h.time_noise >= 1) throw InputError(at + ".time_noise", "expected a fraction below 1");
   if (j.contains("model")) h.model = text(j, "model", at);
   if (j.contains("times")) {
     for (auto& [name, v] : j["times"].items()) {
       if (!v.is_number() || v.get<double>() < 0) {
-        throw SceneError(at + ".times." + name, "expected a number >= 0");
+        throw InputError(at + ".times." + name, "expected a number >= 0");
       }
       h.times[name] = v.get<double>();
     }
@@ -130,7 +126,7 @@ HumanSpec read_human(const json& j, const std::string& at) {
 template <typename T, typename Read>
 std::vector<T> read_list(const json& j, const char* key, Read read) {
   const json& a = need(j, key, "scene");
-  if (!a.is_array() || a.empty()) throw SceneError(key, "expected a non-empty list");
+  if (!a.is_array() || a.empty()) throw InputError(key, "expected a non-empty list");
   std::vector<T> out;
   for (std::size_t i = 0; i < a.size(); ++i) {
     out.push_back(read(a[i], std::string(key) + "[" + std::to_string(i) + "]"));
@@ -143,23 +139,23 @@ void check_unique(const Scene& s) {
   std::set<int> markers;
   for (std::size_t i = 0; i < s.parts.size(); ++i) {
     std::string at = "parts[" + std::to_string(i) + "]";
-    if (!ids.insert(s.parts[i].id).second) throw SceneError(at + ".id", "duplicate part id");
+    if (!ids.insert(s.parts[i].id).second) throw InputError(at + ".id", "duplicate part id");
     if (!markers.insert(s.parts[i].marker).second)
-      throw SceneError(at + ".marker", "duplicate marker");
+      throw InputError(at + ".marker", "duplicate marker");
   }
   for (std::size_t i = 0; i < s.arms.size(); ++i) {
     if (!agents.insert(s.arms[i].agent).second) {
-      throw SceneError("arms[" + std::to_string(i) + "].agent", "duplicate arm agent");
+      throw InputError("arms[" + std::to_string(i) + "].agent", "duplicate arm agent");
     }
   }
 }
 
 Scene read_scene(const json& j) {
-  if (!j.is_object()) throw SceneError("scene", "expected an object");
+  if (!j.is_object()) throw InputError("scene", "expected an object");
   Scene s;
   if (j.contains("robot")) s.robot = text(j, "robot", "scene");
   s.speed_ratio = number(j, "speed_ratio", "scene", s.speed_ratio);
-  if (s.speed_ratio <= 0 || s.speed_ratio > 1) throw SceneError("speed_ratio", "expected (0, 1]");
+  if (s.speed_ratio <= 0 || s.speed_ratio > 1) throw InputError("speed_ratio", "expected (0, 1]");
   s.approach_height = non_negative(j, "approach_height", "scene", s.approach_height);
   s.grasp_height = non_negative(j, "grasp_height", "scene", s.grasp_height);
   s.variant_offset = non_negative(j, "variant_offset", "scene", s.variant_offset);
