@@ -1,21 +1,43 @@
 #include "compiler/diagnostics/source.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace coplan {
 
 std::vector<uint32_t> compute_line_starts(std::string_view text) {
   std::vector<uint32_t> starts{0};
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '\n') starts.push_back(static_cast<uint32_t>(i + 1));
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  for (const char* p = begin; p < end;) {
+    const auto* nl =
+        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    if (!nl) break;
+    p = nl + 1;
+    starts.push_back(static_cast<uint32_t>(p - begin));
   }
   return starts;
 }
+
+namespace {
+
+// Whether the eight bytes at `s` are all ASCII.
+bool ascii8(const unsigned char* s) {
+  uint64_t word;
+  std::memcpy(&word, s, sizeof word);
+  return (word & 0x8080808080808080ull) == 0;
+}
+
+}  // namespace
 
 std::optional<std::size_t> find_invalid_utf8(std::string_view text) {
   const auto* s = reinterpret_cast<const unsigned char*>(text.data());
   std::size_t n = text.size();
   for (std::size_t i = 0; i < n;) {
+    if (i + 8 <= n && ascii8(s + i)) {
+      i += 8;
+      continue;
+    }
     unsigned char c = s[i];
     if (c < 0x80) {
       ++i;

@@ -1,7 +1,9 @@
 #include "compiler/parser/parser.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <charconv>
 #include <cstdlib>
 #include <optional>
 #include <stdexcept>
@@ -75,7 +77,6 @@ struct Tree {
   std::vector<Node> nodes;
   std::vector<uint32_t> kids;  // child node indices, each node's children contiguous
   std::vector<Open> open;      // selected rules being matched
-  std::vector<uint32_t> scratch;
 
   void clear() {
     nodes.clear();
@@ -90,29 +91,34 @@ struct Tree {
 
   template <typename Input>
   void start(const Input& in) {
-    open.push_back(
-        {at(in), static_cast<uint32_t>(nodes.size()), static_cast<uint32_t>(kids.size())});
+    // Built in place: a temporary copied in would be written field by field and read back
+    // whole, which stalls the store-to-load forwarding on every rule tried.
+    open.emplace_back(at(in), static_cast<uint32_t>(nodes.size()),
+                      static_cast<uint32_t>(kids.size()));
   }
 
   void failure() {
     const Open& o = open.back();
-    nodes.resize(o.nodes);
-    kids.resize(o.kids);
+    nodes.erase(nodes.begin() + o.nodes, nodes.end());
+    kids.erase(kids.begin() + o.kids, kids.end());
     open.pop_back();
   }
 
-  // The nodes made since the rule started are the roots of its children's subtrees.
+  // The nodes made since the rule started are the roots of its children's subtrees; walking
+  // back from the last one over subtree starts finds them, last first.
   template <typename Rule, typename Input>
   void success(const Input& in) {
     const Open o = open.back();
     open.pop_back();
-    scratch.clear();
+    uint32_t count = 0;
     for (auto j = static_cast<uint32_t>(nodes.size()); j > o.nodes; j = nodes[j - 1].subtree)
-      scratch.push_back(j - 1);
+      ++count;
     auto first = static_cast<uint32_t>(kids.size());
-    kids.insert(kids.end(), scratch.rbegin(), scratch.rend());
-    nodes.push_back({this, &rule_tag<Rule>, o.begin, at(in), first,
-                     static_cast<uint32_t>(scratch.size()), o.nodes});
+    kids.resize(first + count);
+    uint32_t k = first + count;
+    for (auto j = static_cast<uint32_t>(nodes.size()); j > o.nodes; j = nodes[j - 1].subtree)
+      kids[--k] = j - 1;
+    nodes.emplace_back(this, &rule_tag<Rule>, o.begin, at(in), first, count, o.nodes);
   }
 };
 
@@ -300,7 +306,7 @@ class Builder {
   ast::NumberClause number(const Node& n) const {
     ast::NumberClause c;
     c.text = std::string(n.string_view());
-    c.value = std::strtod(c.text.c_str(), nullptr);
+    c.value = number_value(n.string_view());
     c.range = range(n);
     return c;
   }
@@ -459,7 +465,7 @@ class Builder {
       row.values.reserve(values.size());
       row.value_ranges.reserve(values.size());
       for (const auto& v : values) {
-        row.values.push_back(std::strtod(std::string(v->string_view()).c_str(), nullptr));
+        row.values.push_back(number_value(v->string_view()));
         row.value_ranges.push_back(range(*v));
       }
     }
@@ -603,6 +609,16 @@ class Builder {
     return problem_decl(n);
   }
 
+  // The grammar's number literals are what from_chars reads: an optional minus sign, digits, an
+  // optional fraction and exponent. Out of range, strtod gives what C does (infinity or zero).
+  static double number_value(std::string_view text) {
+    double value = 0;
+    auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error == std::errc::result_out_of_range)
+      value = std::strtod(std::string(text).c_str(), nullptr);
+    return value;
+  }
+
   static std::string unescape(std::string_view s) {
     std::string out;
     for (std::size_t i = 0; i < s.size(); ++i) {
@@ -727,59 +743,69 @@ std::string doc_before(std::string_view text, const std::vector<Comment>& commen
 
 }  // namespace
 
-std::vector<Comment> scan_comments(std::string_view text) {
-  std::vector<Comment> out;
-  for (std::size_t i = 0; i < text.size();) {
-    char c = text[i];
-    if (c == '"') {
-      ++i;
-      while (i < text.size() && text[i] != '"' && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
-      ++i;
-    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
-      std::size_t end = text.find('\n', i);
-      end = end == std::string_view::npos ? text.size() : end;
-      out.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end),
-                     text.compare(i, 3, "///") == 0, false});
-      i = end;
-    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '*') {
-      std::size_t end = text.find("*/", i + 2);
-      end = end == std::string_view::npos ? text.size() : end + 2;
-      out.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end), false, true});
-      i = end;
-    } else {
-      ++i;
-    }
-  }
-  return out;
-}
-
 namespace {
 
 constexpr int kMaxNesting = 256;
 
-// The offset where brackets first nest deeper than kMaxNesting (outside comments and strings),
-// if they do: the recursive-descent parser must not run out of stack on such input.
-std::optional<std::size_t> too_deep(std::string_view text) {
+// The bytes the lexical scan stops at; all others it skips in a tight loop.
+constexpr auto kScanStops = [] {
+  std::array<bool, 256> stops{};
+  for (unsigned char c : std::string_view("\"/(){}")) stops[c] = true;
+  return stops;
+}();
+
+struct SourceScan {
+  std::vector<Comment> comments;
+  // The offset where brackets first nest deeper than kMaxNesting (outside comments and strings),
+  // if they do: the recursive-descent parser must not run out of stack on such input.
+  std::optional<std::size_t> too_deep;
+};
+
+// One pass over the text that knows strings and comments: it finds the comments and checks how
+// deep brackets nest.
+SourceScan scan_source(std::string_view text) {
+  SourceScan scan;
   int depth = 0;
-  for (std::size_t i = 0; i < text.size(); ++i) {
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    while (i < n && !kScanStops[static_cast<unsigned char>(text[i])]) ++i;
+    if (i == n) break;
     char c = text[i];
-    if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
-      while (i < text.size() && text[i] != '\n') ++i;
-    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '*') {
-      auto end = text.find("*/", i + 2);
-      i = end == std::string_view::npos ? text.size() : end + 1;
-    } else if (c == '"') {
-      while (++i < text.size() && text[i] != '"' && text[i] != '\n') i += text[i] == '\\';
-    } else if (c == '(' || c == '{') {
-      if (++depth > kMaxNesting) return i;
-    } else if ((c == ')' || c == '}') && depth > 0) {
-      --depth;
+    if (c == '"') {
+      ++i;
+      while (i < n && text[i] != '"' && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
+      ++i;
+    } else if (c == '/' && i + 1 < n && text[i + 1] == '/') {
+      std::size_t end = text.find('\n', i);
+      end = end == std::string_view::npos ? n : end;
+      scan.comments.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end),
+                               text.compare(i, 3, "///") == 0, false});
+      i = end;
+    } else if (c == '/' && i + 1 < n && text[i + 1] == '*') {
+      std::size_t end = text.find("*/", i + 2);
+      end = end == std::string_view::npos ? n : end + 2;
+      scan.comments.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end), false, true});
+      i = end;
+    } else {
+      if (c == '(' || c == '{') {
+        if (++depth > kMaxNesting) {
+          scan.too_deep = i;
+          return scan;
+        }
+      } else if ((c == ')' || c == '}') && depth > 0) {
+        --depth;
+      }
+      ++i;
     }
   }
-  return std::nullopt;
+  return scan;
 }
 
 }  // namespace
+
+std::vector<Comment> scan_comments(std::string_view text) {
+  return scan_source(text).comments;
+}
 
 ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink& sink) {
   const SourceFile& f = sm.file(file);
@@ -792,21 +818,21 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   Builder builder(file);
   Tree tree;
   tree.text = text.data();
-  if (auto deep = too_deep(text)) {
-    auto at = static_cast<uint32_t>(*deep);
+  SourceScan scan = scan_source(text);
+  if (scan.too_deep) {
+    auto at = static_cast<uint32_t>(*scan.too_deep);
     sink.report("E0001", {file, at, at + 1},
                 "brackets nest deeper than " + std::to_string(kMaxNesting) + " levels here")
         .note("split the expression or the block into smaller pieces");
     return module;
   }
-  std::vector<Comment> comments = scan_comments(text);
+  const std::vector<Comment>& comments = scan.comments;
   std::size_t next_comment = 0;
   std::size_t offset = 0;
   while (offset < text.size()) {
-    SourceLocation loc = sm.location(file, static_cast<uint32_t>(offset));
-    // Lines and columns are counted only when an error needs its position.
-    pegtl::memory_input<pegtl::tracking_mode::lazy> in(
-        text.data() + offset, text.data() + text.size(), "", offset, loc.line, loc.column);
+    // Errors are placed by byte offset; the source manager turns that into line and column.
+    pegtl::memory_input<pegtl::tracking_mode::lazy> in(text.data() + offset,
+                                                       text.data() + text.size(), "", offset, 1, 1);
     try {
       pegtl::parse<g::skip>(in);
       if (in.empty()) break;

@@ -4,6 +4,8 @@
 
 #include <tao/pegtl.hpp>
 
+#include "grammar/coplan/terminals.hpp"
+
 namespace coplan::grammar {
 
 namespace pegtl = tao::pegtl;
@@ -24,14 +26,13 @@ using pegtl::seq;
 using pegtl::sor;
 using pegtl::space;
 using pegtl::star;
-using pegtl::string;
 using pegtl::until;
 
 // ---- Lexical structure -------------------------------------------------------------------------
 
-struct line_comment : seq<string<'/', '/'>, until<eolf>> {};
-struct block_comment_end : until<string<'*', '/'>> {};
-struct block_comment : if_must<string<'/', '*'>, block_comment_end> {};
+struct line_comment : seq<chars<'/', '/'>, until<eolf>> {};
+struct block_comment_end : until<chars<'*', '/'>> {};
+struct block_comment : if_must<chars<'/', '*'>, block_comment_end> {};
 struct comment : sor<line_comment, block_comment> {};
 struct skip : star<sor<plus<space>, comment>> {};
 
@@ -40,7 +41,7 @@ struct ident_first : sor<alpha, one<'_'>, non_ascii> {};
 struct ident_other : sor<alnum, one<'_'>, non_ascii> {};
 
 template <typename Word>
-struct word : seq<Word, not_at<ident_other>> {};
+struct word : seq<inline_text<Word>, not_at<ident_other>> {};
 
 // Reserved words: they cannot be names because formulas and effects are built from them.
 struct reserved : sor<word<TAO_PEGTL_STRING("not")>, word<TAO_PEGTL_STRING("and")>,
@@ -78,8 +79,8 @@ struct rparen : sym<')'> {};
 struct lbrace : sym<'{'> {};
 struct rbrace : sym<'}'> {};
 struct assign : token<seq<one<'='>, not_at<one<'='>>>> {};
-struct eq_op : token<string<'=', '='>> {};
-struct ne_op : token<string<'!', '='>> {};
+struct eq_op : token<chars<'=', '='>> {};
+struct ne_op : token<chars<'!', '='>> {};
 
 #define COPLAN_KEYWORD(id, text) \
   struct kw_##id : kw<TAO_PEGTL_STRING(text)> {}
