@@ -77,11 +77,13 @@ struct Tree {
   std::vector<Node> nodes;
   std::vector<uint32_t> kids;  // child node indices, each node's children contiguous
   std::vector<Open> open;      // selected rules being matched
+  int depth = 0;               // nesting rules being matched
 
   void clear() {
     nodes.clear();
     kids.clear();
     open.clear();
+    depth = 0;
   }
 
   template <typename Input>
@@ -164,19 +166,43 @@ Children Node::children() const {
   return {*tree, first_kid, kid_count};
 }
 
-// The grammar's control (its error messages) plus the hooks that build the tree.
+// How deeply terms, formulas, effects and steps may nest. The parser, the AST builder and sema
+// all recurse on this nesting, so deeper input would exhaust the stack long before anyone wrote
+// it by hand.
+constexpr int kMaxNesting = 256;
+
+// Every recursion of the grammar passes through one of these rules.
+template <typename Rule>
+inline constexpr bool nests = one_of<Rule, g::term, g::unary_formula, g::effect, g::step>;
+
+// Raised where the nesting limit is passed; reported like a syntax error, with advice.
+struct NestingError : pegtl::parse_error {
+  using pegtl::parse_error::parse_error;
+};
+
+// The grammar's control (its error messages) plus the hooks that build the tree and bound the
+// nesting.
 template <typename Rule>
 struct build_control : g::control<Rule> {
   template <typename Input>
   static void start(const Input& in, Tree& tree) {
+    if constexpr (nests<Rule>) {
+      if (++tree.depth > kMaxNesting) {
+        throw NestingError("terms, formulas, effects or blocks nest deeper than " +
+                               std::to_string(kMaxNesting) + " levels here",
+                           in);
+      }
+    }
     if constexpr (selected<Rule>) tree.start(in);
   }
   template <typename Input>
   static void success(const Input& in, Tree& tree) {
+    if constexpr (nests<Rule>) --tree.depth;
     if constexpr (selected<Rule>) tree.template success<Rule>(in);
   }
   template <typename Input>
   static void failure(const Input&, Tree& tree) {
+    if constexpr (nests<Rule>) --tree.depth;
     if constexpr (selected<Rule>) tree.failure();
   }
 };
@@ -743,68 +769,38 @@ std::string doc_before(std::string_view text, const std::vector<Comment>& commen
 
 }  // namespace
 
-namespace {
-
-constexpr int kMaxNesting = 256;
-
-// The bytes the lexical scan stops at; all others it skips in a tight loop.
-constexpr auto kScanStops = [] {
-  std::array<bool, 256> stops{};
-  for (unsigned char c : std::string_view("\"/(){}")) stops[c] = true;
-  return stops;
-}();
-
-struct SourceScan {
-  std::vector<Comment> comments;
-  // The offset where brackets first nest deeper than kMaxNesting (outside comments and strings),
-  // if they do: the recursive-descent parser must not run out of stack on such input.
-  std::optional<std::size_t> too_deep;
-};
-
-// One pass over the text that knows strings and comments: it finds the comments and checks how
-// deep brackets nest.
-SourceScan scan_source(std::string_view text) {
-  SourceScan scan;
-  int depth = 0;
+std::vector<Comment> scan_comments(std::string_view text) {
+  // The bytes that can open a string or a comment; all others are skipped in a tight loop.
+  static constexpr auto stops = [] {
+    std::array<bool, 256> t{};
+    t[static_cast<unsigned char>('"')] = t[static_cast<unsigned char>('/')] = true;
+    return t;
+  }();
+  std::vector<Comment> out;
   const std::size_t n = text.size();
   for (std::size_t i = 0; i < n;) {
-    while (i < n && !kScanStops[static_cast<unsigned char>(text[i])]) ++i;
+    while (i < n && !stops[static_cast<unsigned char>(text[i])]) ++i;
     if (i == n) break;
-    char c = text[i];
-    if (c == '"') {
+    if (text[i] == '"') {
       ++i;
       while (i < n && text[i] != '"' && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
       ++i;
-    } else if (c == '/' && i + 1 < n && text[i + 1] == '/') {
+    } else if (i + 1 < n && text[i + 1] == '/') {
       std::size_t end = text.find('\n', i);
       end = end == std::string_view::npos ? n : end;
-      scan.comments.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end),
-                               text.compare(i, 3, "///") == 0, false});
+      out.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end),
+                     text.compare(i, 3, "///") == 0, false});
       i = end;
-    } else if (c == '/' && i + 1 < n && text[i + 1] == '*') {
+    } else if (i + 1 < n && text[i + 1] == '*') {
       std::size_t end = text.find("*/", i + 2);
       end = end == std::string_view::npos ? n : end + 2;
-      scan.comments.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end), false, true});
+      out.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(end), false, true});
       i = end;
     } else {
-      if (c == '(' || c == '{') {
-        if (++depth > kMaxNesting) {
-          scan.too_deep = i;
-          return scan;
-        }
-      } else if ((c == ')' || c == '}') && depth > 0) {
-        --depth;
-      }
       ++i;
     }
   }
-  return scan;
-}
-
-}  // namespace
-
-std::vector<Comment> scan_comments(std::string_view text) {
-  return scan_source(text).comments;
+  return out;
 }
 
 ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink& sink) {
@@ -818,15 +814,7 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
   Builder builder(file);
   Tree tree;
   tree.text = text.data();
-  SourceScan scan = scan_source(text);
-  if (scan.too_deep) {
-    auto at = static_cast<uint32_t>(*scan.too_deep);
-    sink.report("E0001", {file, at, at + 1},
-                "brackets nest deeper than " + std::to_string(kMaxNesting) + " levels here")
-        .note("split the expression or the block into smaller pieces");
-    return module;
-  }
-  const std::vector<Comment>& comments = scan.comments;
+  const std::vector<Comment> comments = scan_comments(text);
   std::size_t next_comment = 0;
   std::size_t offset = 0;
   while (offset < text.size()) {
@@ -857,8 +845,11 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
       }
       SourceRange r{file, static_cast<uint32_t>(at), static_cast<uint32_t>(at)};
       std::string message(e.message());
-      if (message.rfind("unterminated", 0) != 0) message += ", found " + found_at(text, at);
-      sink.report("E0001", r, message);
+      const bool too_deep = dynamic_cast<const NestingError*>(&e) != nullptr;
+      if (message.rfind("unterminated", 0) != 0 && !too_deep)
+        message += ", found " + found_at(text, at);
+      auto& reported = sink.report("E0001", r, message);
+      if (too_deep) reported.note("split the expression or the block into smaller pieces");
       std::size_t decl_start = offset;
       while (decl_start < text.size() && std::isspace(static_cast<unsigned char>(text[decl_start])))
         ++decl_start;

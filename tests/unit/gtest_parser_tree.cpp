@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "bench/task_generator.hpp"
 #include "compiler/parser/parser.hpp"
@@ -94,6 +95,58 @@ TEST(ParserTree, GeneratedFileParsesWithoutDiagnostics) {
   EXPECT_EQ(m.decls[1].doc, "");
   const auto& pred = m.decls[4];
   EXPECT_EQ(pred.doc, "Unit 0 is finished for this part.");
+}
+
+std::string repeat(std::string_view piece, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += piece;
+  return out;
+}
+
+// Each kind of nesting the grammar allows: parentheses, `not`, quantifiers, nested terms, `when`
+// effects and blocks. `depth` levels of it inside one declaration.
+std::vector<std::string> nested_declarations(int depth) {
+  return {
+      "operator o(a: Arm) by a {\n  pre " + repeat("(", depth) + "p(a)" + repeat(")", depth) +
+          ";\n}\n",
+      "operator o(a: Arm) by a {\n  pre " + repeat("not ", depth) + "p(a);\n}\n",
+      "operator o(a: Arm) by a {\n  pre " + repeat("forall (x: Part) ", depth) + "p(a);\n}\n",
+      "operator o(a: Arm) by a {\n  pre p(" + repeat("f(", depth) + "a" + repeat(")", depth) +
+          ");\n}\n",
+      "operator o(a: Arm) by a {\n  effect {\n" + repeat("when p(a) {\n", depth) + "q(a);\n" +
+          repeat("}\n", depth) + "  }\n}\n",
+      "method m for t() {\n  do {\n" + repeat("parallel {\n", depth) + "u();\n" +
+          repeat("}\n", depth) + "  }\n}\n",
+  };
+}
+
+TEST(ParserTree, NestingWithinTheLimitParses) {
+  for (const std::string& decl : nested_declarations(100)) {
+    SourceManager sm;
+    DiagnosticSink sink;
+    ast::Module m = parse_text(decl, sink, sm);
+    EXPECT_TRUE(sink.diagnostics().empty()) << decl.substr(0, 60);
+    EXPECT_EQ(m.decls.size(), 1u);
+  }
+}
+
+TEST(ParserTree, NestingPastTheLimitIsAnErrorNotACrash) {
+  // A hundred thousand levels would exhaust the stack of a recursive-descent parser; the limit
+  // stops it with a syntax error, and the declaration after the deep one still parses.
+  for (const std::string& decl : nested_declarations(100000)) {
+    SourceManager sm;
+    DiagnosticSink sink;
+    ast::Module m = parse_text(decl + "predicate after(p: Part);\n", sink, sm);
+    ASSERT_EQ(sink.diagnostics().size(), 1u) << decl.substr(0, 60);
+    const Diagnostic& d = sink.diagnostics()[0];
+    EXPECT_EQ(d.code, "E0001");
+    EXPECT_NE(d.message.find("nest deeper than 256 levels"), std::string::npos) << d.message;
+    ASSERT_EQ(d.notes.size(), 1u);
+    EXPECT_NE(d.notes[0].message.find("split"), std::string::npos);
+    EXPECT_GT(d.range.begin, 20u);  // inside the deep declaration, not at its start
+    ASSERT_EQ(m.decls.size(), 1u);
+    EXPECT_TRUE(std::holds_alternative<ast::PredicateDecl>(m.decls[0].node));
+  }
 }
 
 }  // namespace
