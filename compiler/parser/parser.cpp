@@ -112,14 +112,11 @@ struct Tree {
   void success(const Input& in) {
     const Open o = open.back();
     open.pop_back();
-    uint32_t count = 0;
-    for (auto j = static_cast<uint32_t>(nodes.size()); j > o.nodes; j = nodes[j - 1].subtree)
-      ++count;
     auto first = static_cast<uint32_t>(kids.size());
-    kids.resize(first + count);
-    uint32_t k = first + count;
     for (auto j = static_cast<uint32_t>(nodes.size()); j > o.nodes; j = nodes[j - 1].subtree)
-      kids[--k] = j - 1;
+      kids.push_back(j - 1);
+    std::reverse(kids.begin() + first, kids.end());
+    auto count = static_cast<uint32_t>(kids.size()) - first;
     nodes.emplace_back(this, &rule_tag<Rule>, o.begin, at(in), first, count, o.nodes);
   }
 };
@@ -770,17 +767,16 @@ std::string doc_before(std::string_view text, const std::vector<Comment>& commen
 }  // namespace
 
 std::vector<Comment> scan_comments(std::string_view text) {
-  // The bytes that can open a string or a comment; all others are skipped in a tight loop.
-  static constexpr auto stops = [] {
-    std::array<bool, 256> t{};
-    t[static_cast<unsigned char>('"')] = t[static_cast<unsigned char>('/')] = true;
-    return t;
-  }();
   std::vector<Comment> out;
   const std::size_t n = text.size();
+  // Only '"' and '/' can open a string or a comment: find each with memchr, which is fast
+  // over the long stretches between them.
+  std::size_t next_quote = text.find('"'), next_slash = text.find('/');
   for (std::size_t i = 0; i < n;) {
-    while (i < n && !stops[static_cast<unsigned char>(text[i])]) ++i;
-    if (i == n) break;
+    if (next_quote < i) next_quote = text.find('"', i);
+    if (next_slash < i) next_slash = text.find('/', i);
+    i = std::min(next_quote, next_slash);
+    if (i >= n) break;
     if (text[i] == '"') {
       ++i;
       while (i < n && text[i] != '"' && text[i] != '\n') i += text[i] == '\\' ? 2 : 1;
@@ -822,7 +818,7 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
     pegtl::memory_input<pegtl::tracking_mode::lazy> in(text.data() + offset,
                                                        text.data() + text.size(), "", offset, 1, 1);
     try {
-      pegtl::parse<g::skip>(in);
+      pegtl::parse<g::skip, pegtl::nothing, g::control>(in);
       if (in.empty()) break;
       auto decl_begin = static_cast<std::size_t>(in.current() - text.data());
       tree.clear();

@@ -34,7 +34,7 @@ struct line_comment : seq<chars<'/', '/'>, until<eolf>> {};
 struct block_comment_end : until<chars<'*', '/'>> {};
 struct block_comment : if_must<chars<'/', '*'>, block_comment_end> {};
 struct comment : sor<line_comment, block_comment> {};
-struct skip : star<sor<plus<space>, comment>> {};
+struct skip : fast_skip<block_comment_end, star<sor<plus<space>, comment>>> {};
 
 struct non_ascii : pegtl::utf8::range<0x80, 0x10FFFF> {};
 struct ident_first : sor<alpha, one<'_'>, non_ascii> {};
@@ -48,7 +48,8 @@ struct reserved : sor<word<TAO_PEGTL_STRING("not")>, word<TAO_PEGTL_STRING("and"
                       word<TAO_PEGTL_STRING("or")>, word<TAO_PEGTL_STRING("forall")>,
                       word<TAO_PEGTL_STRING("exists")>, word<TAO_PEGTL_STRING("true")>,
                       word<TAO_PEGTL_STRING("false")>, word<TAO_PEGTL_STRING("when")>> {};
-struct identifier : seq<not_at<reserved>, ident_first, star<ident_other>> {};
+struct identifier
+    : fast_identifier<reserved, seq<not_at<reserved>, ident_first, star<ident_other>>> {};
 
 struct exponent : seq<one<'e', 'E'>, opt<one<'+', '-'>>, plus<digit>> {};
 struct number_literal : seq<opt<one<'-'>>, plus<digit>, opt<one<'.'>, plus<digit>>, opt<exponent>> {
