@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -80,9 +81,46 @@ class HeapOptional {
   Owned<T> p_;
 };
 
+// The text of a name: a view of the source file it was parsed from (kept by the program's
+// SourceManager for as long as the program), or of a process-wide copy for names made in code.
+// It reads as a std::string_view and converts to std::string, and `+` joins it with strings, so
+// that messages are written as they are with strings.
+class NameText : public std::string_view {
+ public:
+  NameText() = default;
+  std::string str() const { return std::string(*this); }
+  operator std::string() const { return str(); }
+
+ private:
+  friend struct Name;
+  explicit NameText(std::string_view text) : std::string_view(text) {}
+};
+
+std::string operator+(const std::string& a, NameText b);
+std::string operator+(std::string&& a, NameText b);
+std::string operator+(const char* a, NameText b);
+std::string operator+(char a, NameText b);
+std::string operator+(NameText a, const std::string& b);
+std::string operator+(NameText a, const char* b);
+std::string operator+(NameText a, char b);
+std::string operator+(NameText a, NameText b);
+
+// A name as written: its text and where it is. Names are small and trivially copied: the text is
+// never owned by the name.
 struct Name {
-  std::string text;
+  NameText text;
   SourceRange range;
+
+  Name() = default;
+  // A name made in code: its text is copied into a store that lives as long as the process.
+  Name(std::string_view text, SourceRange range = {});
+  // A name parsed from a source file: `text` lies in the file's text, which outlives the AST.
+  static Name in_source(std::string_view text, SourceRange range) {
+    Name n;
+    n.text = NameText(text);
+    n.range = range;
+    return n;
+  }
 };
 
 // A variable, a constant, or a state-variable application such as position(p).

@@ -216,7 +216,7 @@ class Builder {
 
   SourceRange range(const Node& n) const { return {file_, n.begin, n.end}; }
 
-  ast::Name name(const Node& n) const { return {std::string(n.string_view()), range(n)}; }
+  ast::Name name(const Node& n) const { return ast::Name::in_source(n.string_view(), range(n)); }
 
   ast::List<ast::Name> names(const Node& n) const {
     ast::List<ast::Name> out;

@@ -34,7 +34,7 @@ class Analyzer {
 
   // ---- declarations (sema/declarations.cpp)
   void collect();
-  void declare(const std::string& name, SymbolKind kind, int index, uint32_t module,
+  void declare(std::string_view name, SymbolKind kind, int index, uint32_t module,
                SourceRange range);
   void resolve_types();
   void resolve_signatures();

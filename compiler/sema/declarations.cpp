@@ -111,14 +111,14 @@ bool Analyzer::poisoned(std::string_view name) const {
   return std::find(poisoned_.begin(), poisoned_.end(), name) != poisoned_.end();
 }
 
-void Analyzer::declare(const std::string& name, SymbolKind kind, int index, uint32_t module,
+void Analyzer::declare(std::string_view name, SymbolKind kind, int index, uint32_t module,
                        SourceRange range) {
   auto [it, inserted] = m_.symbols.try_emplace(name, Symbol{kind, index, module, range});
   if (inserted) return;
   auto& d =
       sink_.report("E0103", range,
-                   std::string(to_string(kind)) + " '" + name + "' is already declared as a " +
-                       std::string(to_string(it->second.kind)));
+                   std::string(to_string(kind)) + " '" + std::string(name) +
+                       "' is already declared as a " + std::string(to_string(it->second.kind)));
   d.note("previous declaration is here", it->second.range);
 }
 

@@ -110,7 +110,7 @@ TEST(AstArena, HeapOptionalReadsLikeAnOptional) {
   ASSERT_TRUE(o.has_value());
   EXPECT_EQ(o->text, "left_arm");
   ast::HeapOptional<ast::Name> copy = o;
-  o->text = "right_arm";
+  *o = name("right_arm");
   EXPECT_EQ(copy->text, "left_arm");  // a deep copy
   o = std::nullopt;
   EXPECT_FALSE(o);

@@ -66,10 +66,10 @@ TEST(ParserTree, BoxReadsAsItsValueAndCopiesDeeply) {
   EXPECT_EQ(e.condition->kind, ast::Formula::Kind::True);  // empty: a default Formula
   EXPECT_TRUE(e.value->head.text.empty());
   ast::Term t;
-  t.head.text = "v";
+  t.head = ast::Name("v");
   e.value = t;
   ast::Effect copy = e;
-  t.head.text = "w";
+  t.head = ast::Name("w");
   copy.value = t;
   EXPECT_EQ(e.value->head.text, "v");
   EXPECT_EQ(copy.value->head.text, "w");

@@ -395,7 +395,7 @@ class IndexBuilder {
     const sema::Task* task = task_named(x.task);
     for (std::size_t i = 0; i < x.args.size(); ++i) {
       bool typed = task && i < task->decl->params.size();
-      declare_var(x.args[i], typed ? task->decl->params[i].type.text : "",
+      declare_var(x.args[i], typed ? task->decl->params[i].type.text.str() : "",
                   "argument of method " + x.name.text);
     }
     if (x.case_value && task && task->choose_network != sema::kNone) {

@@ -55,7 +55,7 @@ class SymbolBuilder {
                     static_cast<uint32_t>(n.range.begin + n.text.size())};
     full.begin = std::min(full.begin, sel.begin);
     full.end = std::max(sm_.significant_end(full), sel.end);
-    return {{"name", n.text.empty() ? "?" : n.text},
+    return {{"name", n.text.empty() ? "?" : n.text.str()},
             {"detail", std::move(detail)},
             {"kind", kind},
             {"range", range(full)},
@@ -78,7 +78,7 @@ class SymbolBuilder {
     json values = json::array();
     for (const auto& v : x.values) values.push_back(symbol(v, kEnumMember, v.range));
     int kind = x.is_kind ? kInterface : x.is_enum ? kEnum : kClass;
-    return symbol(x.name, kind, r, x.parent ? x.parent->text : "", values);
+    return symbol(x.name, kind, r, x.parent ? x.parent->text.str() : "", values);
   }
 
   json of(const ast::ObjectDecl& x, SourceRange r) const {
@@ -113,7 +113,7 @@ class SymbolBuilder {
     for (const auto& n : x.nodes) {
       json values = json::array();
       for (const auto& v : n.values) values.push_back(symbol(v, kEnumMember, v.range));
-      nodes.push_back(symbol(n.name, kField, n.range, n.type ? n.type->text : "", values));
+      nodes.push_back(symbol(n.name, kField, n.range, n.type ? n.type->text.str() : "", values));
     }
     return symbol(x.name, kNamespace, r, "bn", nodes);
   }
