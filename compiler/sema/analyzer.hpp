@@ -11,7 +11,7 @@ namespace coplan::sema {
 // Variables in scope while checking a formula, an effect or a method body.
 struct Scope {
   struct Var {
-    std::string name;
+    std::string_view name;  // the AST's name, which outlives the analysis
     int type = kNone;
     SourceRange range;
     char* used = nullptr;  // set to 1 when the variable is read
@@ -90,5 +90,6 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 // "a Part", "an Arm".
 std::string with_article(std::string_view noun);
 std::string join(const std::vector<std::string>& items, std::string_view sep = ", ");
+std::string join(const std::vector<ast::NameText>& items, std::string_view sep = ", ");
 
 }  // namespace coplan::sema

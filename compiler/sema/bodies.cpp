@@ -10,7 +10,7 @@ namespace coplan::sema {
 namespace {
 
 std::string type_name(const Model& m, int t) {
-  return t == kNone ? "?" : m.types[t].name;
+  return t == kNone ? "?" : m.types[t].name.str();
 }
 std::string a_type(const Model& m, int t) {
   return with_article(type_name(m, t));
@@ -45,6 +45,7 @@ Scope Analyzer::params_scope(const ast::List<ast::Param>& params, uint32_t modul
   scope.module = module;
   if (parent) scope.problem = parent->problem;
   if (used) used->assign(params.size(), 0);
+  scope.vars.reserve(params.size());
   for (std::size_t i = 0; i < params.size(); ++i) {
     const auto& p = params[i];
     int t = types ? (*types)[i] : resolve_type(p.type, module);
@@ -81,8 +82,8 @@ int Analyzer::object_in_scope(const ast::Name& name, const Scope& scope) {
     for (const auto& v : s->vars) {
       if (edit_distance(v.name, name.text) <= std::max<std::size_t>(1, name.text.size() / 3)) {
         sink_.report("E0102", name.range, "unknown variable or object '" + name.text + "'")
-            .note("did you mean '" + v.name + "'?")
-            .fix(name.range, v.name);
+            .note("did you mean '" + std::string(v.name) + "'?")
+            .fix(name.range, std::string(v.name));
         return kNone;
       }
     }

@@ -56,13 +56,20 @@ std::string with_article(std::string_view noun) {
   return std::string(vowel ? "an " : "a ") + std::string(noun);
 }
 
-std::string join(const std::vector<std::string>& items, std::string_view sep) {
+template <typename Text>
+std::string join_texts(const std::vector<Text>& items, std::string_view sep) {
   std::string out;
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (i) out += sep;
     out += items[i];
   }
   return out;
+}
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  return join_texts(items, sep);
+}
+std::string join(const std::vector<ast::NameText>& items, std::string_view sep) {
+  return join_texts(items, sep);
 }
 
 const Scope::Var* Scope::find(std::string_view name) const {

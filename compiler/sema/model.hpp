@@ -1,6 +1,7 @@
 // The resolved program: every declaration of every loaded module in flat tables, with names
-// resolved to indices. Semantic analysis builds it and reports into the diagnostics sink; the
-// planner, the BN lowering and the language server read it.
+// resolved to indices. Its names are views of the program's source texts, like the AST's: a
+// model lives no longer than the program it was analysed from. Semantic analysis builds it and
+// reports into the diagnostics sink; the planner, the BN lowering and the language server read it.
 #pragma once
 
 #include <string>
@@ -17,7 +18,7 @@ namespace coplan::sema {
 inline constexpr int kNone = -1;
 
 struct Type {
-  std::string name;
+  ast::NameText name;
   int parent = kNone;
   bool is_kind = false;  // objects of a kind are agents
   bool is_enum = false;
@@ -28,7 +29,7 @@ struct Type {
 };
 
 struct Object {
-  std::string name;
+  ast::NameText name;
   int type = kNone;
   uint32_t module = 0;
   SourceRange range;
@@ -37,7 +38,7 @@ struct Object {
 };
 
 struct Predicate {
-  std::string name;
+  ast::NameText name;
   std::vector<int> params;
   int value_type = kNone;  // set for state variables
   uint32_t module = 0;
@@ -71,17 +72,17 @@ struct Method {
 };
 
 struct BnNode {
-  std::string name;
+  ast::NameText name;
   const ast::BnNode* decl = nullptr;
   int type = kNone;  // values are the objects of this type (or kNone: listed values)
-  std::vector<std::string> values;
+  std::vector<ast::NameText> values;
   std::vector<int> parents;
   const ast::CptDecl* cpt = nullptr;
   bool queried = false;
 };
 
 struct Network {
-  std::string name;
+  ast::NameText name;
   const ast::BnDecl* decl = nullptr;
   uint32_t module = 0;
   std::vector<BnNode> nodes;
@@ -92,7 +93,7 @@ struct Network {
 };
 
 struct Domain {
-  std::string name;
+  ast::NameText name;
   uint32_t module = 0;
   SourceRange range;
 };

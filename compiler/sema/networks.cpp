@@ -18,7 +18,8 @@ std::optional<std::size_t> Analyzer::value_index(const BnNode& node, std::string
 
 namespace {
 
-std::string closest(const std::vector<std::string>& options, std::string_view word) {
+template <typename Text>
+std::string closest(const std::vector<Text>& options, std::string_view word) {
   std::string best;
   std::size_t best_d = std::max<std::size_t>(1, word.size() / 3) + 1;
   for (const auto& o : options) {
@@ -30,7 +31,7 @@ std::string closest(const std::vector<std::string>& options, std::string_view wo
 
 // Adds "did you mean" with a fix-it when a node of `net` is close to the unknown `name`.
 void suggest_node(Diagnostic& d, const Network& net, const ast::Name& name) {
-  std::vector<std::string> names;
+  std::vector<ast::NameText> names;
   for (const auto& n : net.nodes) names.push_back(n.name);
   if (auto c = closest(names, name.text); !c.empty()) {
     d.note("did you mean '" + c + "'?").fix(name.range, c);

@@ -402,7 +402,7 @@ bn::Result<bn::Network> lower_network(const sema::Model& model, int index) {
   const sema::Network& sn = model.networks[static_cast<std::size_t>(index)];
   bn::Network net(sn.name);
   for (const auto& n : sn.nodes) {
-    auto id = net.add_node(n.name, n.values);
+    auto id = net.add_node(n.name, std::vector<std::string>(n.values.begin(), n.values.end()));
     if (!id) return id.error();
   }
   for (std::size_t i = 0; i < sn.nodes.size(); ++i) {

@@ -321,7 +321,7 @@ class IndexBuilder {
     int id = add(EntityKind::Node, n.name, sig, doc);
     const sema::BnNode* node = node_named(network_of(&bn), n.name.text);
     std::string values;
-    for (const auto& v : node ? node->values : std::vector<std::string>{}) {
+    for (const auto& v : node ? node->values : std::vector<ast::NameText>{}) {
       values += (values.empty() ? "" : ", ") + v;
     }
     std::string detail = "**values** " + (values.empty() ? "(none)" : values) + "\n\n";
