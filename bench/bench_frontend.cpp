@@ -53,6 +53,30 @@ BENCHMARK(BM_ParseAndCheck)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
+// The same, with the arena's block pool emptied before each run: every run pays for fresh
+// memory, as `coplan check` in a new process does.
+void BM_ParseAndCheckCold(benchmark::State& state) {
+  std::string_view root = COPLAN_SOURCE_DIR;
+  const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
+  coplan::FrontEndOptions options;
+  options.load.stdlib_dir = std::string(root) + "/stdlib";
+  for (auto _ : state) {
+    state.PauseTiming();
+    coplan::ast::Arena::release_pooled();
+    state.ResumeTiming();
+    auto result = coplan::run_front_end_texts({{"generated.task", text}}, options);
+    benchmark::DoNotOptimize(result.model.operators.size());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
+  state.counters["input_MB"] = static_cast<double>(text.size()) / (1 << 20);
+}
+BENCHMARK(BM_ParseAndCheckCold)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
 void BM_ParseOnly(benchmark::State& state) {
   const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
   coplan::SourceManager sm;

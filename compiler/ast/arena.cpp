@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <mutex>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -48,6 +49,12 @@ class BlockPool {
   std::size_t kept() {
     std::lock_guard<std::mutex> lock(mutex_);
     return kept_;
+  }
+  // Every kept block, handed over for unmapping.
+  std::vector<std::pair<void*, std::size_t>> take_all() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    kept_ = 0;
+    return std::exchange(free_, {});
   }
   bool keep(void* p, std::size_t size) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -104,6 +111,12 @@ void Arena::Block::give_back(void* p, std::size_t size) {
 
 std::size_t Arena::bytes_pooled() {
   return pool().kept();
+}
+
+void Arena::release_pooled() {
+#if defined(__linux__) && defined(MAP_POPULATE)
+  for (auto [p, size] : pool().take_all()) munmap(p, size);
+#endif
 }
 
 Arena::~Arena() {

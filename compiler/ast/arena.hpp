@@ -27,6 +27,8 @@ class Arena {
   std::size_t bytes_reserved() const { return reserved_; }
   // Bytes of large blocks released arenas keep for reuse in this process.
   static std::size_t bytes_pooled();
+  // Unmaps the kept blocks: the next parse pays for fresh memory, as a new process does.
+  static void release_pooled();
 
  private:
   struct Block {

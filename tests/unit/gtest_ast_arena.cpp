@@ -71,6 +71,24 @@ TEST(AstArena, LargeBlocksAreReusedByTheNextArena) {
   EXPECT_LE(ast::Arena::bytes_pooled(), pooled + big * sizeof(double));
 }
 
+TEST(AstArena, ReleasingThePoolEmptiesIt) {
+  {
+    ast::Arena arena;
+    ast::ArenaScope scope(&arena);
+    ast::List<double> values(5 * 1024 * 1024 / sizeof(double), 1.0);  // a mapped block
+    EXPECT_EQ(values.back(), 1.0);
+  }
+#if defined(__linux__)
+  EXPECT_GT(ast::Arena::bytes_pooled(), 0u);
+#endif
+  ast::Arena::release_pooled();
+  EXPECT_EQ(ast::Arena::bytes_pooled(), 0u);
+  ast::Arena arena;  // and arenas still work after it
+  ast::ArenaScope scope(&arena);
+  ast::List<double> values(3 * 1024 * 1024 / sizeof(double), 2.0);
+  EXPECT_EQ(values[12345], 2.0);
+}
+
 TEST(AstArena, CopiesOutliveTheModuleTheyWereMadeFrom) {
   SourceManager sm;
   DiagnosticSink sink;
