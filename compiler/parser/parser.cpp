@@ -5,6 +5,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -47,6 +48,50 @@ inline constexpr char rule_tag = 0;
 
 struct Tree;
 
+// A growable array of trivially copyable records for the parse tree: a push is a store and an
+// increment unless the array is full. std::vector's push_back is too large to inline in the
+// grammar's hooks, which run for every rule tried.
+template <typename T>
+class Stack {
+  static_assert(std::is_trivially_copyable_v<T>);
+
+ public:
+  Stack() = default;
+  Stack(const Stack&) = delete;
+  Stack& operator=(const Stack&) = delete;
+
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  void clear() { size_ = 0; }
+  void truncate(std::size_t n) { size_ = n; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+  T& back() { return data_[size_ - 1]; }
+  const T& back() const { return data_[size_ - 1]; }
+  void pop_back() { --size_; }
+  T* begin() { return data_.get(); }
+  T* end() { return data_.get() + size_; }
+
+  template <typename... Args>
+  void push(Args... args) {
+    if (size_ == capacity_) grow();
+    data_[size_++] = T{args...};
+  }
+
+ private:
+  [[gnu::noinline]] void grow() {
+    std::size_t capacity = capacity_ ? capacity_ * 2 : 256;
+    auto data = std::make_unique<T[]>(capacity);
+    std::copy(data_.get(), data_.get() + size_, data.get());
+    data_ = std::move(data);
+    capacity_ = capacity;
+  }
+
+  std::unique_ptr<T[]> data_;
+  std::size_t size_ = 0;
+  std::size_t capacity_ = 0;
+};
+
 // A node of a selected rule. Nodes are stored flat, in the order their rules succeed (children
 // before their parent), so building a node costs no allocation and a failed alternative is
 // dropped by truncating the arrays.
@@ -74,10 +119,10 @@ struct Tree {
     uint32_t kids;
   };
   const char* text = nullptr;
-  std::vector<Node> nodes;
-  std::vector<uint32_t> kids;  // child node indices, each node's children contiguous
-  std::vector<Open> open;      // selected rules being matched
-  int depth = 0;               // nesting rules being matched
+  Stack<Node> nodes;
+  Stack<uint32_t> kids;  // child node indices, each node's children contiguous
+  Stack<Open> open;      // selected rules being matched
+  int depth = 0;         // nesting rules being matched
 
   void clear() {
     nodes.clear();
@@ -93,16 +138,13 @@ struct Tree {
 
   template <typename Input>
   void start(const Input& in) {
-    // Built in place: a temporary copied in would be written field by field and read back
-    // whole, which stalls the store-to-load forwarding on every rule tried.
-    open.emplace_back(at(in), static_cast<uint32_t>(nodes.size()),
-                      static_cast<uint32_t>(kids.size()));
+    open.push(at(in), static_cast<uint32_t>(nodes.size()), static_cast<uint32_t>(kids.size()));
   }
 
   void failure() {
     const Open& o = open.back();
-    nodes.erase(nodes.begin() + o.nodes, nodes.end());
-    kids.erase(kids.begin() + o.kids, kids.end());
+    nodes.truncate(o.nodes);
+    kids.truncate(o.kids);
     open.pop_back();
   }
 
@@ -114,10 +156,10 @@ struct Tree {
     open.pop_back();
     auto first = static_cast<uint32_t>(kids.size());
     for (auto j = static_cast<uint32_t>(nodes.size()); j > o.nodes; j = nodes[j - 1].subtree)
-      kids.push_back(j - 1);
+      kids.push(j - 1);
     std::reverse(kids.begin() + first, kids.end());
     auto count = static_cast<uint32_t>(kids.size()) - first;
-    nodes.emplace_back(this, &rule_tag<Rule>, o.begin, at(in), first, count, o.nodes);
+    nodes.push(this, &rule_tag<Rule>, o.begin, at(in), first, count, o.nodes);
   }
 };
 
