@@ -1,5 +1,6 @@
 #include "compiler/diagnostics/render.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -50,6 +51,26 @@ std::size_t display_width(std::string_view line, uint32_t column) {
   return width;
 }
 
+// Source lines wider than this are shown as a window around the caret, so that a diagnostic on
+// a generated or minified file's very long line stays readable.
+constexpr std::size_t kWidestLine = 160;
+constexpr std::size_t kBeforeCaret = 60;
+
+// Columns [from, to) of a line whose tabs are expanded (one code point per column).
+std::string columns(std::string_view shown, std::size_t from, std::size_t to) {
+  std::size_t col = 0, begin = shown.size(), end = shown.size();
+  for (std::size_t i = 0; i < shown.size(); ++i) {
+    if ((static_cast<unsigned char>(shown[i]) & 0xC0) == 0x80) continue;
+    if (col == from) begin = i;
+    if (col == to) {
+      end = i;
+      break;
+    }
+    ++col;
+  }
+  return std::string(shown.substr(begin, end - begin));
+}
+
 void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream& out,
                     std::string_view label) {
   if (r.file >= sm.size() || sm.file(r.file).text.empty()) return;  // unreadable: no source line
@@ -57,11 +78,23 @@ void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream&
   std::string_view line = sm.line_text(r.file, s.begin.line);
   std::string number = std::to_string(s.begin.line);
   std::string pad(number.size(), ' ');
-  out << pad << " |\n" << number << " | " << expand_tabs(line) << "\n";
+  std::string shown = expand_tabs(line);
   std::size_t start = display_width(line, s.begin.column);
   std::size_t stop = (s.end.line == s.begin.line) ? display_width(line, s.end.column)
                                                   : display_width(line, 1u << 30);
   std::size_t length = stop > start ? stop - start : 1;
+  std::size_t width = display_width(line, 1u << 30);
+  if (width > kWidestLine) {
+    std::size_t from = start > kBeforeCaret ? start - kBeforeCaret : 0;
+    std::size_t to = std::min(width, from + kWidestLine);
+    std::size_t lead = from > 0 ? 3 : 0;  // the "..." before the window
+    shown = (from > 0 ? "..." : "") + columns(shown, from, to) + (to < width ? "..." : "");
+    start = start - from + lead;
+    std::size_t window_end = to - from + lead;
+    length =
+        std::max<std::size_t>(1, std::min(length, window_end > start ? window_end - start : 1));
+  }
+  out << pad << " |\n" << number << " | " << shown << "\n";
   out << pad << " | " << std::string(start, ' ') << std::string(length, '^');
   if (!label.empty()) out << " " << label;
   out << "\n";

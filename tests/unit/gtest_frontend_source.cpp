@@ -2,9 +2,11 @@
 // lines, code-point columns and UTF-16 positions, and the parser recovers after syntax errors.
 #include <gtest/gtest.h>
 
+#include <sstream>
 #include <string>
 #include <tao/pegtl/contrib/analyze.hpp>
 
+#include "compiler/diagnostics/render.hpp"
 #include "compiler/diagnostics/source.hpp"
 #include "compiler/parser/parser.hpp"
 #include "grammar/coplan/grammar.hpp"
@@ -82,6 +84,35 @@ TEST(FrontendSource, SignificantEndSkipsTrailingSpaceAndComments) {
   uint32_t g = sm.add("q.task", quoted);
   EXPECT_EQ(sm.significant_end({g, 0, static_cast<uint32_t>(quoted.size())}),
             quoted.rfind('"') + 1);
+}
+
+TEST(FrontendSource, LongLinesAreClippedAroundTheCaret) {
+  // A 20,000-character line with an error in the middle: the snippet shows a window of the line
+  // with the caret under the offending name, not the whole line.
+  std::string line =
+      "predicate p(x: T" + std::string(10000, ' ') + "bad" + std::string(10000, ' ') + ");\n";
+  SourceManager sm;
+  uint32_t file = sm.add("long.task", line);
+  auto at = static_cast<uint32_t>(line.find("bad"));
+  coplan::Diagnostic d;
+  d.code = "E0001";
+  d.range = {file, at, at + 3};
+  d.message = "something is wrong here";
+  std::ostringstream out;
+  coplan::render_text(sm, d, out);
+  std::string text = out.str();
+  EXPECT_LT(text.size(), 600u) << text.size();
+  std::istringstream lines(text);
+  std::string header, bar, source, caret;
+  std::getline(lines, header);
+  std::getline(lines, bar);
+  std::getline(lines, source);
+  std::getline(lines, caret);
+  auto hat = caret.find('^');
+  ASSERT_NE(hat, std::string::npos);
+  EXPECT_EQ(source.substr(hat, 3), "bad") << source << "\n" << caret;
+  EXPECT_EQ(caret.substr(hat), "^^^");
+  EXPECT_NE(source.find("..."), std::string::npos);
 }
 
 TEST(FrontendSource, FindsInvalidUtf8) {
