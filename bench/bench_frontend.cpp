@@ -30,13 +30,20 @@ const std::string& input_of(std::size_t megabytes) {
   return cached;
 }
 
-void BM_ParseAndCheck(benchmark::State& state) {
+// Parse + check of the generated file of state.range(0) MB. Cold runs empty the arena's block
+// pool first, so that every run pays for fresh memory, as `coplan check` in a new process does.
+void parse_and_check(benchmark::State& state, bool cold) {
   std::string_view root = COPLAN_SOURCE_DIR;
   const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
   coplan::FrontEndOptions options;
   options.load.stdlib_dir = std::string(root) + "/stdlib";
   std::size_t diagnostics = 0;
   for (auto _ : state) {
+    if (cold) {
+      state.PauseTiming();
+      coplan::ast::Arena::release_pooled();
+      state.ResumeTiming();
+    }
     auto result = coplan::run_front_end_texts({{"generated.task", text}}, options);
     diagnostics = result.diagnostics.diagnostics().size();
     benchmark::DoNotOptimize(result.model.operators.size());
@@ -46,6 +53,10 @@ void BM_ParseAndCheck(benchmark::State& state) {
   state.counters["peak_rss_MB"] = peak_rss_mb();
   state.counters["input_MB"] = static_cast<double>(text.size()) / (1 << 20);
 }
+
+void BM_ParseAndCheck(benchmark::State& state) {
+  parse_and_check(state, false);
+}
 BENCHMARK(BM_ParseAndCheck)
     ->Arg(1)
     ->Arg(10)
@@ -53,22 +64,8 @@ BENCHMARK(BM_ParseAndCheck)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
-// The same, with the arena's block pool emptied before each run: every run pays for fresh
-// memory, as `coplan check` in a new process does.
 void BM_ParseAndCheckCold(benchmark::State& state) {
-  std::string_view root = COPLAN_SOURCE_DIR;
-  const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
-  coplan::FrontEndOptions options;
-  options.load.stdlib_dir = std::string(root) + "/stdlib";
-  for (auto _ : state) {
-    state.PauseTiming();
-    coplan::ast::Arena::release_pooled();
-    state.ResumeTiming();
-    auto result = coplan::run_front_end_texts({{"generated.task", text}}, options);
-    benchmark::DoNotOptimize(result.model.operators.size());
-  }
-  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
-  state.counters["input_MB"] = static_cast<double>(text.size()) / (1 << 20);
+  parse_and_check(state, true);
 }
 BENCHMARK(BM_ParseAndCheckCold)
     ->Arg(1)

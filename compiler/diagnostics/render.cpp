@@ -79,11 +79,10 @@ void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream&
   std::string number = std::to_string(s.begin.line);
   std::string pad(number.size(), ' ');
   std::string shown = expand_tabs(line);
-  std::size_t start = display_width(line, s.begin.column);
-  std::size_t stop = (s.end.line == s.begin.line) ? display_width(line, s.end.column)
-                                                  : display_width(line, 1u << 30);
-  std::size_t length = stop > start ? stop - start : 1;
   std::size_t width = display_width(line, 1u << 30);
+  std::size_t start = display_width(line, s.begin.column);
+  std::size_t stop = (s.end.line == s.begin.line) ? display_width(line, s.end.column) : width;
+  std::size_t length = stop > start ? stop - start : 1;
   if (width > kWidestLine) {
     std::size_t from = start > kBeforeCaret ? start - kBeforeCaret : 0;
     std::size_t to = std::min(width, from + kWidestLine);

@@ -61,13 +61,11 @@ class Stack {
   Stack& operator=(const Stack&) = delete;
 
   std::size_t size() const { return size_; }
-  bool empty() const { return size_ == 0; }
   void clear() { size_ = 0; }
   void truncate(std::size_t n) { size_ = n; }
   T& operator[](std::size_t i) { return data_[i]; }
   const T& operator[](std::size_t i) const { return data_[i]; }
   T& back() { return data_[size_ - 1]; }
-  const T& back() const { return data_[size_ - 1]; }
   void pop_back() { --size_; }
   T* begin() { return data_.get(); }
   T* end() { return data_.get() + size_; }

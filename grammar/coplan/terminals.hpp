@@ -65,13 +65,17 @@ struct inline_text;
 template <char... Cs>
 struct inline_text<tao::pegtl::ascii::string<Cs...>> : chars<Cs...> {};
 
+// A hand-written rule that stands for `Generic`: `analyze<grammar>()` sees `Generic`.
+template <typename Generic>
+struct analysed_as {
+  using rule_t = typename Generic::rule_t;
+  using subs_t = typename Generic::subs_t;
+};
+
 // White space, `//` comments to the end of the line and `/* */` comments, as `Generic` says;
 // an unterminated block comment fails `CommentEnd` (with its error message) right after `/*`.
 template <typename CommentEnd, typename Generic>
-struct fast_skip {
-  using rule_t = typename Generic::rule_t;
-  using subs_t = typename Generic::subs_t;
-
+struct fast_skip : analysed_as<Generic> {
   template <tao::pegtl::apply_mode A, tao::pegtl::rewind_mode M,
             template <typename...> class Action, template <typename...> class Control,
             typename Input, typename... States>
@@ -109,10 +113,7 @@ struct fast_skip {
 // A name that is not one of the `Reserved` words: ASCII names are scanned by table, names with
 // other characters are left to `Generic`, which says what a name is.
 template <typename Reserved, typename Generic>
-struct fast_identifier {
-  using rule_t = typename Generic::rule_t;
-  using subs_t = typename Generic::subs_t;
-
+struct fast_identifier : analysed_as<Generic> {
   template <tao::pegtl::apply_mode A, tao::pegtl::rewind_mode M,
             template <typename...> class Action, template <typename...> class Control,
             typename Input, typename... States>
