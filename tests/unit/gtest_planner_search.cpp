@@ -6,6 +6,7 @@
 #include <set>
 
 #include "runtime/planner/planner.hpp"
+#include "runtime/planner/state.hpp"
 #include "tests/support/plan_text.hpp"
 
 namespace coplan::planner {
