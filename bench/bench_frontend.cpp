@@ -32,11 +32,13 @@ const std::string& input_of(std::size_t megabytes) {
 
 // Parse + check of the generated file of state.range(0) MB. Cold runs empty the arena's block
 // pool first, so that every run pays for fresh memory, as `coplan check` in a new process does.
-void parse_and_check(benchmark::State& state, bool cold) {
+// `threads` 0 parses on every core, as `coplan check` does. Rates are of wall-clock time.
+void parse_and_check(benchmark::State& state, bool cold, int threads = 0) {
   std::string_view root = COPLAN_SOURCE_DIR;
   const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
   coplan::FrontEndOptions options;
   options.load.stdlib_dir = std::string(root) + "/stdlib";
+  options.load.parse.threads = threads;
   std::size_t diagnostics = 0;
   for (auto _ : state) {
     if (cold) {
@@ -62,6 +64,7 @@ BENCHMARK(BM_ParseAndCheck)
     ->Arg(10)
     ->Arg(100)
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
     ->Iterations(3);
 
 void BM_ParseAndCheckCold(benchmark::State& state) {
@@ -72,20 +75,41 @@ BENCHMARK(BM_ParseAndCheckCold)
     ->Arg(10)
     ->Arg(100)
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
     ->Iterations(3);
 
+// The same on one thread: the sequential cost of the front end.
+void BM_ParseAndCheckOneThread(benchmark::State& state) {
+  parse_and_check(state, false, 1);
+}
+BENCHMARK(BM_ParseAndCheckOneThread)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
+
+// Parse alone, on every core and on one thread (state.range(1)).
 void BM_ParseOnly(benchmark::State& state) {
   const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
   coplan::SourceManager sm;
   uint32_t file = sm.add("generated.task", text);
+  coplan::ParseOptions options;
+  options.threads = static_cast<int>(state.range(1));
   for (auto _ : state) {
     coplan::DiagnosticSink sink;
-    auto module = coplan::parse_module(sm, file, sink);
+    auto module = coplan::parse_module(sm, file, sink, options);
     benchmark::DoNotOptimize(module.decls.size());
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * text.size()));
 }
-BENCHMARK(BM_ParseOnly)->Arg(10)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ParseOnly)
+    ->Args({10, 0})
+    ->Args({10, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 }  // namespace
 

@@ -123,6 +123,14 @@ Arena::~Arena() {
   for (const Block& b : blocks_) Block::give_back(b.start, b.size);
 }
 
+void Arena::absorb(Arena& other) {
+  blocks_.insert(blocks_.end(), other.blocks_.begin(), other.blocks_.end());
+  reserved_ += other.reserved_;
+  other.blocks_.clear();
+  other.at_ = other.end_ = nullptr;
+  other.reserved_ = 0;
+}
+
 void* Arena::allocate(std::size_t bytes) {
   bytes = round_up(bytes);
   if (static_cast<std::size_t>(end_ - at_) < bytes) return next_block(bytes);

@@ -25,6 +25,9 @@ class Arena {
   // `bytes` bytes aligned to 8.
   void* allocate(std::size_t bytes);
   std::size_t bytes_reserved() const { return reserved_; }
+  // Takes over `other`'s memory, which then lives as long as this arena: for a module whose
+  // parts were parsed in arenas of their own. `other` is left empty.
+  void absorb(Arena& other);
   // Bytes of large blocks released arenas keep for reuse in this process.
   static std::size_t bytes_pooled();
   // Unmaps the kept blocks: the next parse pays for fresh memory, as a new process does.

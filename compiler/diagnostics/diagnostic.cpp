@@ -1,6 +1,7 @@
 #include "compiler/diagnostics/diagnostic.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <tuple>
 
 namespace coplan {
@@ -58,6 +59,12 @@ void DiagnosticSink::sort() {
                      return std::tie(a.range.file, a.range.begin, a.code) <
                             std::tie(b.range.file, b.range.begin, b.code);
                    });
+}
+
+void DiagnosticSink::absorb(DiagnosticSink& other) {
+  diagnostics_.insert(diagnostics_.end(), std::make_move_iterator(other.diagnostics_.begin()),
+                      std::make_move_iterator(other.diagnostics_.end()));
+  other.diagnostics_.clear();
 }
 
 void DiagnosticSink::promote_warnings() {

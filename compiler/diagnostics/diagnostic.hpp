@@ -49,6 +49,8 @@ class DiagnosticSink {
   // Orders by file, position, then code, so output is stable whatever the phase order.
   void sort();
   void clear() { diagnostics_.clear(); }
+  // Appends `other`'s diagnostics, in their order, and empties it.
+  void absorb(DiagnosticSink& other);
   void promote_warnings();  // --werror
 
  private:

@@ -87,7 +87,7 @@ uint32_t Loader::parse(const std::string& shown, const std::string& key, std::st
         "'" + shown + "' is not valid UTF-8 (invalid byte sequence here); save it as UTF-8");
     program_.modules.push_back(ast::Module{{}, file, {}, {}});
   } else {
-    program_.modules.push_back(parse_module(program_.sources, file, sink_));
+    program_.modules.push_back(parse_module(program_.sources, file, sink_, options_.parse));
   }
   return module_id;
 }

@@ -8,6 +8,7 @@
 
 #include "compiler/ast/ast.hpp"
 #include "compiler/diagnostics/diagnostic.hpp"
+#include "compiler/parser/parser.hpp"
 
 namespace coplan {
 
@@ -15,6 +16,7 @@ struct LoadOptions {
   std::string stdlib_dir;                   // empty: default_stdlib_dir()
   std::size_t max_file_bytes = 512u << 20;  // larger inputs are refused (E0004)
   bool follow_imports = true;               // false: parse the roots alone (fmt, dump-ast)
+  ParseOptions parse;                       // threads for large files
 };
 
 struct Program {

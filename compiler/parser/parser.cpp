@@ -5,11 +5,15 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
+#include <exception>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
+#include <system_error>
 #include <tao/pegtl.hpp>
+#include <thread>
 #include <type_traits>
 
 #include "grammar/coplan/errors.hpp"
@@ -839,34 +843,52 @@ std::vector<Comment> scan_comments(std::string_view text) {
   return out;
 }
 
-ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink& sink) {
-  const SourceFile& f = sm.file(file);
-  std::string_view text = f.text;
+namespace {
+
+// A stretch of a file parsed on its own, in its own arena: the declarations from `begin` until
+// the first one that starts at or after `stop`. `end` is where the next declaration starts.
+struct Stretch {
+  std::size_t begin = 0;
+  std::size_t stop = 0;
+  std::size_t end = 0;
   ast::Module module;
-  module.file = file;
-  module.arena = std::make_shared<ast::Arena>();
-  ast::ArenaScope in_arena(module.arena.get());
-  module.decls.reserve(declaration_lines(text) + 8);  // declarations are large: avoid moving them
+  DiagnosticSink sink;
+};
+
+void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comment>& comments,
+                   Stretch& part) {
+  part.module.file = file;
+  part.module.arena = std::make_shared<ast::Arena>();
+  ast::ArenaScope in_arena(part.module.arena.get());
+  // Declarations are large: reserve so that they are not moved while the list grows.
+  part.module.decls.reserve(declaration_lines(text.substr(part.begin, part.stop - part.begin)) + 8);
   Builder builder(file);
   Tree tree;
   tree.text = text.data();
-  const std::vector<Comment> comments = scan_comments(text);
-  std::size_t next_comment = 0;
-  std::size_t offset = 0;
-  while (offset < text.size()) {
+  // Comments that end before the stretch cannot be the doc comment of a declaration in it.
+  std::size_t next_comment = static_cast<std::size_t>(
+      std::partition_point(comments.begin(), comments.end(),
+                           [&](const Comment& c) { return c.end <= part.begin; }) -
+      comments.begin());
+  std::size_t offset = part.begin;
+  while (offset < part.stop) {
     // Errors are placed by byte offset; the source manager turns that into line and column.
     pegtl::memory_input<pegtl::tracking_mode::lazy> in(text.data() + offset,
                                                        text.data() + text.size(), "", offset, 1, 1);
+    std::size_t decl_begin = offset;
     try {
       pegtl::parse<g::skip, pegtl::nothing, g::control>(in);
-      if (in.empty()) break;
-      auto decl_begin = static_cast<std::size_t>(in.current() - text.data());
+      decl_begin = static_cast<std::size_t>(in.current() - text.data());
+      if (in.empty() || decl_begin >= part.stop) {
+        offset = decl_begin;
+        break;
+      }
       tree.clear();
       pegtl::parse<g::one_declaration, pegtl::nothing, build_control>(in, tree);
       const Node& decl = tree.nodes.back();
       ast::Decl d{builder.decl_node(decl), builder.range(decl), {}};
       d.doc = doc_before(text, comments, next_comment, static_cast<uint32_t>(decl_begin));
-      module.decls.push_back(std::move(d));
+      part.module.decls.push_back(std::move(d));
       offset = static_cast<std::size_t>(in.current() - text.data());
     } catch (const pegtl::parse_error& e) {
       std::size_t at = e.positions().empty() ? offset : e.positions().front().byte;
@@ -884,18 +906,117 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
       const bool too_deep = dynamic_cast<const NestingError*>(&e) != nullptr;
       if (message.rfind("unterminated", 0) != 0 && !too_deep)
         message += ", found " + found_at(text, at);
-      auto& reported = sink.report("E0001", r, message);
+      auto& reported = part.sink.report("E0001", r, message);
       if (too_deep) reported.note("split the expression or the block into smaller pieces");
-      std::size_t decl_start = offset;
-      while (decl_start < text.size() && std::isspace(static_cast<unsigned char>(text[decl_start])))
-        ++decl_start;
-      std::string word = declared_word(text, decl_start);
-      if (!word.empty()) module.poisoned_names.push_back(word);
+      std::string word = declared_word(text, decl_begin);
+      if (!word.empty()) part.module.poisoned_names.push_back(word);
       bool at_declaration =
           at > offset && (at == 0 || text[at - 1] == '\n') && starts_declaration(text, at);
       offset = at_declaration ? at : resync_point(text, std::max(at, offset));
       if (what.rfind("unterminated block comment", 0) == 0) offset = text.size();  // all comment
     }
+  }
+  part.end = std::max(offset, part.begin);
+}
+
+// Where the file is cut into `count` stretches: lines that start a declaration outside any
+// comment, near equal shares of the text. Fewer cuts when the file has too few such lines.
+std::vector<std::size_t> stretch_starts(std::string_view text, const std::vector<Comment>& comments,
+                                        std::size_t count) {
+  std::vector<std::size_t> starts{0};
+  auto in_comment = [&](std::size_t at) {
+    auto c = std::partition_point(comments.begin(), comments.end(),
+                                  [&](const Comment& k) { return k.end <= at; });
+    return c != comments.end() && c->begin <= at;
+  };
+  for (std::size_t k = 1; k < count; ++k) {
+    std::size_t at = std::max(starts.back() + 1, text.size() * k / count);
+    for (;;) {
+      at = resync_point(text, at > 0 ? at - 1 : 0);
+      if (at >= text.size() || !in_comment(at)) break;
+      ++at;
+    }
+    if (at >= text.size()) break;
+    starts.push_back(at);
+  }
+  return starts;
+}
+
+std::size_t stretch_count(std::size_t bytes, const ParseOptions& options) {
+  std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
+                                            : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min<std::size_t>(threads, 8);
+  std::size_t by_size = bytes / std::max<std::size_t>(options.min_stretch_bytes, 1);
+  return std::max<std::size_t>(1, std::min(threads, by_size));
+}
+
+}  // namespace
+
+std::vector<std::size_t> parse_stretch_starts(std::string_view text, const ParseOptions& options) {
+  return stretch_starts(text, scan_comments(text), stretch_count(text.size(), options));
+}
+
+// Large files are parsed in stretches on several threads. The result is the one a single pass
+// gives: a stretch starts where the sequential parser would start a declaration only if the
+// stretch before it ended exactly there; otherwise (a declaration, or the recovery from an
+// error, ran over the cut) it is parsed again from where the one before it really ended.
+ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink& sink,
+                         const ParseOptions& options) {
+  std::string_view text = sm.file(file).text;
+  const std::vector<Comment> comments = scan_comments(text);
+  const std::vector<std::size_t> starts =
+      stretch_starts(text, comments, stretch_count(text.size(), options));
+  std::vector<Stretch> parts(starts.size());
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    parts[i].begin = starts[i];
+    parts[i].stop = i + 1 < starts.size() ? starts[i + 1] : text.size();
+  }
+  std::vector<std::exception_ptr> failed(parts.size());
+  std::size_t started = 1;
+  {
+    std::vector<std::jthread> workers;
+    try {
+      for (; started < parts.size(); ++started) {
+        workers.emplace_back([&, i = started] {
+          try {
+            parse_stretch(text, file, comments, parts[i]);
+          } catch (...) {
+            failed[i] = std::current_exception();
+          }
+        });
+      }
+    } catch (const std::system_error&) {
+      // No more threads to be had: this one parses the rest.
+    }
+    parse_stretch(text, file, comments, parts[0]);
+    for (std::size_t i = started; i < parts.size(); ++i)
+      parse_stretch(text, file, comments, parts[i]);
+  }
+  for (const auto& e : failed) {
+    if (e) std::rethrow_exception(e);
+  }
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    if (parts[i].begin == parts[i - 1].end) continue;
+    Stretch again;
+    again.begin = parts[i - 1].end;
+    again.stop = std::max(parts[i].stop, again.begin);
+    parse_stretch(text, file, comments, again);
+    parts[i] = std::move(again);
+  }
+  ast::Module module = std::move(parts[0].module);
+  sink.absorb(parts[0].sink);
+  if (parts.size() == 1) return module;
+  std::size_t total = 0;
+  for (const auto& part : parts) total += part.module.decls.size();
+  ast::ArenaScope in_arena(module.arena.get());
+  module.decls.reserve(total);
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    ast::Module& m = parts[i].module;
+    std::move(m.decls.begin(), m.decls.end(), std::back_inserter(module.decls));
+    std::move(m.poisoned_names.begin(), m.poisoned_names.end(),
+              std::back_inserter(module.poisoned_names));
+    module.arena->absorb(*m.arena);
+    sink.absorb(parts[i].sink);
   }
   return module;
 }
