@@ -38,7 +38,7 @@ void parse_and_check(benchmark::State& state, bool cold, int threads = 0) {
   const std::string& text = input_of(static_cast<std::size_t>(state.range(0)));
   coplan::FrontEndOptions options;
   options.load.stdlib_dir = std::string(root) + "/stdlib";
-  options.load.parse.threads = threads;
+  options.threads = threads;
   std::size_t diagnostics = 0;
   for (auto _ : state) {
     if (cold) {

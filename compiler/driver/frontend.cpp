@@ -4,8 +4,17 @@ namespace coplan {
 
 namespace {
 
+LoadOptions load_options(const FrontEndOptions& options) {
+  LoadOptions load = options.load;
+  load.parse.threads = options.threads;
+  return load;
+}
+
 void analyse(FrontEndResult& r, const FrontEndOptions& options) {
-  r.model = sema::analyze(*r.program, r.diagnostics, sema::AnalyzeOptions{options.lints});
+  sema::AnalyzeOptions analyze;
+  analyze.lints = options.lints;
+  analyze.threads = options.threads;
+  r.model = sema::analyze(*r.program, r.diagnostics, analyze);
   r.diagnostics.sort();
 }
 
@@ -14,7 +23,7 @@ void analyse(FrontEndResult& r, const FrontEndOptions& options) {
 FrontEndResult run_front_end(const std::vector<std::string>& paths,
                              const FrontEndOptions& options) {
   FrontEndResult r;
-  Loader loader(*r.program, r.diagnostics, options.load);
+  Loader loader(*r.program, r.diagnostics, load_options(options));
   for (const auto& p : paths) {
     if (!loader.load_root(p)) r.io_error = true;
   }
@@ -26,7 +35,7 @@ FrontEndResult run_front_end(const std::vector<std::string>& paths,
 FrontEndResult run_front_end_texts(std::vector<std::pair<std::string, std::string>> files,
                                    const FrontEndOptions& options) {
   FrontEndResult r;
-  Loader loader(*r.program, r.diagnostics, options.load);
+  Loader loader(*r.program, r.diagnostics, load_options(options));
   for (auto& [path, text] : files) loader.load_text(path, std::move(text));
   loader.finish();
   analyse(r, options);

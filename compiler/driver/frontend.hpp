@@ -12,8 +12,9 @@
 namespace coplan {
 
 struct FrontEndOptions {
-  LoadOptions load;
+  LoadOptions load;  // its parse.threads is replaced by `threads`
   bool lints = true;
+  int threads = 0;  // for parsing large files and checking many declarations; 0: one per core
 };
 
 struct FrontEndResult {

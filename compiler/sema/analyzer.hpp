@@ -1,6 +1,7 @@
 // Internal to sema: the analyzer shared by the declaration, body, network and lint passes.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <optional>
 
@@ -25,12 +26,31 @@ struct Scope {
   const Var* find(std::string_view name) const;
 };
 
+// Sets a flag of the model (used, added, reached, queried) that checks running on several
+// threads may set at once.
+inline void set_flag(bool& flag) {
+  std::atomic_ref<bool>(flag).store(true, std::memory_order_relaxed);
+}
+
 class Analyzer {
  public:
   Analyzer(const Program& program, DiagnosticSink& sink, Model& model)
       : program_(program), sink_(sink), m_(model) {}
+  // A helper of `root` on another thread, reporting into `sink`.
+  Analyzer(Analyzer& root, DiagnosticSink& sink)
+      : program_(root.program_),
+        sink_(sink),
+        m_(root.m_),
+        poisoned_(root.poisoned_),
+        root_(&root) {}
 
   void run(const AnalyzeOptions& options);
+
+  // check(analyzer, i) for every i below n, in contiguous ranges on several threads when n is
+  // large. Each range has an analyzer and a sink of its own, and the sinks join this one's in
+  // order, so the diagnostics are those of one loop. A check may change only the i-th entity
+  // and, through set_flag, the model's flags.
+  void for_each(std::size_t n, const std::function<void(Analyzer&, std::size_t)>& check);
 
   // ---- declarations (sema/declarations.cpp)
   void collect();
@@ -38,6 +58,7 @@ class Analyzer {
                SourceRange range);
   void resolve_types();
   void resolve_signatures();
+  void resolve_operator(Operator& op);
   int resolve_type(const ast::Name& name, uint32_t module);
   const Symbol* lookup(const ast::Name& name, uint32_t module, SymbolKind kind, bool report = true);
   void report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
@@ -81,6 +102,8 @@ class Analyzer {
   // Uses of method variables and operator parameters, for W0101.
   std::vector<std::vector<char>> method_var_used_;
   std::vector<std::vector<char>> operator_param_used_;
+  Analyzer* root_ = this;  // the analyzer whose tables helpers share
+  AnalyzeOptions options_;
 
   bool poisoned(std::string_view name) const;
 };

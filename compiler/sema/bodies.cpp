@@ -109,7 +109,7 @@ int Analyzer::term_type(const ast::Term& term, const Scope& scope) {
     return kNone;
   }
   Predicate& p = m_.predicates[s->index];
-  p.used = true;
+  set_flag(p.used);
   if (p.value_type == kNone) {
     sink_
         .report("E0203", term.range, "predicate '" + p.name + "' has no value; it is true or false")
@@ -146,7 +146,7 @@ void Analyzer::check_atom(const ast::Atom& atom, const Scope& scope, bool as_con
     return;
   }
   Predicate& p = m_.predicates[s->index];
-  p.used = true;
+  set_flag(p.used);
   if (p.value_type != kNone) {
     std::string shown = atom.head.text + "(...)";
     sink_
@@ -199,7 +199,7 @@ void Analyzer::check_effect(const ast::Effect& e, const Scope& scope) {
     case K::Delete: {
       check_atom(e.atom, scope, false);
       if (const Symbol* s = m_.find(e.atom.head.text); s && s->kind == SymbolKind::Predicate) {
-        if (e.kind == K::Add) m_.predicates[s->index].added = true;
+        if (e.kind == K::Add) set_flag(m_.predicates[s->index].added);
       }
       return;
     }
@@ -208,7 +208,8 @@ void Analyzer::check_effect(const ast::Effect& e, const Scope& scope) {
       term_type(e.value, scope);
       if (!s) return;
       Predicate& p = m_.predicates[s->index];
-      p.used = p.added = true;
+      set_flag(p.used);
+      set_flag(p.added);
       if (p.value_type == kNone) {
         sink_.report("E0203", e.range, "predicate '" + p.name + "' has no value to assign")
             .note("add it with `" + p.name + "(...);` or remove it with `not " + p.name +
@@ -238,7 +239,7 @@ void Analyzer::check_effect(const ast::Effect& e, const Scope& scope) {
 
 void Analyzer::check_operator(Operator& op) {
   const ast::OperatorDecl& d = *op.decl;
-  auto& used = operator_param_used_[&op - m_.operators.data()];
+  auto& used = root_->operator_param_used_[&op - m_.operators.data()];
   Scope scope = params_scope(d.params, op.module, &op.param_types, nullptr, &used);
   for (std::size_t i = 0; i < scope.vars.size(); ++i) scope.vars[i].used = &used[i];
   for (int p : op.performers) used[p] = 1;
@@ -301,7 +302,7 @@ void Analyzer::check_call(const ast::Step& step, const Scope& scope, int method)
     return;
   }
   Operator& op = m_.operators[it->second.index];
-  op.reached = true;
+  set_flag(op.reached);
   check_args(step.args, op.param_types, step.task, step.range, scope);
   // A constant agent in a performer position must have the capability.
   for (int p : op.performers) {
@@ -334,7 +335,7 @@ void Analyzer::check_step(const ast::Step& step, const Scope& scope, int method)
 void Analyzer::check_method(Method& method) {
   const ast::MethodDecl& d = *method.decl;
   int index = static_cast<int>(&method - m_.methods.data());
-  auto& used = method_var_used_[index];
+  auto& used = root_->method_var_used_[index];
   Scope scope;
   scope.module = method.module;
   if (method.task != kNone) {
@@ -465,8 +466,9 @@ void Analyzer::check_bodies() {
       }
     }
   }
-  for (auto& op : m_.operators) check_operator(op);
-  for (auto& method : m_.methods) check_method(method);
+  for_each(m_.operators.size(),
+           [&](Analyzer& a, std::size_t i) { a.check_operator(m_.operators[i]); });
+  for_each(m_.methods.size(), [&](Analyzer& a, std::size_t i) { a.check_method(m_.methods[i]); });
   for (const auto& init : m_.domain_init) {
     Scope scope;
     scope.module = init.module;

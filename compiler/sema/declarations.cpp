@@ -1,6 +1,9 @@
 // Declaration pass: collects every declaration into the model's tables, reports duplicates,
 // and resolves types and signatures.
 #include <algorithm>
+#include <exception>
+#include <system_error>
+#include <thread>
 
 #include "compiler/sema/analyzer.hpp"
 
@@ -297,7 +300,7 @@ const Symbol* Analyzer::lookup(const ast::Name& name, uint32_t module, SymbolKin
 int Analyzer::resolve_type(const ast::Name& name, uint32_t module) {
   const Symbol* s = lookup(name, module, SymbolKind::Type);
   if (!s) return kNone;
-  m_.types[s->index].used = true;
+  set_flag(m_.types[s->index].used);
   return s->index;
 }
 
@@ -334,43 +337,47 @@ void Analyzer::resolve_types() {
   }
 }
 
-void Analyzer::resolve_signatures() {
-  for (auto& p : m_.predicates) {
-    for (const auto& param : p.decl->params) p.params.push_back(resolve_type(param.type, p.module));
-    if (p.decl->value_type) p.value_type = resolve_type(*p.decl->value_type, p.module);
-  }
-  for (auto& t : m_.tasks) {
-    for (const auto& param : t.decl->params)
-      t.param_types.push_back(resolve_type(param.type, t.module));
-  }
-  for (auto& op : m_.operators) {
-    for (const auto& param : op.decl->params)
-      op.param_types.push_back(resolve_type(param.type, op.module));
-    for (const auto& who : op.decl->performers) {
-      auto it = std::find_if(op.decl->params.begin(), op.decl->params.end(),
-                             [&](const ast::Param& p) { return p.name.text == who.text; });
-      if (it == op.decl->params.end()) {
-        sink_
-            .report(
-                "E0301", who.range,
-                "'" + who.text + "' is not a parameter of operator '" + op.decl->name.text + "'")
-            .note(
-                "name the parameter that is the performing agent, as in `by a` for (a: Arm, ...)");
-        continue;
-      }
-      int index = static_cast<int>(it - op.decl->params.begin());
-      int type = op.param_types[index];
-      if (type != kNone && !m_.types[type].is_kind) {
-        sink_
-            .report("E0301", who.range,
-                    "performer '" + who.text + "' has type '" + m_.types[type].name +
-                        "', which is not an agent kind")
-            .note("declare agent kinds with `kind`, as in `kind Arm : Agent;`");
-        continue;
-      }
-      op.performers.push_back(index);
+void Analyzer::resolve_operator(Operator& op) {
+  for (const auto& param : op.decl->params)
+    op.param_types.push_back(resolve_type(param.type, op.module));
+  for (const auto& who : op.decl->performers) {
+    auto it = std::find_if(op.decl->params.begin(), op.decl->params.end(),
+                           [&](const ast::Param& p) { return p.name.text == who.text; });
+    if (it == op.decl->params.end()) {
+      sink_
+          .report("E0301", who.range,
+                  "'" + who.text + "' is not a parameter of operator '" + op.decl->name.text + "'")
+          .note("name the parameter that is the performing agent, as in `by a` for (a: Arm, ...)");
+      continue;
     }
+    int index = static_cast<int>(it - op.decl->params.begin());
+    int type = op.param_types[index];
+    if (type != kNone && !m_.types[type].is_kind) {
+      sink_
+          .report("E0301", who.range,
+                  "performer '" + who.text + "' has type '" + m_.types[type].name +
+                      "', which is not an agent kind")
+          .note("declare agent kinds with `kind`, as in `kind Arm : Agent;`");
+      continue;
+    }
+    op.performers.push_back(index);
   }
+}
+
+void Analyzer::resolve_signatures() {
+  for_each(m_.predicates.size(), [&](Analyzer& a, std::size_t i) {
+    Predicate& p = m_.predicates[i];
+    for (const auto& param : p.decl->params)
+      p.params.push_back(a.resolve_type(param.type, p.module));
+    if (p.decl->value_type) p.value_type = a.resolve_type(*p.decl->value_type, p.module);
+  });
+  for_each(m_.tasks.size(), [&](Analyzer& a, std::size_t i) {
+    Task& t = m_.tasks[i];
+    for (const auto& param : t.decl->params)
+      t.param_types.push_back(a.resolve_type(param.type, t.module));
+  });
+  for_each(m_.operators.size(),
+           [&](Analyzer& a, std::size_t i) { a.resolve_operator(m_.operators[i]); });
   for (auto& method : m_.methods) {
     const Symbol* s = lookup(method.decl->task, method.module, SymbolKind::Task);
     if (!s) continue;
@@ -395,7 +402,44 @@ void Analyzer::resolve_signatures() {
   }
 }
 
+void Analyzer::for_each(std::size_t n, const std::function<void(Analyzer&, std::size_t)>& check) {
+  std::size_t threads = options_.threads > 0 ? static_cast<std::size_t>(options_.threads)
+                                             : std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(
+      {threads, std::size_t{8}, n / std::max<std::size_t>(options_.min_items_per_thread, 1)});
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < n; ++i) check(*this, i);
+    return;
+  }
+  std::vector<DiagnosticSink> sinks(threads);
+  std::vector<std::exception_ptr> failed(threads);
+  auto run_range = [&](std::size_t t) {
+    try {
+      Analyzer helper(*root_, sinks[t]);
+      for (std::size_t i = n * t / threads; i < n * (t + 1) / threads; ++i) check(helper, i);
+    } catch (...) {
+      failed[t] = std::current_exception();
+    }
+  };
+  {
+    std::vector<std::jthread> workers;
+    std::size_t t = 1;
+    try {
+      for (; t < threads; ++t) workers.emplace_back(run_range, t);
+    } catch (const std::system_error&) {
+      // No more threads to be had: this one checks the rest.
+    }
+    run_range(0);
+    for (; t < threads; ++t) run_range(t);
+  }
+  for (const auto& e : failed) {
+    if (e) std::rethrow_exception(e);
+  }
+  for (auto& s : sinks) sink_.absorb(s);
+}
+
 void Analyzer::run(const AnalyzeOptions& options) {
+  options_ = options;
   collect();
   resolve_types();
   resolve_signatures();

@@ -143,6 +143,10 @@ struct Model {
 
 struct AnalyzeOptions {
   bool lints = true;
+  // The checks of operators, methods and networks run on this many threads at most (0: one per
+  // core), each over at least `min_items_per_thread` of them. The result does not depend on it.
+  int threads = 0;
+  std::size_t min_items_per_thread = 512;
 };
 
 Model analyze(const Program& program, DiagnosticSink& sink, AnalyzeOptions options = {});

@@ -272,7 +272,7 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
   };
   *network = s->index;
   *node = find_node(q.node);
-  if (*node != kNone) net.nodes[*node].queried = true;
+  if (*node != kNone) set_flag(net.nodes[*node].queried);
   std::vector<int> given;
   for (const auto& b : q.evidence) {
     int e = find_node(b.node);
@@ -291,7 +291,7 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
     }
     given.push_back(e);
     BnNode& ev = net.nodes[e];
-    ev.queried = true;
+    set_flag(ev.queried);
     if (ev.type != kNone) {
       int t = term_type(b.value, scope);
       if (!m_.compatible(t, ev.type)) {
@@ -314,29 +314,32 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
 }
 
 void Analyzer::check_networks() {
-  for (auto& net : m_.networks) check_network(net);
-  for (auto& net : m_.networks) {
-    for (const auto& cpt : net.decl->cpts) attach_cpt(cpt, net.module, &net);
-  }
+  for_each(m_.networks.size(),
+           [&](Analyzer& a, std::size_t i) { a.check_network(m_.networks[i]); });
+  for_each(m_.networks.size(), [&](Analyzer& a, std::size_t i) {
+    Network& net = m_.networks[i];
+    for (const auto& cpt : net.decl->cpts) a.attach_cpt(cpt, net.module, &net);
+  });
   for (const auto& [cpt, module] : top_level_cpts_) attach_cpt(*cpt, module, nullptr);
-  for (const auto& net : m_.networks) {
+  for_each(m_.networks.size(), [&](Analyzer& a, std::size_t i) {
+    const Network& net = m_.networks[i];
     // A network without any table is a template (a library module declaring the structure a
     // domain fills in); it must be complete once a problem is there to plan.
     bool any_table = std::any_of(net.nodes.begin(), net.nodes.end(),
                                  [](const BnNode& n) { return n.cpt != nullptr; });
-    if (!any_table && m_.problems.empty()) continue;
+    if (!any_table && m_.problems.empty()) return;
     for (const auto& node : net.nodes) {
       if (!node.cpt) {
-        sink_
+        a.sink_
             .report("E0406", node.decl->name.range,
                     "node '" + net.name + "." + node.name + "' has no table")
             .note("give one with cpt " + net.name + "." + node.name +
                   " probabilities { ... } or counts { ... }");
         continue;
       }
-      check_cpt(net, node);
+      a.check_cpt(net, node);
     }
-  }
+  });
 }
 
 }  // namespace coplan::sema
