@@ -54,6 +54,7 @@ class Analyzer {
 
   // ---- declarations (sema/declarations.cpp)
   void collect();
+  void reserve_tables();
   void declare(std::string_view name, SymbolKind kind, int index, uint32_t module,
                SourceRange range);
   void resolve_types();

@@ -141,11 +141,40 @@ const T* as(const ast::Decl& d) {
 
 }  // namespace
 
+// Sizes the model's tables once, instead of moving their entries each time one grows.
+void Analyzer::reserve_tables() {
+  std::size_t decls = 0, types = 0, predicates = 0, operators = 0, tasks = 0, methods = 0,
+              networks = 0, objects = 0;
+  for (const auto& module : program_.modules) {
+    decls += module.decls.size();
+    for (const auto& decl : module.decls) {
+      if (const auto* t = as<ast::TypeDecl>(decl)) {
+        ++types;
+        objects += t->values.size();
+      } else if (const auto* o = as<ast::ObjectDecl>(decl)) {
+        objects += o->names.size();
+      }
+      predicates += as<ast::PredicateDecl>(decl) != nullptr;
+      operators += as<ast::OperatorDecl>(decl) != nullptr;
+      tasks += as<ast::TaskDecl>(decl) != nullptr;
+      methods += as<ast::MethodDecl>(decl) != nullptr;
+      networks += as<ast::BnDecl>(decl) != nullptr;
+      objects += as<ast::AgentDecl>(decl) != nullptr;
+    }
+  }
+  m_.symbols.reserve(decls + objects);
+  m_.types.reserve(types);
+  m_.predicates.reserve(predicates);
+  m_.operators.reserve(operators);
+  m_.tasks.reserve(tasks);
+  m_.methods.reserve(methods);
+  m_.method_names.reserve(methods);
+  m_.networks.reserve(networks);
+  m_.objects.reserve(objects);
+}
+
 void Analyzer::collect() {
-  // Most declarations declare one symbol: size the table once instead of rehashing as it grows.
-  std::size_t decls = 0;
-  for (const auto& module : program_.modules) decls += module.decls.size();
-  m_.symbols.reserve(decls + decls / 2);
+  reserve_tables();
   for (uint32_t mod = 0; mod < program_.modules.size(); ++mod) {
     const ast::Module& module = program_.modules[mod];
     for (const auto& p : module.poisoned_names) poisoned_.push_back(p);

@@ -10,7 +10,7 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <functional>
+#include <cstring>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -64,7 +64,30 @@ class NameTable {
     std::uint32_t entry = 0;  // entry index + 1; 0 marks an empty slot
   };
 
-  static std::uint64_t hash(std::string_view name) { return std::hash<std::string_view>{}(name); }
+  // Names are short: eight bytes at a time, mixed with multiplications, inline (std::hash of a
+  // string_view is an out-of-line call that was a tenth of name resolution).
+  static std::uint64_t hash(std::string_view name) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull ^ name.size();
+    const char* p = name.data();
+    std::size_t n = name.size();
+    auto mix = [&h](std::uint64_t w) {
+      h = (h ^ w) * 0xbf58476d1ce4e5b9ull;
+      h ^= h >> 31;
+    };
+    for (; n >= 8; p += 8, n -= 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p, 8);
+      mix(w);
+    }
+    if (n > 0) {
+      std::uint64_t w = 0;
+      for (std::size_t i = 0; i < n; ++i)
+        w |= std::uint64_t{static_cast<unsigned char>(p[i])} << (8 * i);
+      mix(w);
+    }
+    h *= 0x94d049bb133111ebull;
+    return h ^ (h >> 29);
+  }
   static std::uint32_t tag_of(std::uint64_t h) { return static_cast<std::uint32_t>(h >> 32); }
 
   int locate(std::string_view name, std::uint64_t h) const {
