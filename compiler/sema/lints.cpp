@@ -86,32 +86,35 @@ void Analyzer::lint() {
     }
   }
   // Methods whose preconditions need a fact nothing ever makes true.
-  for (const auto& method : m_.methods) {
-    if (!root[method.module]) continue;
+  for_each(m_.methods.size(), [&](Analyzer& a, std::size_t i) {
+    const Method& method = m_.methods[i];
+    if (!root[method.module]) return;
     std::vector<const ast::Atom*> atoms;
     for (const auto& f : method.decl->preconditions) required_atoms(f, atoms);
-    for (const ast::Atom* a : atoms) {
-      const Symbol* s = m_.find(a->head.text);
+    for (const ast::Atom* atom : atoms) {
+      const Symbol* s = m_.find(atom->head.text);
       if (!s || s->kind != SymbolKind::Predicate) continue;
       const Predicate& p = m_.predicates[s->index];
       if (p.value_type == kNone && !p.added) {
-        sink_.report("W0202", a->range,
-                     "method '" + method.decl->name.text +
-                         "' can never apply: no effect and no initial fact makes '" + p.name +
-                         "' true");
+        a.sink_.report("W0202", atom->range,
+                       "method '" + method.decl->name.text +
+                           "' can never apply: no effect and no initial fact makes '" + p.name +
+                           "' true");
         break;
       }
     }
-  }
+  });
   // Decomposition cycles through methods that call no operator: they recurse without progress.
+  std::vector<std::vector<int>> calls(m_.methods.size());  // tasks called by such methods
+  for_each(m_.methods.size(), [&](Analyzer&, std::size_t i) {
+    const Method& method = m_.methods[i];
+    if (method.task == kNone || !method.decl->body || !method.decl->preconditions.empty()) return;
+    if (has_operator_call(m_, *method.decl->body)) return;
+    called_tasks(m_, *method.decl->body, calls[i]);
+  });
   std::vector<std::vector<std::pair<int, int>>> edges(m_.tasks.size());  // task -> (task, method)
   for (std::size_t i = 0; i < m_.methods.size(); ++i) {
-    const Method& method = m_.methods[i];
-    if (method.task == kNone || !method.decl->body || !method.decl->preconditions.empty()) continue;
-    if (has_operator_call(m_, *method.decl->body)) continue;
-    std::vector<int> called;
-    called_tasks(m_, *method.decl->body, called);
-    for (int t : called) edges[method.task].emplace_back(t, static_cast<int>(i));
+    for (int t : calls[i]) edges[m_.methods[i].task].emplace_back(t, static_cast<int>(i));
   }
   std::vector<int> state(m_.tasks.size(), 0);
   std::vector<int> via;
@@ -148,7 +151,8 @@ void Analyzer::lint() {
       }
     }
   }
-  for (const auto& net : m_.networks) {
+  for_each(m_.networks.size(), [&](Analyzer& a, std::size_t i) {
+    const Network& net = m_.networks[i];
     for (const auto& node : net.nodes) {
       if (!node.cpt || node.cpt->rows.empty()) continue;
       bool root_table = false;
@@ -161,7 +165,7 @@ void Analyzer::lint() {
             node.cpt->rows.begin(), node.cpt->rows.end(),
             [&](const ast::CptRow& r) { return v < r.values.size() && r.values[v] > 0; });
         if (!possible) {
-          sink_
+          a.sink_
               .report("W0302", node.cpt->node.range,
                       "outcome '" + node.values[v] + "' of " + net.name + "." + node.name +
                           " has probability 0 in every row")
@@ -169,7 +173,7 @@ void Analyzer::lint() {
         }
       }
     }
-  }
+  });
 }
 
 }  // namespace coplan::sema
