@@ -347,6 +347,25 @@ struct Module {
   // Names of declarations dropped because of syntax errors: uses of them are not reported
   // again as unknown names.
   std::vector<std::string> poisoned_names;
+
+  Module() = default;
+  explicit Module(uint32_t f) : file(f) {}
+  Module(const Module&) = default;
+  Module(Module&&) noexcept = default;
+  // Assignment drops the old declarations before the arena that holds them (member-wise
+  // assignment would release the arena first).
+  Module& operator=(Module&& o) noexcept {
+    decls = std::move(o.decls);
+    poisoned_names = std::move(o.poisoned_names);
+    file = o.file;
+    arena = std::move(o.arena);
+    return *this;
+  }
+  Module& operator=(const Module& o) {
+    if (this != &o) *this = Module(o);
+    return *this;
+  }
+  ~Module() = default;
 };
 
 // The declared name of a declaration, when it has one.

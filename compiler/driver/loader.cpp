@@ -80,12 +80,12 @@ uint32_t Loader::parse(const std::string& shown, const std::string& key, std::st
     sink_.report(
         "E0003", {file, static_cast<uint32_t>(nul), static_cast<uint32_t>(nul)},
         "'" + shown + "' looks like a binary file (it contains a NUL byte), not a task file");
-    program_.modules.push_back(ast::Module{{}, file, {}, {}});
+    program_.modules.push_back(ast::Module(file));
   } else if (auto bad = find_invalid_utf8(t)) {
     sink_.report(
         "E0003", {file, static_cast<uint32_t>(*bad), static_cast<uint32_t>(*bad)},
         "'" + shown + "' is not valid UTF-8 (invalid byte sequence here); save it as UTF-8");
-    program_.modules.push_back(ast::Module{{}, file, {}, {}});
+    program_.modules.push_back(ast::Module(file));
   } else {
     program_.modules.push_back(parse_module(program_.sources, file, sink_, options_.parse));
   }

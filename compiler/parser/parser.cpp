@@ -851,6 +851,7 @@ struct Stretch {
   std::size_t begin = 0;
   std::size_t stop = 0;
   std::size_t end = 0;
+  bool first = false;  // the module's own declarations: the others are appended to its list
   ast::Module module;
   DiagnosticSink sink;
 };
@@ -860,8 +861,10 @@ void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comme
   part.module.file = file;
   part.module.arena = std::make_shared<ast::Arena>();
   ast::ArenaScope in_arena(part.module.arena.get());
-  // Declarations are large: reserve so that they are not moved while the list grows.
-  part.module.decls.reserve(declaration_lines(text.substr(part.begin, part.stop - part.begin)) + 8);
+  // Declarations are large: reserve so that they are not moved while the list grows. The first
+  // stretch's list is reserved for the whole file, so that the others join it in place.
+  const std::size_t until = part.first ? text.size() : part.stop;
+  part.module.decls.reserve(declaration_lines(text.substr(part.begin, until - part.begin)) + 8);
   Builder builder(file);
   Tree tree;
   tree.text = text.data();
@@ -971,6 +974,7 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
     parts[i].begin = starts[i];
     parts[i].stop = i + 1 < starts.size() ? starts[i + 1] : text.size();
   }
+  parts[0].first = true;
   std::vector<std::exception_ptr> failed(parts.size());
   std::size_t started = 1;
   {

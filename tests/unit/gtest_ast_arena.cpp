@@ -3,6 +3,7 @@
 // outliving its memory.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <string>
 
 #include "compiler/ast/ast.hpp"
@@ -55,6 +56,7 @@ TEST(AstArena, LargeRequestsGetTheirOwnBlock) {
 
 TEST(AstArena, LargeBlocksAreReusedByTheNextArena) {
   const std::size_t big = 3 * 1024 * 1024 / sizeof(double);
+  ast::Arena::release_pooled();  // blocks kept by earlier tests would be taken instead
   const std::size_t pooled = ast::Arena::bytes_pooled();
   {
     ast::Arena arena;
@@ -69,6 +71,29 @@ TEST(AstArena, LargeBlocksAreReusedByTheNextArena) {
   ast::List<double> values(big, 3.0);  // takes the kept block, whatever it held before
   EXPECT_EQ(values[big - 1], 3.0);
   EXPECT_LE(ast::Arena::bytes_pooled(), pooled + big * sizeof(double));
+}
+
+// Assigning a parsed module to another must drop the old declarations before the arena that
+// holds them (the sanitizer builds catch the use after free member-wise assignment makes).
+TEST(AstArena, AssigningAModuleDropsItsDeclarationsBeforeItsArena) {
+  SourceManager sm;
+  DiagnosticSink sink;
+  std::string first =
+      "type A;\npredicate p(a: A);\n/// A documented predicate, long enough to "
+      "be on the heap.\npredicate q(a: A);\n";
+  ast::Module m = parse_module(sm, sm.add("a.task", first), sink);
+  ASSERT_EQ(m.decls.size(), 3u);
+  std::weak_ptr<ast::Arena> old = m.arena;
+  m = parse_module(sm, sm.add("b.task", "type B;\n"), sink);
+  EXPECT_TRUE(old.expired());
+  ASSERT_EQ(m.decls.size(), 1u);
+  EXPECT_EQ(ast::declared_name(m.decls[0])->text, "B");
+  ast::Module copy;
+  copy = m;
+  EXPECT_EQ(copy.decls.size(), 1u);
+  m = ast::Module(7);
+  EXPECT_TRUE(m.decls.empty());
+  EXPECT_EQ(copy.decls[0].range.file, 1u);
 }
 
 TEST(AstArena, ReleasingThePoolEmptiesIt) {

@@ -87,7 +87,7 @@ FrontEndResult refused(const std::string& path, const std::string& text, uint32_
   FrontEndResult r;
   Program& p = *r.program;
   uint32_t file = p.sources.add(path, text);
-  p.modules.push_back(ast::Module{{}, file, {}, {}});
+  p.modules.push_back(ast::Module(file));
   p.imports.emplace_back();
   p.roots.push_back(0);
   p.failed_roots.push_back(false);
