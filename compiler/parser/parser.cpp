@@ -5,17 +5,15 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
-#include <exception>
 #include <iterator>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
-#include <system_error>
 #include <tao/pegtl.hpp>
-#include <thread>
 #include <type_traits>
 
+#include "compiler/support/parallel.hpp"
 #include "grammar/coplan/errors.hpp"
 #include "grammar/coplan/grammar.hpp"
 
@@ -946,11 +944,7 @@ std::vector<std::size_t> stretch_starts(std::string_view text, const std::vector
 }
 
 std::size_t stretch_count(std::size_t bytes, const ParseOptions& options) {
-  std::size_t threads = options.threads > 0 ? static_cast<std::size_t>(options.threads)
-                                            : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min<std::size_t>(threads, 8);
-  std::size_t by_size = bytes / std::max<std::size_t>(options.min_stretch_bytes, 1);
-  return std::max<std::size_t>(1, std::min(threads, by_size));
+  return thread_count(options.threads, bytes, options.min_stretch_bytes);
 }
 
 }  // namespace
@@ -975,30 +969,7 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
     parts[i].stop = i + 1 < starts.size() ? starts[i + 1] : text.size();
   }
   parts[0].first = true;
-  std::vector<std::exception_ptr> failed(parts.size());
-  std::size_t started = 1;
-  {
-    std::vector<std::jthread> workers;
-    try {
-      for (; started < parts.size(); ++started) {
-        workers.emplace_back([&, i = started] {
-          try {
-            parse_stretch(text, file, comments, parts[i]);
-          } catch (...) {
-            failed[i] = std::current_exception();
-          }
-        });
-      }
-    } catch (const std::system_error&) {
-      // No more threads to be had: this one parses the rest.
-    }
-    parse_stretch(text, file, comments, parts[0]);
-    for (std::size_t i = started; i < parts.size(); ++i)
-      parse_stretch(text, file, comments, parts[i]);
-  }
-  for (const auto& e : failed) {
-    if (e) std::rethrow_exception(e);
-  }
+  run_parallel(parts.size(), [&](std::size_t i) { parse_stretch(text, file, comments, parts[i]); });
   for (std::size_t i = 1; i < parts.size(); ++i) {
     if (parts[i].begin == parts[i - 1].end) continue;
     Stretch again;

@@ -1,11 +1,9 @@
 // Declaration pass: collects every declaration into the model's tables, reports duplicates,
 // and resolves types and signatures.
 #include <algorithm>
-#include <exception>
-#include <system_error>
-#include <thread>
 
 #include "compiler/sema/analyzer.hpp"
+#include "compiler/support/parallel.hpp"
 
 namespace coplan::sema {
 
@@ -432,38 +430,16 @@ void Analyzer::resolve_signatures() {
 }
 
 void Analyzer::for_each(std::size_t n, const std::function<void(Analyzer&, std::size_t)>& check) {
-  std::size_t threads = options_.threads > 0 ? static_cast<std::size_t>(options_.threads)
-                                             : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min(
-      {threads, std::size_t{8}, n / std::max<std::size_t>(options_.min_items_per_thread, 1)});
+  const std::size_t threads = thread_count(options_.threads, n, options_.min_items_per_thread);
   if (threads <= 1) {
     for (std::size_t i = 0; i < n; ++i) check(*this, i);
     return;
   }
   std::vector<DiagnosticSink> sinks(threads);
-  std::vector<std::exception_ptr> failed(threads);
-  auto run_range = [&](std::size_t t) {
-    try {
-      Analyzer helper(*root_, sinks[t]);
-      for (std::size_t i = n * t / threads; i < n * (t + 1) / threads; ++i) check(helper, i);
-    } catch (...) {
-      failed[t] = std::current_exception();
-    }
-  };
-  {
-    std::vector<std::jthread> workers;
-    std::size_t t = 1;
-    try {
-      for (; t < threads; ++t) workers.emplace_back(run_range, t);
-    } catch (const std::system_error&) {
-      // No more threads to be had: this one checks the rest.
-    }
-    run_range(0);
-    for (; t < threads; ++t) run_range(t);
-  }
-  for (const auto& e : failed) {
-    if (e) std::rethrow_exception(e);
-  }
+  run_parallel(threads, [&](std::size_t t) {
+    Analyzer helper(*root_, sinks[t]);
+    for (std::size_t i = n * t / threads; i < n * (t + 1) / threads; ++i) check(helper, i);
+  });
   for (auto& s : sinks) sink_.absorb(s);
 }
 
