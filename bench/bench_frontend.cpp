@@ -56,39 +56,26 @@ void parse_and_check(benchmark::State& state, bool cold, int threads = 0) {
   state.counters["input_MB"] = static_cast<double>(text.size()) / (1 << 20);
 }
 
+// The three input sizes, timed by the wall clock, three runs each.
+void sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(1)->Arg(10)->Arg(100)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+}
+
 void BM_ParseAndCheck(benchmark::State& state) {
   parse_and_check(state, false);
 }
-BENCHMARK(BM_ParseAndCheck)
-    ->Arg(1)
-    ->Arg(10)
-    ->Arg(100)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
+BENCHMARK(BM_ParseAndCheck)->Apply(sizes);
 
 void BM_ParseAndCheckCold(benchmark::State& state) {
   parse_and_check(state, true);
 }
-BENCHMARK(BM_ParseAndCheckCold)
-    ->Arg(1)
-    ->Arg(10)
-    ->Arg(100)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
+BENCHMARK(BM_ParseAndCheckCold)->Apply(sizes);
 
 // The same on one thread: the sequential cost of the front end.
 void BM_ParseAndCheckOneThread(benchmark::State& state) {
   parse_and_check(state, false, 1);
 }
-BENCHMARK(BM_ParseAndCheckOneThread)
-    ->Arg(1)
-    ->Arg(10)
-    ->Arg(100)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(3);
+BENCHMARK(BM_ParseAndCheckOneThread)->Apply(sizes);
 
 // Parse alone, on every core and on one thread (state.range(1)).
 void BM_ParseOnly(benchmark::State& state) {
