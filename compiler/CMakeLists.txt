@@ -1,8 +1,11 @@
 # Front end and lowering: diagnostics, parser, AST, semantic analysis, formatter, lowering.
+# support/ is a library of its own (coplan_support), which the runtime links too.
+add_subdirectory(support)
 file(GLOB_RECURSE COPLAN_COMPILER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER COPLAN_COMPILER_SOURCES EXCLUDE REGEX "^${CMAKE_CURRENT_SOURCE_DIR}/support/")
 add_library(coplan_compiler STATIC ${COPLAN_COMPILER_SOURCES})
 target_include_directories(coplan_compiler PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(coplan_compiler PUBLIC coplan_grammar nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(coplan_compiler PUBLIC coplan_support coplan_grammar nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(coplan_compiler PUBLIC COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_property(GLOBAL APPEND PROPERTY COPLAN_LIBRARIES coplan_compiler)
 
