@@ -69,7 +69,7 @@ std::string expect_same_analysis(const std::string& path, const std::string& tex
   return one;
 }
 
-std::string read(const fs::path& p) {
+std::string read_task_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -85,7 +85,7 @@ TEST(SemaThreads, EveryTaskFileIsCheckedAsOnOneThread) {
   }
   std::sort(files.begin(), files.end());
   ASSERT_GT(files.size(), 40u);
-  for (const auto& p : files) expect_same_analysis(p.string(), read(p));
+  for (const auto& p : files) expect_same_analysis(p.string(), read_task_file(p));
 }
 
 TEST(SemaThreads, AGeneratedDomainIsCheckedAsOnOneThread) {
