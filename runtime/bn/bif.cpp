@@ -1,10 +1,13 @@
 #include "runtime/bn/bif.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace coplan::bn {
 
@@ -141,6 +144,7 @@ struct Row {
 struct Block {
   std::string child;
   std::vector<std::string> parents;
+  std::vector<Token> parent_tokens;
   Token where;
   std::vector<std::pair<std::vector<std::string>, Row>> rows;  // (parent values, probabilities)
   std::vector<Row> tables;
@@ -213,7 +217,13 @@ class Parser {
   }
 
   Status network() {
-    next();
+    const Token where = next();
+    if (network_token_.line > 0) {
+      return error_at(where, "second 'network' block (the first is at line " +
+                                 std::to_string(network_token_.line) +
+                                 "); a BIF file holds one network");
+    }
+    network_token_ = where;
     if (peek().kind == Token::word) network_name_ = next().text;
     if (auto s = expect("{"); !s) return s;
     while (!is("}")) {
@@ -230,8 +240,9 @@ class Parser {
     const Token where = peek();
     auto var = name("a variable name");
     if (!var) return var.error();
-    for (const auto& v : variables_) {
-      if (v.first == *var) return error_at(where, "variable '" + *var + "' is declared twice");
+    if (auto first = variable_lines_.find(*var); first != variable_lines_.end()) {
+      return error_at(where, "variable '" + *var + "' is declared twice (first at line " +
+                                 std::to_string(first->second) + ")");
     }
     if (auto s = expect("{"); !s) return s;
     std::vector<std::string> values;
@@ -243,19 +254,21 @@ class Parser {
       }
       if (!is("type"))
         return error_at(peek(), "expected 'type', 'property' or '}', found " + shown(peek()));
-      auto s = type(values);
+      if (typed) return error_at(peek(), "variable '" + *var + "' has a second 'type' declaration");
+      auto s = type(*var, values);
       if (!s) return s;
       typed = true;
     }
     next();
     if (!typed)
       return error_at(where, "variable '" + *var + "' has no 'type discrete' declaration");
+    variable_lines_.emplace(*var, where.line);
     variables_.emplace_back(*var, std::move(values));
     variable_tokens_.push_back(where);
     return ok_status();
   }
 
-  Status type(std::vector<std::string>& values) {
+  Status type(const std::string& var, std::vector<std::string>& values) {
     next();
     if (!is("discrete"))
       return error_at(peek(), "only 'discrete' variables are supported, found " + shown(peek()));
@@ -269,11 +282,24 @@ class Parser {
     if (ec != std::errc() || p != count->data() + count->size() || n <= 0) {
       return error_at(count_token, "expected a positive number of values, found '" + *count + "'");
     }
+    if (static_cast<std::uint64_t>(n) > kMaxTableEntries) {
+      return error_at(count_token, "variable '" + var + "' declares " + std::to_string(n) +
+                                       " values, over the limit of " +
+                                       describe_size(kMaxTableEntries));
+    }
     if (auto s = expect("]"); !s) return s;
     if (auto s = expect("{"); !s) return s;
+    std::unordered_set<std::string> seen;
     while (!is("}")) {
+      const Token at = peek();
       auto v = name("a value name");
       if (!v) return v.error();
+      if (!seen.insert(*v).second)
+        return error_at(at, "variable '" + var + "' lists the value '" + *v + "' twice");
+      if (values.size() >= static_cast<std::size_t>(n)) {
+        return error_at(
+            at, "variable '" + var + "' declares " + std::to_string(n) + " values but lists more");
+      }
       values.push_back(*v);
       if (is(",")) next();
     }
@@ -294,7 +320,9 @@ class Parser {
     b.child = *child;
     if (is("|")) {
       next();
+      if (is(")")) return error_at(peek(), "expected a parent name after '|', found ')'");
       while (!is(")")) {
+        b.parent_tokens.push_back(peek());
         auto parent = name("a parent name");
         if (!parent) return parent.error();
         b.parents.push_back(*parent);
@@ -314,8 +342,21 @@ class Parser {
   Status entry(Block& b) {
     if (is("property")) return property();
     if (is("table") || is("default")) {
-      bool table = is("table");
-      next();
+      const bool table = is("table");
+      const Token at = next();
+      if (table && !b.tables.empty())
+        return error_at(at, "second 'table' in the probability block of '" + b.child + "'");
+      if (!table && !b.defaults.empty())
+        return error_at(at, "second 'default' in the probability block of '" + b.child + "'");
+      if (table && !b.rows.empty()) {
+        return error_at(at, "the probability block of '" + b.child +
+                                "' has both rows and a 'table'; give one or the other");
+      }
+      if (!b.tables.empty() || !b.defaults.empty()) {
+        return error_at(at, "the probability block of '" + b.child +
+                                "' has both a 'table' and a 'default'; the table covers every "
+                                "row, remove the default");
+      }
       auto row = numbers();
       if (!row) return row.error();
       (table ? b.tables : b.defaults).push_back(std::move(*row));
@@ -323,6 +364,10 @@ class Parser {
     }
     if (!is("("))
       return error_at(peek(), "expected '(', 'table', 'default' or '}', found " + shown(peek()));
+    if (!b.tables.empty()) {
+      return error_at(peek(), "the probability block of '" + b.child +
+                                  "' has both a 'table' and rows; give one or the other");
+    }
     b.row_keys.push_back(next());
     std::vector<std::string> key;
     while (!is(")")) {
@@ -371,8 +416,10 @@ class Parser {
   std::string_view file_;
   std::vector<std::string>* warnings_;
   std::string network_name_ = "unnamed";
+  Token network_token_;
   std::vector<std::pair<std::string, std::vector<std::string>>> variables_;
   std::vector<Token> variable_tokens_;
+  std::unordered_map<std::string, int> variable_lines_;
   std::vector<Block> blocks_;
 };
 
@@ -400,8 +447,9 @@ Status Parser::check_row(const Network& net, NodeId id, const Row& row, int line
 
 Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
   const std::string& child = b.child;
+  // set_parents has bounded rows × card by kMaxTableEntries.
   const int card = net.cardinality(id), rows = net.row_count(id);
-  std::vector<double> table(static_cast<std::size_t>(rows * card), 0.0);
+  std::vector<double> table(static_cast<std::size_t>(rows) * static_cast<std::size_t>(card), 0.0);
   std::vector<char> filled(static_cast<std::size_t>(rows), 0);
   auto put = [&](int r, const std::vector<double>& values) {
     std::copy(values.begin(), values.end(), table.begin() + r * card);
@@ -457,8 +505,9 @@ Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
   }
   for (int r = 0; r < rows; ++r) {
     if (filled[static_cast<std::size_t>(r)]) continue;
-    return error_at(b.where,
-                    "probability of '" + child + "' lacks the row (" + row_key(net, id, r) + ")");
+    return error_at(b.where, "probability of '" + child + "' lacks the row (" +
+                                 row_key(net, id, r) +
+                                 "); add the row, or a 'default' row for every row not listed");
   }
   auto s = net.set_probabilities(id, std::move(table), 1e-5);
   return s ? s : Status(located(s.error()));
@@ -474,13 +523,45 @@ Result<Network> Parser::build() {
   std::vector<const Block*> block_of(static_cast<std::size_t>(net.size()), nullptr);
   for (const Block& b : blocks_) {
     auto id = net.find(b.child);
-    if (!id) return error_at(b.where, "probability for undeclared variable '" + b.child + "'");
-    if (block_of[static_cast<std::size_t>(*id)])
-      return error_at(b.where, "second probability block for '" + b.child + "'");
+    if (!id) {
+      return error_at(b.where, "probability for undeclared variable '" + b.child +
+                                   "'; declare it with 'variable " + b.child +
+                                   " { type discrete [ N ] { VALUES }; }'");
+    }
+    if (const Block* first = block_of[static_cast<std::size_t>(*id)]) {
+      return error_at(b.where, "second probability block for '" + b.child +
+                                   "' (the first is at line " + std::to_string(first->where.line) +
+                                   "); give each variable one block");
+    }
+    for (std::size_t i = 0; i < b.parents.size(); ++i) {
+      const Token& at = b.parent_tokens[i];
+      if (!net.find(b.parents[i])) {
+        return error_at(at, "the probability block of '" + b.child + "' names parent '" +
+                                b.parents[i] + "', which is not a declared variable");
+      }
+      if (b.parents[i] == b.child)
+        return error_at(at, "'" + b.child + "' is listed as its own parent");
+      for (std::size_t j = 0; j < i; ++j) {
+        if (b.parents[j] == b.parents[i])
+          return error_at(at, "parent '" + b.parents[i] + "' is listed twice");
+      }
+    }
     block_of[static_cast<std::size_t>(*id)] = &b;
     auto s = net.set_parents(*id, b.parents);
-    if (!s) return error_at(b.where, s.error().message);
+    if (!s) {
+      Error e = error_at(b.where, s.error().message);
+      e.node = b.child;
+      return e;
+    }
     if (auto f = fill_block(net, b, *id); !f) return f.error();
+  }
+  if (variables_.empty()) {
+    const Token at = network_token_.line > 0 ? network_token_ : tokens_.front();
+    return error_at(at, (network_token_.line > 0 ? "network '" + network_name_ + "'"
+                                                 : std::string("the file")) +
+                            " declares no variables; a network needs at least one "
+                            "'variable NAME { type discrete [ N ] { VALUES }; }' and its "
+                            "'probability ( NAME ) { table ...; }'");
   }
   for (NodeId id = 0; id < net.size(); ++id) {
     if (!block_of[static_cast<std::size_t>(id)]) {

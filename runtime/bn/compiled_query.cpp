@@ -12,7 +12,7 @@ Result<CompiledQuery> CompiledQuery::compile(const Network& net, NodeId query,
   CompiledQuery cq;
   cq.query_ = query;
   cq.card_ = static_cast<std::size_t>(net.cardinality(query));
-  std::size_t rows = 1;
+  std::uint64_t rows = 1;
   for (NodeId e : evidence_nodes) {
     if (e < 0 || e >= net.size()) return make_error("evidence node id out of range");
     const std::string& name = net.node(e).name;
@@ -20,8 +20,17 @@ Result<CompiledQuery> CompiledQuery::compile(const Network& net, NodeId query,
     if (std::count(evidence_nodes.begin(), evidence_nodes.end(), e) > 1) {
       return make_error("evidence node '" + name + "' is listed twice", name);
     }
-    rows *= static_cast<std::size_t>(net.cardinality(e));
-    if (rows * cq.card_ > max_entries) return make_error("compiled query table would be too large");
+    rows = saturating_multiply(rows, static_cast<std::uint64_t>(net.cardinality(e)));
+  }
+  // The table holds one posterior per evidence configuration; the elimination that fills it keeps
+  // the query and every evidence node, so it is bounded by kMaxFactorEntries as well.
+  const std::uint64_t entries = saturating_multiply(rows, cq.card_);
+  const std::uint64_t limit = std::min<std::uint64_t>(max_entries, kMaxFactorEntries);
+  if (entries > limit) {
+    return make_error("the compiled query of '" + net.node(query).name + "' would have " +
+                          describe_size(entries) + " entries, over the limit of " +
+                          describe_size(limit) + "; compile it for fewer evidence nodes",
+                      net.node(query).name);
   }
   cq.evidence_ = std::move(evidence_nodes);
   cq.strides_.assign(cq.evidence_.size(), 1);

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <limits>
+#include <set>
+#include <tuple>
 
 namespace coplan::bn {
 
 namespace {
-
-constexpr long kMaxFactorSize = 1L << 26;
 
 // A factor being planned: its variables (sorted NodeIds) and where its values live.
 struct PlanFactor {
@@ -72,7 +72,9 @@ class PlanBuilder {
     for (NodeId n : relevant) {
       if (auto s = add_cpt_factor(n); !s) return s.error();
     }
-    for (NodeId v : elimination_order(relevant)) {
+    auto order = elimination_order(relevant);
+    if (!order) return order.error();
+    for (NodeId v : *order) {
       if (auto s = eliminate(v); !s) return s.error();
     }
     std::vector<int> all(factors_.size());
@@ -89,10 +91,40 @@ class PlanBuilder {
  private:
   bool observed(NodeId n) const { return slot_[static_cast<std::size_t>(n)] >= 0; }
 
+  // Entries of a factor over `scope`, saturating (never overflowing).
+  std::uint64_t entries_of(const std::vector<NodeId>& scope) const {
+    std::uint64_t size = 1;
+    for (NodeId v : scope)
+      size = saturating_multiply(size, static_cast<std::uint64_t>(net_.cardinality(v)));
+    return size;
+  }
+  // For scopes already checked against kMaxFactorEntries.
   int size_of(const std::vector<NodeId>& scope) const {
-    long size = 1;
-    for (NodeId v : scope) size *= net_.cardinality(v);
-    return static_cast<int>(size);
+    return static_cast<int>(entries_of(scope));
+  }
+
+  std::string scope_text(const std::vector<NodeId>& scope) const {
+    std::string out;
+    for (std::size_t i = 0; i < scope.size() && i < 8; ++i)
+      out += (i ? ", " : "") + net_.node(scope[i]).name;
+    if (scope.size() > 8) out += ", ... (" + std::to_string(scope.size()) + " variables)";
+    return out;
+  }
+
+  Error factor_too_large(std::uint64_t entries, const std::vector<NodeId>& scope) const {
+    return make_error("exact inference needs an intermediate factor of " + describe_size(entries) +
+                      " entries over " + scope_text(scope) + ", over the limit of " +
+                      describe_size(kMaxFactorEntries) +
+                      "; give evidence on some of these variables or query fewer nodes at once");
+  }
+
+  // Counts `entries` against the plan's budget of kMaxPlanEntries.
+  Status charge(std::uint64_t entries) {
+    plan_entries_ = std::min<std::uint64_t>(UINT64_MAX - entries, plan_entries_) + entries;
+    if (plan_entries_ <= kMaxPlanEntries) return ok_status();
+    return make_error("exact inference needs a plan of more than " +
+                      describe_size(kMaxPlanEntries) +
+                      " entries; give evidence on more variables or query fewer nodes at once");
   }
 
   // Ancestors of the kept and observed nodes (others are barren and sum to one).
@@ -144,6 +176,8 @@ class PlanBuilder {
         strides.push_back(s);
       }
     }
+    // A restricted CPT is no larger than the CPT (at most kMaxTableEntries entries).
+    if (auto s = charge(2 * entries_of(f.scope)); !s) return s;
     const int size = size_of(f.scope);
     init.cpt_index.resize(static_cast<std::size_t>(size));
     for_each_entry(f.scope, [&](int e, const std::vector<int>& digits) {
@@ -170,69 +204,97 @@ class PlanBuilder {
     }
   }
 
-  // Min-fill greedy order over the unobserved, not kept relevant variables.
-  std::vector<NodeId> elimination_order(const std::vector<NodeId>& relevant) const {
-    const std::size_t n = static_cast<std::size_t>(net_.size());
-    std::vector<std::vector<char>> adj(n, std::vector<char>(n, 0));
+  // Min-fill greedy order (ties: smallest clique weight, then lowest NodeId) over the unobserved,
+  // not kept relevant variables. The interaction graph is kept as sorted adjacency lists over the
+  // relevant variables and only the scores that an elimination can change are recomputed. A
+  // variable whose clique would exceed kMaxFactorEntries is chosen last; when it has to be chosen,
+  // the elimination needs a factor that large and planning stops before building it.
+  Result<std::vector<NodeId>> elimination_order(const std::vector<NodeId>& relevant) const {
+    const std::size_t n = relevant.size();
+    auto local = [&](NodeId v) {
+      return static_cast<int>(std::lower_bound(relevant.begin(), relevant.end(), v) -
+                              relevant.begin());
+    };
+    std::vector<std::vector<int>> adj(n);
     for (const PlanFactor& f : factors_) {
       for (NodeId a : f.scope) {
-        for (NodeId b : f.scope)
-          adj[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = a != b;
+        for (NodeId b : f.scope) {
+          if (a != b) adj[static_cast<std::size_t>(local(a))].push_back(local(b));
+        }
       }
     }
-    std::vector<NodeId> todo;
-    for (NodeId v : relevant) {
-      if (!observed(v) && std::find(kept_.begin(), kept_.end(), v) == kept_.end())
-        todo.push_back(v);
+    for (auto& list : adj) {
+      std::sort(list.begin(), list.end());
+      list.erase(std::unique(list.begin(), list.end()), list.end());
     }
-    std::vector<char> alive(n, 0);
-    for (NodeId v : relevant) alive[static_cast<std::size_t>(v)] = !observed(v);
+    auto adjacent = [&](int a, int b) {
+      const auto& list = adj[static_cast<std::size_t>(a)];
+      return std::binary_search(list.begin(), list.end(), b);
+    };
+    auto card = [&](int i) {
+      return static_cast<std::uint64_t>(net_.cardinality(relevant[static_cast<std::size_t>(i)]));
+    };
+    using Score = std::tuple<std::uint64_t, std::uint64_t, int>;  // (fill, weight, variable)
+    auto score = [&](int i) {
+      const auto& nb = adj[static_cast<std::size_t>(i)];
+      std::uint64_t weight = card(i);
+      for (int u : nb) weight = saturating_multiply(weight, card(u));
+      if (weight > kMaxFactorEntries) return Score{UINT64_MAX, weight, i};
+      std::uint64_t fill = 0;
+      for (std::size_t a = 0; a < nb.size(); ++a) {
+        for (std::size_t b = a + 1; b < nb.size(); ++b) fill += !adjacent(nb[a], nb[b]);
+      }
+      return Score{fill, weight, i};
+    };
+    std::vector<char> todo(n, 0);
+    std::vector<Score> current(n);
+    std::set<Score> queue;
+    for (std::size_t i = 0; i < n; ++i) {
+      NodeId v = relevant[i];
+      if (observed(v) || std::find(kept_.begin(), kept_.end(), v) != kept_.end()) continue;
+      todo[i] = 1;
+      current[i] = score(static_cast<int>(i));
+      queue.insert(current[i]);
+    }
     std::vector<NodeId> order;
-    while (!todo.empty()) {
-      std::size_t best = 0;
-      long best_fill = std::numeric_limits<long>::max(), best_weight = 0;
-      for (std::size_t i = 0; i < todo.size(); ++i) {
-        auto [fill, weight] = fill_and_weight(adj, alive, todo[i]);
-        if (fill < best_fill || (fill == best_fill && weight < best_weight)) {
-          best = i, best_fill = fill, best_weight = weight;
+    std::vector<int> affected;
+    while (!queue.empty()) {
+      const auto [fill, weight, i] = *queue.begin();
+      queue.erase(queue.begin());
+      const std::vector<int> nb = std::move(adj[static_cast<std::size_t>(i)]);
+      if (weight > kMaxFactorEntries) {
+        std::vector<NodeId> scope{relevant[static_cast<std::size_t>(i)]};
+        for (int u : nb) scope.push_back(relevant[static_cast<std::size_t>(u)]);
+        std::sort(scope.begin(), scope.end());
+        return factor_too_large(weight, scope);
+      }
+      todo[static_cast<std::size_t>(i)] = 0;
+      adj[static_cast<std::size_t>(i)].clear();
+      for (int a : nb) {
+        auto& list = adj[static_cast<std::size_t>(a)];
+        list.erase(std::lower_bound(list.begin(), list.end(), i));
+        for (int b : nb) {
+          if (a == b) continue;
+          auto at = std::lower_bound(list.begin(), list.end(), b);
+          if (at == list.end() || *at != b) list.insert(at, b);
         }
       }
-      NodeId v = todo[best];
-      std::vector<NodeId> nb = neighbours(adj, alive, v);
-      for (NodeId a : nb) {
-        for (NodeId b : nb) {
-          if (a != b) adj[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = 1;
-        }
+      affected.clear();
+      for (int a : nb) {
+        affected.push_back(a);
+        for (int b : adj[static_cast<std::size_t>(a)]) affected.push_back(b);
       }
-      alive[static_cast<std::size_t>(v)] = 0;
-      order.push_back(v);
-      todo.erase(todo.begin() + static_cast<long>(best));
+      std::sort(affected.begin(), affected.end());
+      affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+      for (int a : affected) {
+        if (!todo[static_cast<std::size_t>(a)]) continue;
+        queue.erase(current[static_cast<std::size_t>(a)]);
+        current[static_cast<std::size_t>(a)] = score(a);
+        queue.insert(current[static_cast<std::size_t>(a)]);
+      }
+      order.push_back(relevant[static_cast<std::size_t>(i)]);
     }
     return order;
-  }
-
-  std::vector<NodeId> neighbours(const std::vector<std::vector<char>>& adj,
-                                 const std::vector<char>& alive, NodeId v) const {
-    std::vector<NodeId> out;
-    for (NodeId u = 0; u < net_.size(); ++u) {
-      if (alive[static_cast<std::size_t>(u)] &&
-          adj[static_cast<std::size_t>(v)][static_cast<std::size_t>(u)])
-        out.push_back(u);
-    }
-    return out;
-  }
-
-  std::pair<long, long> fill_and_weight(const std::vector<std::vector<char>>& adj,
-                                        const std::vector<char>& alive, NodeId v) const {
-    std::vector<NodeId> nb = neighbours(adj, alive, v);
-    long fill = 0, weight = net_.cardinality(v);
-    for (std::size_t i = 0; i < nb.size(); ++i) {
-      weight *= net_.cardinality(nb[i]);
-      for (std::size_t j = i + 1; j < nb.size(); ++j) {
-        fill += !adj[static_cast<std::size_t>(nb[i])][static_cast<std::size_t>(nb[j])];
-      }
-    }
-    return {fill, weight};
   }
 
   Status eliminate(NodeId v) {
@@ -257,12 +319,12 @@ class PlanBuilder {
                       NodeId summed) {
     std::vector<NodeId> scope = out_scope;
     if (summed >= 0) scope.insert(std::upper_bound(scope.begin(), scope.end(), summed), summed);
-    long product = 1;
-    for (NodeId u : scope) {
-      product *= net_.cardinality(u);
-      if (product > kMaxFactorSize)
-        return make_error("exact inference needs a factor that is too large");
-    }
+    const std::uint64_t product = entries_of(scope);
+    if (product > kMaxFactorEntries) return factor_too_large(product, scope);
+    // The product's entries, one index map per input and one for the output, and the output.
+    if (auto s = charge(saturating_multiply(product, inputs.size() + 1) + entries_of(out_scope));
+        !s)
+      return s.error();
     Step step;
     step.product_size = static_cast<int>(product);
     step.out_size = size_of(out_scope);
@@ -321,6 +383,7 @@ class PlanBuilder {
   std::unique_ptr<Plan> plan_;
   int offset_ = 0;
   int max_product_ = 1;
+  std::uint64_t plan_entries_ = 0;
 };
 
 void execute(const Network& net, const Plan& plan, const int* values, double* ws) {
@@ -441,7 +504,7 @@ Result<Argmax> Engine::argmax(NodeId query, const Evidence& evidence, double thr
 
 Result<std::vector<double>> Engine::joint(std::vector<NodeId> kept, const Evidence& evidence) {
   std::sort(kept.begin(), kept.end());
-  long size = 1;
+  std::uint64_t size = 1;
   for (std::size_t i = 0; i < kept.size(); ++i) {
     if (kept[i] < 0 || kept[i] >= net_.size()) return make_error("joint: node id out of range");
     if (i > 0 && kept[i] == kept[i - 1])
@@ -450,8 +513,11 @@ Result<std::vector<double>> Engine::joint(std::vector<NodeId> kept, const Eviden
       if (o.node == kept[i])
         return make_error("joint: node is also observed", net_.node(kept[i]).name);
     }
-    size *= net_.cardinality(kept[i]);
-    if (size > kMaxFactorSize) return make_error("joint: table too large");
+    size = saturating_multiply(size, static_cast<std::uint64_t>(net_.cardinality(kept[i])));
+    if (size > kMaxFactorEntries) {
+      return make_error("joint: a table over these nodes would have " + describe_size(size) +
+                        " entries, over the limit of " + describe_size(kMaxFactorEntries));
+    }
   }
   std::vector<double> out(static_cast<std::size_t>(size));
   auto total = run(kept, evidence, out);
@@ -463,14 +529,14 @@ Result<std::vector<double>> enumerate_posterior(const Network& net, NodeId query
                                                 const Evidence& evidence, double* p_evidence) {
   if (!net.validated()) return make_error("the network has not been validated");
   if (auto s = check_evidence(net, evidence); !s) return s.error();
-  long total = 1;
+  std::uint64_t total = 1;
   for (NodeId n = 0; n < net.size(); ++n) {
-    total *= net.cardinality(n);
+    total = saturating_multiply(total, static_cast<std::uint64_t>(net.cardinality(n)));
     if (total > 10'000'000) return make_error("network too large to enumerate");
   }
   std::vector<int> a(static_cast<std::size_t>(net.size()), 0);
   std::vector<double> post(static_cast<std::size_t>(net.cardinality(query)), 0.0);
-  for (long k = 0; k < total; ++k) {
+  for (std::uint64_t k = 0; k < total; ++k) {
     bool consistent = true;
     for (const Observation& o : evidence)
       consistent = consistent && a[static_cast<std::size_t>(o.node)] == o.value;

@@ -128,7 +128,9 @@ class CsvLearner {
         stride *= net_.cardinality(*p);
       }
       if (!complete) continue;
-      f.counts.assign(static_cast<std::size_t>(net_.row_count(n) * f.card), 0.0);
+      // Network::set_parents bounds rows × values by kMaxTableEntries, so the ints above fit.
+      f.counts.assign(
+          static_cast<std::size_t>(net_.row_count(n)) * static_cast<std::size_t>(f.card), 0.0);
       report_.learned.push_back(n);
       families_.push_back(std::move(f));
     }

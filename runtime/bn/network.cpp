@@ -31,7 +31,44 @@ std::string format_number(double x) {
   return buf;
 }
 
+// "a, b, c" (at most `limit` names, then "…").
+template <typename Names>
+std::string name_list(const Names& names, std::size_t limit = 12) {
+  std::string out;
+  std::size_t i = 0;
+  for (const auto& n : names) {
+    if (i == limit) return out + ", ...";
+    out += (i++ ? ", " : "") + std::string(n);
+  }
+  return out;
+}
+
 }  // namespace
+
+std::uint64_t saturating_multiply(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t out = 0;
+  if (__builtin_mul_overflow(a, b, &out)) return UINT64_MAX;
+  return out;
+}
+
+std::string describe_size(std::uint64_t entries) {
+  if (entries == UINT64_MAX) return "more than 2^64";
+  std::string out = std::to_string(entries);
+  if (entries > 1 && (entries & (entries - 1)) == 0)
+    out += " (2^" + std::to_string(__builtin_ctzll(entries)) + ")";
+  return out;
+}
+
+Status check_table_size(std::string_view node, std::uint64_t rows, std::uint64_t values) {
+  const std::uint64_t entries = saturating_multiply(rows, values);
+  if (entries <= kMaxTableEntries) return ok_status();
+  return make_error("the table of " + in_quotes(node) + " would have " + describe_size(entries) +
+                        " entries (" + describe_size(rows) + " parent configurations × " +
+                        std::to_string(values) + " values), over the limit of " +
+                        describe_size(kMaxTableEntries) +
+                        "; give the node fewer parents or fewer values",
+                    std::string(node));
+}
 
 Status Network::check_id(NodeId id) const {
   if (id < 0 || id >= size()) return make_error("node id " + std::to_string(id) + " out of range");
@@ -42,6 +79,7 @@ Result<NodeId> Network::add_node(std::string name, std::vector<std::string> valu
   if (name.empty()) return make_error("node name is empty");
   if (find(name)) return make_error("duplicate node " + in_quotes(name), name);
   if (values.empty()) return make_error("node " + in_quotes(name) + " has no values", name);
+  if (auto s = check_table_size(name, 1, values.size()); !s) return s.error();
   std::unordered_set<std::string> seen;
   for (const std::string& v : values) {
     if (v.empty()) return make_error("node " + in_quotes(name) + " has an empty value name", name);
@@ -52,6 +90,7 @@ Result<NodeId> Network::add_node(std::string name, std::vector<std::string> valu
   Node n;
   n.name = std::move(name);
   n.values = std::move(values);
+  index_.emplace(n.name, size());
   nodes_.push_back(std::move(n));
   validated_ = false;
   return size() - 1;
@@ -70,6 +109,10 @@ Status Network::set_parents(NodeId id, std::vector<NodeId> parents) {
           n.name);
     }
   }
+  std::uint64_t rows = 1;
+  for (NodeId p : parents)
+    rows = saturating_multiply(rows, static_cast<std::uint64_t>(cardinality(p)));
+  if (auto s = check_table_size(n.name, rows, n.values.size()); !s) return s;
   n.parents = std::move(parents);
   n.has_table = false;
   n.table.clear();
@@ -92,9 +135,10 @@ Status Network::set_parents(NodeId id, const std::vector<std::string>& parent_na
 }
 
 int Network::row_count(NodeId id) const {
-  int rows = 1;
-  for (NodeId p : node(id).parents) rows *= cardinality(p);
-  return rows;
+  // set_parents keeps rows × values within kMaxTableEntries, so this fits in an int.
+  std::size_t rows = 1;
+  for (NodeId p : node(id).parents) rows *= static_cast<std::size_t>(cardinality(p));
+  return static_cast<int>(rows);
 }
 
 std::size_t Network::expected_table_size(NodeId id) const {
@@ -190,6 +234,8 @@ Status Network::set_counts(NodeId id, std::vector<double> counts) {
 
 Status Network::validate() {
   validated_ = false;
+  if (nodes_.empty())
+    return make_error("network " + in_quotes(name_) + " has no nodes; add at least one node");
   for (NodeId id = 0; id < size(); ++id) {
     if (!node(id).has_table)
       return make_error("node " + in_quotes(node(id).name) + " has no table", node(id).name);
@@ -224,9 +270,7 @@ Status Network::validate() {
 }
 
 std::optional<NodeId> Network::find(std::string_view name) const {
-  for (NodeId id = 0; id < size(); ++id) {
-    if (node(id).name == name) return id;
-  }
+  if (auto it = index_.find(std::string(name)); it != index_.end()) return it->second;
   return std::nullopt;
 }
 
@@ -304,9 +348,19 @@ Result<Evidence> make_evidence(const Network& net,
   Evidence ev;
   for (const auto& [name, value] : pairs) {
     auto id = net.node_id(name);
-    if (!id) return make_error("evidence: " + id.error().message, name);
+    if (!id) {
+      std::vector<std::string_view> names;
+      for (NodeId n = 0; n < net.size(); ++n) names.push_back(net.node(n).name);
+      return make_error(
+          "evidence: " + id.error().message + " (the network's nodes: " + name_list(names) + ")",
+          name);
+    }
     auto v = net.value_index(*id, value);
-    if (!v) return make_error("evidence: " + v.error().message, name);
+    if (!v) {
+      return make_error("evidence: " + v.error().message +
+                            " (its values: " + name_list(net.node(*id).values) + ")",
+                        name);
+    }
     ev.push_back({*id, *v});
   }
   if (auto s = check_evidence(net, ev); !s) return s.error();

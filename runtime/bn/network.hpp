@@ -17,6 +17,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "runtime/bn/result.hpp"
@@ -24,6 +25,28 @@
 namespace coplan::bn {
 
 using NodeId = int;
+
+// --- size limits ------------------------------------------------------------------------------
+// Every size is computed in saturating 64-bit arithmetic and checked against these limits before
+// anything is allocated, so a table or factor that is too large is an error, never an overflow
+// or an allocation failure.
+//
+// Entries (rows × values) of one conditional probability table, and values of one node.
+inline constexpr std::uint64_t kMaxTableEntries = std::uint64_t{1} << 24;
+// Entries of any factor that inference builds, including the product formed while one variable
+// is summed out (variable elimination and compiled queries).
+inline constexpr std::uint64_t kMaxFactorEntries = std::uint64_t{1} << 24;
+// Entries of one inference plan: factor values plus the index maps of every step.
+inline constexpr std::uint64_t kMaxPlanEntries = std::uint64_t{1} << 26;
+
+// a × b, or UINT64_MAX when the product does not fit.
+std::uint64_t saturating_multiply(std::uint64_t a, std::uint64_t b);
+// Error (naming `node`, the rows, the values and the limit) when a table of `rows` rows of
+// `values` values exceeds kMaxTableEntries. Compute `rows` with saturating_multiply. Shared by
+// every reader that builds tables (BIF, task files, model files).
+Status check_table_size(std::string_view node, std::uint64_t rows, std::uint64_t values);
+// "16777216 (2^24)" for powers of two, else the number.
+std::string describe_size(std::uint64_t entries);
 
 enum class TableKind { probabilities, counts };
 
@@ -45,9 +68,11 @@ class Network {
   void set_name(std::string name) { name_ = std::move(name); }
 
   // --- building ---------------------------------------------------------------------------
-  // Adds a node with at least one value; names of nodes, and of values within a node, are unique.
+  // Adds a node with at least one value (at most kMaxTableEntries); names of nodes, and of values
+  // within a node, are unique.
   Result<NodeId> add_node(std::string name, std::vector<std::string> values);
-  // Sets the parents (clears the node's table, whose shape depends on them).
+  // Sets the parents (clears the node's table, whose shape depends on them). Refuses parents whose
+  // table would exceed kMaxTableEntries, so row_count() and every table index fit in an int.
   Status set_parents(NodeId node, std::vector<NodeId> parents);
   Status set_parents(NodeId node, const std::vector<std::string>& parent_names);
   // Rows must sum to 1 within `tolerance`; rows off by more than 1e-9 (but within tolerance) are
@@ -55,7 +80,8 @@ class Network {
   Status set_probabilities(NodeId node, std::vector<double> table, double tolerance = 1e-9,
                            std::vector<std::string>* warnings = nullptr);
   Status set_counts(NodeId node, std::vector<double> counts);
-  // Checks that every node has a table and that the graph is acyclic; computes the topological
+  // Checks that there is at least one node, that every node has a table and that the graph is
+  // acyclic; computes the topological
   // order. Inference and learning need a validated network; any structural edit clears the flag.
   Status validate();
   bool validated() const { return validated_; }
@@ -92,6 +118,7 @@ class Network {
 
   std::string name_;
   std::vector<Node> nodes_;
+  std::unordered_map<std::string, NodeId> index_;  // node name -> id
   std::vector<NodeId> order_;
   bool validated_ = false;
   std::uint64_t table_version_ = 0;

@@ -32,7 +32,9 @@ TEST(BnBif, MissingRowIsReportedAtItsBlock) {
   auto net = read_bif_file(kBifData + "missing_row.bif");
   ASSERT_FALSE(net.ok());
   EXPECT_EQ(net.error().describe(),
-            kBifData + "missing_row.bif:12:1: probability of 'B' lacks the row (f)");
+            kBifData +
+                "missing_row.bif:12:1: probability of 'B' lacks the row (f); add the row, or a "
+                "'default' row for every row not listed");
 }
 
 TEST(BnBif, UnknownParentValueIsReportedWithLineAndColumn) {
