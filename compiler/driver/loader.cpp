@@ -1,10 +1,9 @@
 #include "compiler/driver/loader.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "compiler/parser/parser.hpp"
+#include "compiler/support/file_reader.hpp"
 
 namespace coplan {
 
@@ -39,34 +38,29 @@ Loader::Loader(Program& program, DiagnosticSink& sink, LoadOptions options)
   if (options_.stdlib_dir.empty()) options_.stdlib_dir = default_stdlib_dir();
 }
 
-bool Loader::read(const std::string& full_path, SourceRange site, std::string& text) {
-  const std::string& path = full_path;
-  std::string shown = display_path(full_path);
-  std::error_code ec;
-  auto status = fs::status(path, ec);
-  auto fail = [&](const char* code, std::string message) {
-    sink_.report(code, site, std::move(message));
-    return false;
-  };
-  if (ec || !fs::exists(status)) return fail("E0002", "cannot read '" + shown + "': no such file");
-  if (fs::is_directory(status)) {
-    return fail("E0002", "cannot read '" + shown + "': it is a directory, not a task file");
+bool Loader::read(const std::string& path, SourceRange site, std::string& text) {
+  std::string shown = display_path(path);
+  FileReadError error;
+  auto content = read_regular_file(path, options_.max_file_bytes, error);
+  if (content) {
+    text = std::move(*content);
+    return true;
   }
-  auto size = fs::file_size(path, ec);
-  if (!ec && size > options_.max_file_bytes) {
-    return fail("E0004", "'" + shown + "' is " + std::to_string(size) + " bytes; the limit is " +
-                             std::to_string(options_.max_file_bytes) + " bytes");
+  switch (error.kind) {
+    case ReadFailure::too_large:
+      sink_.report("E0004", site, describe_read_error(shown, error));
+      break;
+    case ReadFailure::not_regular:
+      sink_
+          .report("E0002", site,
+                  "cannot read '" + shown + "': " + error.reason + ", not a task file")
+          .note("only regular files, or symbolic links to them, are read as task files");
+      break;
+    default:
+      sink_.report("E0002", site, "cannot read '" + shown + "': " + error.reason);
+      break;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("E0002", "cannot read '" + shown + "': permission denied or unreadable");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  text = buffer.str();
-  if (text.size() > options_.max_file_bytes) {
-    return fail("E0004", "'" + shown + "' is larger than the limit of " +
-                             std::to_string(options_.max_file_bytes) + " bytes");
-  }
-  return true;
+  return false;
 }
 
 uint32_t Loader::parse(const std::string& shown, const std::string& key, std::string text) {

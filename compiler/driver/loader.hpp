@@ -1,5 +1,6 @@
 // Loads a program: the root files and, transitively, every module they import. Reads files
-// safely (size limit, binary and UTF-8 checks), resolves import paths (`std/...` from the
+// safely (regular files only, read without blocking and within a size limit, binary and UTF-8
+// checks; see compiler/support/file_reader.hpp), resolves import paths (`std/...` from the
 // standard library, anything else relative to the importing file) and detects import cycles.
 #pragma once
 
@@ -9,14 +10,15 @@
 #include "compiler/ast/ast.hpp"
 #include "compiler/diagnostics/diagnostic.hpp"
 #include "compiler/parser/parser.hpp"
+#include "compiler/support/file_reader.hpp"
 
 namespace coplan {
 
 struct LoadOptions {
-  std::string stdlib_dir;                   // empty: default_stdlib_dir()
-  std::size_t max_file_bytes = 512u << 20;  // larger inputs are refused (E0004)
-  bool follow_imports = true;               // false: parse the roots alone (fmt, dump-ast)
-  ParseOptions parse;                       // threads for large files
+  std::string stdlib_dir;                             // empty: default_stdlib_dir()
+  std::size_t max_file_bytes = kDefaultMaxFileBytes;  // larger inputs are refused (E0004)
+  bool follow_imports = true;  // false: parse the roots alone (fmt, dump-ast)
+  ParseOptions parse;          // threads for large files
 };
 
 struct Program {
