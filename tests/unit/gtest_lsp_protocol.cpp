@@ -99,26 +99,40 @@ TEST(LspErrors, NonRequestsAreInvalidRequests) {
   EXPECT_EQ(c.received().size(), before);
 }
 
+std::optional<std::string> next_body(coplan::lsp::MessageReader& reader) {
+  auto frame = reader.next();
+  if (!frame) return std::nullopt;
+  EXPECT_EQ(frame->kind, coplan::lsp::Frame::Kind::message) << frame->problem;
+  return frame->body;
+}
+
 TEST(LspTransport, ReadsContentLengthFramedMessages) {
   std::istringstream in(
       "Content-Length: 2\r\n\r\n{}Content-Type: x\r\ncontent-length: 4\r\n\r\nnull");
-  auto style = coplan::lsp::InputStyle::Standard;
-  EXPECT_EQ(coplan::lsp::read_message(in, style).value(), "{}");
-  EXPECT_EQ(coplan::lsp::read_message(in, style).value(), "null");
-  EXPECT_FALSE(coplan::lsp::read_message(in, style).has_value());
+  coplan::lsp::MessageReader reader(in, coplan::lsp::InputStyle::Standard);
+  EXPECT_EQ(next_body(reader).value(), "{}");
+  EXPECT_EQ(next_body(reader).value(), "null");
+  EXPECT_FALSE(reader.next().has_value());
 }
 
-TEST(LspTransport, BadHeaderGivesAnEmptyBody) {
-  std::istringstream in("Content-Length: abc\r\n\r\n");
-  EXPECT_EQ(coplan::lsp::read_message(in, coplan::lsp::InputStyle::Standard).value(), "");
+TEST(LspTransport, BadHeaderIsReportedAndTheNextMessageRead) {
+  std::istringstream in("Content-Length: abc\r\n\r\n{}Content-Length: 4\r\n\r\nnull");
+  coplan::lsp::MessageReader reader(in, coplan::lsp::InputStyle::Standard);
+  auto bad = reader.next();
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->kind, coplan::lsp::Frame::Kind::bad_header);
+  EXPECT_NE(bad->problem.find("Content-Length 'abc' is not a number of bytes"), std::string::npos)
+      << bad->problem;
+  EXPECT_EQ(next_body(reader).value(), "null");
+  EXPECT_FALSE(reader.next().has_value());
 }
 
 TEST(LspTransport, ReadsDelimitedMessages) {
   std::istringstream in("# comment\n{\"a\":\n1}\n---\n\n---\n[2]\n");
-  auto style = coplan::lsp::InputStyle::Delimited;
-  EXPECT_EQ(json::parse(coplan::lsp::read_message(in, style).value()), json({{"a", 1}}));
-  EXPECT_EQ(json::parse(coplan::lsp::read_message(in, style).value()), json::array({2}));
-  EXPECT_FALSE(coplan::lsp::read_message(in, style).has_value());
+  coplan::lsp::MessageReader reader(in, coplan::lsp::InputStyle::Delimited);
+  EXPECT_EQ(json::parse(next_body(reader).value()), json({{"a", 1}}));
+  EXPECT_EQ(json::parse(next_body(reader).value()), json::array({2}));
+  EXPECT_FALSE(reader.next().has_value());
 }
 
 TEST(LspTransport, WritesBothStyles) {

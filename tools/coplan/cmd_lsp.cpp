@@ -36,10 +36,11 @@ int run_lsp(Args args) {
         lsp::write_message(std::cout, message.dump(indent, ' ', false, replace), style);
       },
       options);
+  lsp::MessageReader reader(std::cin, style);
   while (!server.exited()) {
-    auto body = lsp::read_message(std::cin, style);
-    if (!body) break;
-    server.handle(*body);
+    auto frame = reader.next();
+    if (!frame) break;
+    server.handle(*frame);
   }
   return server.exit_code();
 }

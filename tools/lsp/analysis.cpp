@@ -1,10 +1,9 @@
 #include "tools/lsp/analysis.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "compiler/parser/parser.hpp"
+#include "compiler/support/file_reader.hpp"
 #include "tools/lsp/text.hpp"
 
 namespace coplan::lsp {
@@ -24,14 +23,10 @@ namespace {
 
 constexpr std::size_t kMaxScannedFile = 64u << 20;
 
+// A file on disk scanned for its imports; the loader reports what cannot be read.
 std::optional<std::string> read_file(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > kMaxScannedFile) return {};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  FileReadError error;
+  return read_regular_file(path, kMaxScannedFile, error);
 }
 
 // Orders the open documents that `root` reaches (through open or disk files) so that each comes

@@ -8,6 +8,31 @@ using nlohmann::json;
 
 namespace {
 
+// JSON-RPC messages of the protocol nest a dozen levels; this is far beyond any of them.
+constexpr std::size_t kMaxJsonDepth = 512;
+
+bool json_too_deep(std::string_view text) {
+  std::size_t depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return true;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return false;
+}
+
 const std::string& uri_param(const json& params) {
   return params.at("textDocument").at("uri").get_ref<const std::string&>();
 }
@@ -64,6 +89,19 @@ std::string Server::uri_of(const std::string& path) const {
 }
 
 void Server::handle(const std::string& body) {
+  if (json_too_deep(body)) {
+    // Valid JSON perhaps, but copying or printing it would recurse as deep as it nests.
+    Frame head;
+    scan_message_head(std::string_view(body).substr(0, 64 << 10), head);
+    std::string problem =
+        "a message nested more than " + std::to_string(kMaxJsonDepth) + " levels deep was not read";
+    if (head.id.is_null() || head.response) {
+      log_error(problem);
+    } else {
+      reply_error(head.id, kInvalidRequest, problem);
+    }
+    return;
+  }
   json message;
   try {
     message = json::parse(body);
@@ -72,6 +110,24 @@ void Server::handle(const std::string& body) {
     return;
   }
   handle(message);
+}
+
+void Server::handle(const Frame& frame) {
+  switch (frame.kind) {
+    case Frame::Kind::message:
+      handle(frame.body);
+      return;
+    case Frame::Kind::bad_header:
+      log_error(frame.problem);
+      reply_error(nullptr, kParseError, frame.problem);
+      return;
+    case Frame::Kind::too_large: {
+      std::string what = frame.method.empty() ? frame.problem : frame.method + ": " + frame.problem;
+      log_error(what);
+      if (!frame.id.is_null() && !frame.response) reply_error(frame.id, kInvalidRequest, what);
+      return;
+    }
+  }
 }
 
 void Server::handle(const json& message) {
@@ -191,6 +247,13 @@ void Server::publish(const Document& doc) {
 
 void Server::reply(const json& id, json result) {
   send_({{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}});
+}
+
+void Server::log_error(const std::string& message) {
+  if (options_.log) options_.log(message);
+  send_({{"jsonrpc", "2.0"},
+         {"method", "window/logMessage"},
+         {"params", {{"type", 1}, {"message", "coplan: " + message}}}});
 }
 
 void Server::reply_error(const json& id, int code, const std::string& message) {

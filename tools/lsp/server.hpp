@@ -12,6 +12,7 @@
 #include "compiler/driver/loader.hpp"
 #include "tools/lsp/analysis.hpp"
 #include "tools/lsp/documents.hpp"
+#include "tools/lsp/transport.hpp"
 
 namespace coplan::lsp {
 
@@ -46,6 +47,10 @@ class Server {
   // Handles one message body; a body that is not JSON gets a ParseError response.
   void handle(const std::string& body);
   void handle(const nlohmann::json& message);
+  // Handles what the transport read: a message, or a bad header block (a ParseError response,
+  // id null) or a body over the size limit (an InvalidRequest response when it had an id); both
+  // are also reported to the client as window/logMessage.
+  void handle(const Frame& frame);
 
   bool exited() const { return exited_; }
   int exit_code() const { return shutdown_ ? 0 : 1; }
@@ -60,6 +65,7 @@ class Server {
   void notification(const std::string& method, const nlohmann::json& params);
   void reply(const nlohmann::json& id, nlohmann::json result);
   void reply_error(const nlohmann::json& id, int code, const std::string& message);
+  void log_error(const std::string& message);  // window/logMessage, and options_.log
 
   nlohmann::json initialize(const nlohmann::json& params);
   void did_open(const nlohmann::json& params);
