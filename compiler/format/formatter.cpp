@@ -1,6 +1,9 @@
 #include "compiler/format/formatter.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <utility>
+#include <vector>
 
 #include "compiler/ast/dump.hpp"
 #include "compiler/parser/parser.hpp"
@@ -69,12 +72,12 @@ std::string formula_text(const ast::Formula& f) {
       return "exists (" + params_text(f.vars) + ") " + operand(f.children[0], 3);
     case K::And:
     case K::Or: {
+      // `a and b and c` is one conjunction of three: a nested one of the same kind was written
+      // in parentheses, which it keeps so that the formatted text parses to the same tree.
       std::string s;
       int p = precedence(f);
-      for (std::size_t i = 0; i < f.children.size(); ++i) {
-        s += (i ? (f.kind == K::And ? " and " : " or ") : "") +
-             operand(f.children[i], p + (i ? 0 : 0));
-      }
+      for (std::size_t i = 0; i < f.children.size(); ++i)
+        s += (i ? (f.kind == K::And ? " and " : " or ") : "") + operand(f.children[i], p + 1);
       return s;
     }
   }
@@ -94,17 +97,124 @@ class Printer {
   Printer(std::string_view source) : src_(source), comments_(scan_comments(source)) {}
 
   std::string run(const ast::Module& m) {
-    bool first = true;
-    for (const auto& d : m.decls) {
-      start(d.range.begin, 0, first);
-      first = false;
-      decl(d);
-    }
+    for (const auto& d : m.decls) decl(d);
     flush_before(static_cast<uint32_t>(src_.size()) + 1, 0);
     return out_;
   }
 
  private:
+  // ---- the source's tokens -------------------------------------------------------------------
+  //
+  // Every output line stands for a stretch of source tokens, [begin, end): from the first
+  // character of its first token to just after its last one (a `;`, a `{`, a `}`). A comment is
+  // placed by where it lies relative to those stretches:
+  //   - before a line's first token: on its own line before that line (leading);
+  //   - inside a line's stretch: right after the token it follows, in the line (interior);
+  //   - after a line's last token and on the same source line: after it (trailing);
+  //   - before a closing brace: on its own line inside the block.
+  // Comments are emitted strictly in source order, each once, and a formatted file puts each
+  // comment at the place that leads to the same rule again: formatting is idempotent.
+
+  static bool word_char(char c) {
+    auto u = static_cast<unsigned char>(c);
+    return std::isalnum(u) || c == '_' || u >= 0x80;
+  }
+
+  // The comment that starts at `at`, if any.
+  const Comment* comment_at(uint32_t at) const {
+    auto it = std::lower_bound(comments_.begin(), comments_.end(), at,
+                               [](const Comment& c, uint32_t x) { return c.begin < x; });
+    return it != comments_.end() && it->begin == at ? &*it : nullptr;
+  }
+
+  // The offset of the next token at or after `at`, past white space and comments.
+  uint32_t skip_trivia(uint32_t at) const {
+    while (at < src_.size()) {
+      if (std::isspace(static_cast<unsigned char>(src_[at]))) {
+        ++at;
+      } else if (const Comment* c = comment_at(at)) {
+        at = c->end;
+      } else {
+        break;
+      }
+    }
+    return at;
+  }
+
+  // The end of the token that starts at `at`.
+  uint32_t token_end(std::string_view text, uint32_t at) const {
+    if (at >= text.size()) return at;
+    char c = text[at];
+    if (c == '"') {
+      ++at;
+      while (at < text.size() && text[at] != '"' && text[at] != '\n')
+        at += text[at] == '\\' ? 2 : 1;
+      return std::min<uint32_t>(at + 1, static_cast<uint32_t>(text.size()));
+    }
+    if (word_char(c)) {
+      while (at < text.size() && word_char(text[at])) ++at;
+      return at;
+    }
+    return at + 1;
+  }
+
+  // Just after the first token `ch` at or after `from` (outside comments and strings); `from`
+  // when there is none.
+  uint32_t after_token(uint32_t from, char ch) const {
+    for (uint32_t at = skip_trivia(from); at < src_.size(); at = skip_trivia(token_end(src_, at))) {
+      if (src_[at] == ch) return at + 1;
+    }
+    return from;
+  }
+
+  // Just after the last token of `r`.
+  uint32_t significant_end(const SourceRange& r) const {
+    uint32_t last = r.begin;
+    for (uint32_t at = skip_trivia(r.begin); at < r.end && at < src_.size();
+         at = skip_trivia(token_end(src_, at))) {
+      last = token_end(src_, at);
+    }
+    return last;
+  }
+
+  // Just after the `}` that closes the first `{` at or after `from`.
+  uint32_t block_end(uint32_t from) const {
+    int depth = 0;
+    for (uint32_t at = skip_trivia(from); at < src_.size(); at = skip_trivia(token_end(src_, at))) {
+      if (src_[at] == '{') ++depth;
+      if (src_[at] == '}' && --depth <= 0) return at + 1;
+    }
+    return static_cast<uint32_t>(src_.size());
+  }
+
+  struct Token {
+    uint32_t begin, end;
+  };
+
+  // The tokens of `text` (the source when `source`, else formatted text without comments).
+  std::vector<Token> tokens(std::string_view text, uint32_t begin, uint32_t end,
+                            bool source) const {
+    std::vector<Token> out;
+    uint32_t at = begin;
+    while (true) {
+      if (source) {
+        at = skip_trivia(at);
+      } else {
+        while (at < text.size() && std::isspace(static_cast<unsigned char>(text[at]))) ++at;
+      }
+      if (at >= end || at >= text.size()) break;
+      uint32_t e = token_end(text, at);
+      out.push_back({at, e});
+      at = e;
+    }
+    return out;
+  }
+
+  bool same_token(std::string_view a, std::string_view b) const {
+    if (!a.empty() && !b.empty() && a.front() == '"' && b.front() == '"') return true;
+    return a == b;
+  }
+
   // ---- comments and lines --------------------------------------------------------------------
 
   bool blank_line_before(uint32_t offset) const {
@@ -120,13 +230,13 @@ class Printer {
     return false;
   }
 
-  void emit_comment(const Comment& c, int depth) {
+  std::string_view comment_text(const Comment& c) const {
     std::string_view text = src_.substr(c.begin, c.end - c.begin);
-    while (!text.empty() && (text.back() == '\r' || text.back() == ' ' || text.back() == '\t'))
-      text.remove_suffix(1);
-    out_ += std::string(2 * depth, ' ');
-    out_ += text;
-    out_ += '\n';
+    if (!c.is_block) {
+      while (!text.empty() && (text.back() == '\r' || text.back() == ' ' || text.back() == '\t'))
+        text.remove_suffix(1);
+    }
+    return text;
   }
 
   // Emits the comments that start before `offset` on their own lines.
@@ -134,229 +244,293 @@ class Printer {
     while (next_ < comments_.size() && comments_[next_].begin < offset) {
       const Comment& c = comments_[next_];
       if (blank_line_before(c.begin) && !out_.empty() && !just_opened_) out_ += '\n';
-      emit_comment(c, depth);
+      out_ += std::string(2 * depth, ' ');
+      out_ += comment_text(c);
+      out_ += '\n';
       just_opened_ = false;
       ++next_;
     }
   }
 
-  // Begins a construct at source offset `begin`: comments first, then one blank line where the
-  // source had at least one.
-  void start(uint32_t begin, int depth, bool first) {
+  // Begins a line whose first token is at `begin`: the comments before it, then one blank line
+  // where the source had at least one right before it.
+  void start(uint32_t begin, int depth) {
     flush_before(begin, depth);
-    if (!first && !just_opened_ && blank_line_before(begin)) out_ += '\n';
+    if (!just_opened_ && !out_.empty() && blank_line_before(begin)) out_ += '\n';
     just_opened_ = false;
   }
 
-  // Ends a line; a comment that started on the same source line after `after` stays on it.
+  // Ends a line whose last token ends at `after`: the comments that follow on the same source
+  // line stay on it.
   void finish(uint32_t after) {
-    if (next_ < comments_.size()) {
+    while (next_ < comments_.size()) {
       const Comment& c = comments_[next_];
-      std::string_view between = src_.substr(after, c.begin > after ? c.begin - after : 0);
-      bool same_line = between.find_first_not_of(" \t\r") == std::string_view::npos;
-      if (c.begin >= after && same_line && !c.is_doc) {
-        std::string_view text = src_.substr(c.begin, c.end - c.begin);
-        while (!text.empty() && (text.back() == '\r' || text.back() == ' ')) text.remove_suffix(1);
-        out_ += ' ';
-        out_ += text;
-        ++next_;
-      }
+      if (c.begin < after) break;
+      std::string_view between = src_.substr(after, c.begin - after);
+      if (between.find_first_not_of(" \t\r") != std::string_view::npos) break;
+      // After a `//` comment the line is over: the rest lead the next line.
+      if (line_comment_open_) break;
+      out_ += ' ';
+      out_ += comment_text(c);
+      after = c.end;
+      ++next_;
+      if (!c.is_block) break;
     }
+    line_comment_open_ = false;
     out_ += '\n';
   }
 
-  void line(int depth, const std::string& text, uint32_t begin, uint32_t after,
-            bool first = false) {
-    start(begin, depth, first);
-    out_ += std::string(2 * depth, ' ') + text;
-    finish(after);
+  // `text` with the comments that lie inside its source stretch [begin, end) put after the
+  // token each follows. The formatted text holds the stretch's tokens in order, less redundant
+  // parentheses (and, for merged clauses, plus tokens of later ones): each source token is
+  // matched to the next equal one of the text, and a comment goes after the text's token
+  // matched to the last matched source token before it. One with none goes before the line.
+  std::string weave(int depth, const std::string& text, uint32_t begin, uint32_t end) {
+    if (next_ >= comments_.size() || comments_[next_].begin >= end) return text;
+    std::vector<Token> from = tokens(src_, begin, end, true);
+    std::vector<Token> to = tokens(text, 0, static_cast<uint32_t>(text.size()), false);
+    std::vector<int> match(from.size(), -1);  // source token -> text token
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < from.size() && j < to.size(); ++i) {
+      std::string_view a = src_.substr(from[i].begin, from[i].end - from[i].begin);
+      for (std::size_t k = j; k < to.size(); ++k) {
+        if (same_token(a, std::string_view(text).substr(to[k].begin, to[k].end - to[k].begin))) {
+          match[i] = static_cast<int>(k);
+          j = k + 1;
+          break;
+        }
+      }
+    }
+    // (text token after which it goes, comment) in source order.
+    std::vector<std::pair<int, const Comment*>> placed;
+    std::size_t i = 0;
+    int anchor = -1;
+    while (next_ < comments_.size() && comments_[next_].begin < end) {
+      const Comment& c = comments_[next_];
+      for (; i < from.size() && from[i].begin < c.begin; ++i)
+        if (match[i] >= 0) anchor = match[i];
+      if (anchor < 0) {
+        flush_one(depth);
+        continue;
+      }
+      placed.push_back({anchor, &c});
+      ++next_;
+    }
+    // A `//` comment right before a block's opening brace goes after the brace, with what
+    // follows it: the brace stays on the line it opens.
+    const int last = static_cast<int>(to.size()) - 1;
+    if (last > 0 && text[to[static_cast<std::size_t>(last)].begin] == '{') {
+      bool moved = false;
+      for (auto& [k, c] : placed) {
+        moved |= k == last - 1 && !c->is_block;
+        if (moved && k == last - 1) k = last;
+      }
+    }
+    std::string out;
+    std::size_t at = 0;
+    const std::string indent(2 * depth + 4, ' ');
+    for (std::size_t p = 0; p < placed.size(); ++p) {
+      auto [k, c] = placed[p];
+      std::size_t cut = to[static_cast<std::size_t>(k)].end;
+      if (cut > at) {
+        out.append(text, at, cut - at);
+        at = cut;
+      }
+      if (!out.empty() && out.back() != '(' && out.back() != ' ' && out.back() != '\n') out += ' ';
+      out += comment_text(*c);
+      if (!c->is_block) {
+        // A line comment ends the line: the rest of the text continues on the next one.
+        std::size_t rest = at;
+        while (rest < text.size() && std::isspace(static_cast<unsigned char>(text[rest]))) ++rest;
+        if (rest < text.size()) {
+          out += '\n';
+          out += indent;
+          at = rest;
+        } else {
+          line_comment_open_ = true;
+        }
+      } else if ((p + 1 == placed.size() || placed[p + 1].first != k) && at < text.size()) {
+        char next = text[at];
+        if (!std::isspace(static_cast<unsigned char>(next)) && next != ')' && next != ',' &&
+            next != ';')
+          out += ' ';
+      }
+    }
+    out.append(text, at, std::string::npos);
+    return out;
   }
 
-  void open(int depth, const std::string& text, uint32_t begin, uint32_t after,
-            bool first = false) {
-    line(depth, text + " {", begin, after, first);
+  void flush_one(int depth) {
+    const Comment& c = comments_[next_];
+    out_ += std::string(2 * depth, ' ');
+    out_ += comment_text(c);
+    out_ += '\n';
+    ++next_;
+  }
+
+  // A line standing for the source tokens [begin, end).
+  void line(int depth, const std::string& text, uint32_t begin, uint32_t end) {
+    start(begin, depth);
+    std::string woven = weave(depth, text, begin, end);
+    out_ += std::string(2 * depth, ' ') + woven;
+    finish(end);
+  }
+
+  // A line that opens a block with `{`: [begin, end) ends with the brace.
+  void open(int depth, const std::string& text, uint32_t begin, uint32_t end) {
+    line(depth, text + " {", begin, end);
     just_opened_ = true;
   }
 
   // Closes a block whose source range is `r`: comments inside it come before the brace.
   void close(int depth, const SourceRange& r) {
     uint32_t end = significant_end(r);
-    flush_before(end > 0 ? end - 1 : 0, depth + 1);
+    uint32_t brace = end > 0 ? end - 1 : 0;
+    flush_before(brace, depth + 1);
     just_opened_ = false;
     out_ += std::string(2 * depth, ' ') + "}";
+    // Comments between the brace and the end of the range (none in valid input) stay inside.
+    flush_inside(end);
     finish(end);
   }
 
-  uint32_t significant_end(const SourceRange& r) const {
-    uint32_t last = r.begin;
-    for (uint32_t i = r.begin; i < r.end && i < src_.size();) {
-      char c = src_[i];
-      if (c == '/' && i + 1 < r.end && src_[i + 1] == '/') {
-        while (i < r.end && src_[i] != '\n') ++i;
-      } else if (c == '/' && i + 1 < r.end && src_[i + 1] == '*') {
-        auto close = src_.find("*/", i + 2);
-        i = close == std::string_view::npos ? r.end : static_cast<uint32_t>(close + 2);
-      } else if (c == '"') {
-        ++i;
-        while (i < r.end && src_[i] != '"') i += src_[i] == '\\' ? 2 : 1;
-        last = ++i;
-      } else if (std::isspace(static_cast<unsigned char>(c))) {
-        ++i;
-      } else {
-        last = ++i;
-      }
+  void flush_inside(uint32_t end) {
+    while (next_ < comments_.size() && comments_[next_].begin < end) {
+      out_ += ' ';
+      out_ += comment_text(comments_[next_]);
+      ++next_;
     }
-    return last;
   }
 
-  uint32_t end_of(const SourceRange& r) const { return significant_end(r); }
+  // The stretch of a clause that starts at `begin` and ends with the first `ch` after it.
+  uint32_t through(uint32_t begin, char ch) const { return after_token(begin, ch); }
 
   // ---- constructs ----------------------------------------------------------------------------
 
-  void effect(int depth, const ast::Effect& e, bool first) {
+  void effect(int depth, const ast::Effect& e) {
     using K = ast::Effect::Kind;
+    uint32_t b = e.range.begin;
     switch (e.kind) {
       case K::Add:
-        line(depth, atom_text(e.atom) + ";", e.range.begin, end_of(e.range), first);
+        line(depth, atom_text(e.atom) + ";", b, through(b, ';'));
         return;
       case K::Delete:
-        line(depth, "not " + atom_text(e.atom) + ";", e.range.begin, end_of(e.range), first);
+        line(depth, "not " + atom_text(e.atom) + ";", b, through(b, ';'));
         return;
       case K::Assign:
-        line(depth, atom_text(e.atom) + " = " + ast::to_string(e.value) + ";", e.range.begin,
-             end_of(e.range), first);
+        line(depth, atom_text(e.atom) + " = " + ast::to_string(e.value) + ";", b, through(b, ';'));
         return;
       case K::When:
       case K::Forall: {
         std::string head = e.kind == K::When ? "when " + formula_text(e.condition)
                                              : "forall (" + params_text(e.vars) + ")";
-        open(depth, head, e.range.begin, body_open(e), first);
-        bool f = true;
-        for (const auto& b : e.body) effect(depth + 1, b, std::exchange(f, false));
+        open(depth, head, b, through(b, '{'));
+        for (const auto& x : e.body) effect(depth + 1, x);
         close(depth, e.range);
         return;
       }
     }
   }
 
-  // Offset just after the `{` that opens a nested block (for trailing comments on that line).
-  uint32_t body_open(const ast::Effect& e) const {
-    auto brace = src_.find('{', e.range.begin);
-    return brace == std::string_view::npos ? e.range.begin : static_cast<uint32_t>(brace + 1);
-  }
-  uint32_t brace_after(uint32_t from) const {
-    auto brace = src_.find('{', from);
-    return brace == std::string_view::npos ? from : static_cast<uint32_t>(brace + 1);
-  }
-
-  void step(int depth, const ast::Step& s, bool first) {
+  void step(int depth, const ast::Step& s) {
+    uint32_t b = s.range.begin;
     if (s.kind == ast::Step::Kind::Call) {
-      // A call's range ends before its ';': trailing comments come after it.
-      uint32_t end = end_of(s.range);
-      auto semi = src_.find(';', end);
-      uint32_t after = semi == std::string_view::npos ? end : static_cast<uint32_t>(semi + 1);
-      line(depth, s.task.text + "(" + terms_text(s.args) + ");", s.range.begin, after, first);
+      line(depth, s.task.text + "(" + terms_text(s.args) + ");", b, through(b, ';'));
       return;
     }
-    open(depth, s.kind == ast::Step::Kind::Parallel ? "parallel" : "sequence", s.range.begin,
-         brace_after(s.range.begin), first);
+    open(depth, s.kind == ast::Step::Kind::Parallel ? "parallel" : "sequence", b, through(b, '{'));
     children(depth + 1, s);
     close(depth, s.range);
   }
 
   void children(int depth, const ast::Step& s) {
-    bool f = true;
-    for (const auto& c : s.children) step(depth, c, std::exchange(f, false));
+    for (const auto& c : s.children) step(depth, c);
   }
 
   void op(const ast::OperatorDecl& o, const SourceRange& r) {
-    out_ += "operator " + o.name.text + "(" + params_text(o.params) + ") by " +
-            join_names(o.performers) + " {";
-    finish(brace_after(o.name.range.end));
-    just_opened_ = true;
-    std::size_t pre = 0;
-    bool effects_done = false;
-    bool first = true;
+    uint32_t head_end = through(r.begin, '{');
+    open(0,
+         "operator " + o.name.text + "(" + params_text(o.params) + ") by " +
+             join_names(o.performers),
+         r.begin, head_end);
+    // Each clause starts at the token after the previous one.
+    uint32_t at = head_end;
+    std::size_t pre = 0, effect_clause = 0;
     for (char c : o.clause_order) {
+      uint32_t b = skip_trivia(at);
       if (c == 'p') {
-        const auto& f = o.preconditions[pre++];
-        line(1, "pre " + formula_text(f) + ";",
-             f.range.begin - 4 > r.begin ? clause_begin(f.range.begin) : f.range.begin,
-             end_of(f.range) + 1, std::exchange(first, false));
-      } else if (c == 'e' && !effects_done) {
-        effects_done = true;
-        uint32_t b = o.effect_clauses.front().begin;
-        open(1, "effect", b, brace_after(b), std::exchange(first, false));
-        bool f = true;
-        for (const auto& e : o.effects) effect(2, e, std::exchange(f, false));
+        at = through(b, ';');
+        line(1, "pre " + formula_text(o.preconditions[pre++]) + ";", b, at);
+      } else if (c == 'e') {
+        ++effect_clause;
+        at = block_end(b);
+        if (effect_clause > 1) continue;  // all effects print in the first block
+        open(1, "effect", b, through(b, '{'));
+        for (const auto& e : o.effects) effect(2, e);
         close(1, o.effect_clauses.back());
       } else if (c == 'd') {
-        line(1, "duration " + o.duration->text + ";", o.duration->range.begin,
-             end_of(o.duration->range), std::exchange(first, false));
+        at = through(b, ';');
+        line(1, "duration " + o.duration->text + ";", b, at);
       } else if (c == 'a') {
-        line(1, "attempts " + o.attempts->text + ";", o.attempts->range.begin,
-             end_of(o.attempts->range), std::exchange(first, false));
+        at = through(b, ';');
+        line(1, "attempts " + o.attempts->text + ";", b, at);
       } else if (c == 'v') {
         const auto& v = *o.variant;
         std::string text = "variant " + query_text(v.query);
         if (!v.among.empty()) text += " among { " + join_names(v.among) + " }";
-        line(1, text + ";", v.range.begin, end_of(v.range), std::exchange(first, false));
+        at = through(b, ';');
+        line(1, text + ";", b, at);
       }
     }
     close(0, r);
   }
 
-  // The offset of the `pre` keyword before a precondition formula.
-  uint32_t clause_begin(uint32_t formula_begin) const {
-    auto k = src_.rfind("pre", formula_begin);
-    return k == std::string_view::npos ? formula_begin : static_cast<uint32_t>(k);
-  }
-
-  void task(const ast::TaskDecl& t) {
+  void task(const ast::TaskDecl& t, const SourceRange& r) {
     std::string head = "task " + t.name.text + "(" + params_text(t.params) + ")";
     if (!t.choose) {
-      out_ += head + ";";
-      finish(end_of(t.name.range));
+      line(0, head + ";", r.begin, through(r.begin, ';'));
       return;
     }
-    out_ += head;
-    out_ += '\n';
-    std::string choose = "  choose " + query_text(*t.choose);
+    uint32_t head_end = through(r.begin, ')');
+    line(0, head, r.begin, head_end);
+    // The clauses of one declaration: no blank lines between them.
+    uint32_t choose = skip_trivia(head_end);
+    just_opened_ = true;
+    std::string text = "choose " + query_text(*t.choose);
     if (!t.threshold) {
-      out_ += choose + ";";
-      finish(end_of(t.choose->range) + 1);
+      line(1, text + ";", choose, through(choose, ';'));
       return;
     }
-    out_ += choose + "\n";
-    out_ += "  threshold " + t.threshold->text + ";";
-    finish(end_of(t.threshold->range) + 1);
+    uint32_t query_end = significant_end(t.choose->range);
+    line(1, text, choose, query_end);
+    uint32_t threshold = skip_trivia(query_end);
+    just_opened_ = true;
+    line(1, "threshold " + t.threshold->text + ";", threshold, through(threshold, ';'));
   }
 
   void method(const ast::MethodDecl& m, const SourceRange& r) {
     std::string head =
         "method " + m.name.text + " for " + m.task.text + "(" + join_names(m.args) + ")";
     if (m.case_value) head += " case " + m.case_value->text;
-    out_ += head + " {";
-    finish(brace_after(m.task.range.end));
-    just_opened_ = true;
+    uint32_t head_end = through(r.begin, '{');
+    open(0, head, r.begin, head_end);
+    uint32_t at = head_end;
     std::size_t pre = 0;
     bool vars_done = false;
-    bool first = true;
     for (char c : m.clause_order) {
-      if (c == 'v' && !vars_done) {
-        vars_done = true;
-        uint32_t b = static_cast<uint32_t>(src_.rfind("vars", m.vars.front().range.begin));
-        line(1, "vars " + params_text(m.vars) + ";", b, end_of(m.vars.back().range) + 1,
-             std::exchange(first, false));
+      uint32_t b = skip_trivia(at);
+      if (c == 'v') {
+        at = through(b, ';');
+        if (std::exchange(vars_done, true)) continue;  // all variables print in the first
+        line(1, "vars " + params_text(m.vars) + ";", b, at);
       } else if (c == 'p') {
-        const auto& f = m.preconditions[pre++];
-        line(1, "pre " + formula_text(f) + ";", clause_begin(f.range.begin), end_of(f.range) + 1,
-             std::exchange(first, false));
+        at = through(b, ';');
+        line(1, "pre " + formula_text(m.preconditions[pre++]) + ";", b, at);
       } else if (c == 'd') {
-        open(1, "do", m.body->range.begin, brace_after(m.body->range.begin),
-             std::exchange(first, false));
+        open(1, "do", b, through(b, '{'));
         children(2, *m.body);
         close(1, m.body->range);
+        at = block_end(b);
       }
     }
     close(0, r);
@@ -371,7 +545,7 @@ class Printer {
     return s + "\n    " + given;
   }
 
-  void cpt(int depth, const ast::CptDecl& c, bool first) {
+  void cpt(int depth, const ast::CptDecl& c) {
     std::string head = "cpt " + (c.network ? c.network->text + "." : "") + c.node.text +
                        (c.counts ? " counts" : " probabilities");
     auto row_text = [&](const ast::CptRow& row) {
@@ -382,18 +556,18 @@ class Printer {
       }
       return s + ";";
     };
+    uint32_t end = significant_end(c.range);
     bool inline_row = c.rows.size() == 1 && c.rows[0].key.empty() && !has_comment_in(c.range);
     if (inline_row) {
       std::string text = head + " { " + row_text(c.rows[0]) + " }";
       if (2 * depth + text.size() <= kWidth) {
-        line(depth, text, c.range.begin, end_of(c.range), first);
+        line(depth, text, c.range.begin, end);
         return;
       }
     }
-    open(depth, head, c.range.begin, brace_after(c.node.range.end), first);
-    bool f = true;
+    open(depth, head, c.range.begin, through(c.range.begin, '{'));
     for (const auto& row : c.rows)
-      line(depth + 1, row_text(row), row.range.begin, end_of(row.range), std::exchange(f, false));
+      line(depth + 1, row_text(row), row.range.begin, through(row.range.begin, ';'));
     close(depth, c.range);
   }
 
@@ -404,55 +578,49 @@ class Printer {
   }
 
   void bn(const ast::BnDecl& b, const SourceRange& r) {
-    out_ += "bn " + b.name.text + " {";
-    finish(brace_after(b.name.range.end));
-    just_opened_ = true;
+    open(0, "bn " + b.name.text, r.begin, through(r.begin, '{'));
     std::size_t n = 0, c = 0;
-    bool first = true;
     for (char item : b.item_order) {
       if (item == 'n') {
         const auto& node = b.nodes[n++];
-        line(1, node_text(node), node.range.begin, end_of(node.range), std::exchange(first, false));
+        line(1, node_text(node), node.range.begin, through(node.range.begin, ';'));
       } else {
-        cpt(1, b.cpts[c++], std::exchange(first, false));
+        cpt(1, b.cpts[c++]);
       }
     }
     close(0, r);
   }
 
   void facts(int depth, const ast::List<ast::Fact>& fs, std::size_t from, std::size_t to) {
-    bool f = true;
     for (std::size_t i = from; i < to; ++i) {
       const auto& fact = fs[i];
       std::string text =
           atom_text(fact.atom) + (fact.value ? " = " + ast::to_string(*fact.value) : "") + ";";
-      line(depth, text, fact.range.begin, end_of(fact.range), std::exchange(f, false));
+      line(depth, text, fact.range.begin, through(fact.range.begin, ';'));
     }
   }
 
   void problem(const ast::ProblemDecl& p, const SourceRange& r) {
-    out_ += "problem " + p.name.text + " for " + p.domain.text + " {";
-    finish(brace_after(p.domain.range.end));
-    just_opened_ = true;
+    open(0, "problem " + p.name.text + " for " + p.domain.text, r.begin, through(r.begin, '{'));
     std::size_t o = 0, a = 0, fact = 0;
-    bool first = true;
     for (std::size_t i = 0; i < p.item_order.size(); ++i) {
       const SourceRange& item = p.item_ranges[i];
+      uint32_t b = item.begin;
       char kind = p.item_order[i];
       if (kind == 'o') {
         const auto& obj = p.objects[o++];
-        line(1, "object " + join_names(obj.names) + " : " + obj.type.text + ";", item.begin,
-             end_of(item), std::exchange(first, false));
+        line(1, "object " + join_names(obj.names) + " : " + obj.type.text + ";", b,
+             through(b, ';'));
       } else if (kind == 'a') {
-        line(1, agent_text(p.agents[a++]), item.begin, end_of(item), std::exchange(first, false));
+        line(1, agent_text(p.agents[a++]), b, through(b, ';'));
       } else if (kind == 'i') {
         std::size_t count = facts_in(p, item);
-        open(1, "init", item.begin, brace_after(item.begin), std::exchange(first, false));
+        open(1, "init", b, through(b, '{'));
         facts(2, p.init, fact, fact + count);
         fact += count;
         close(1, item);
       } else {
-        open(1, "tasks", item.begin, brace_after(item.begin), std::exchange(first, false));
+        open(1, "tasks", b, through(b, '{'));
         children(2, *p.tasks);
         close(1, item);
       }
@@ -473,48 +641,40 @@ class Printer {
   }
 
   void decl(const ast::Decl& d) {
-    uint32_t end = end_of(d.range);
+    const uint32_t b = d.range.begin;
+    auto simple = [&](const std::string& text) { line(0, text, b, through(b, ';')); };
     std::visit(
         [&](const auto& n) {
           using T = std::decay_t<decltype(n)>;
           if constexpr (std::is_same_v<T, ast::ImportDecl>) {
-            out_ += "import \"" + escape(n.path) + "\";";
-            finish(end);
+            simple("import \"" + escape(n.path) + "\";");
           } else if constexpr (std::is_same_v<T, ast::DomainDecl>) {
-            out_ += "domain " + n.name.text + ";";
-            finish(end);
+            simple("domain " + n.name.text + ";");
           } else if constexpr (std::is_same_v<T, ast::TypeDecl>) {
             std::string s = (n.is_kind ? "kind " : "type ") + n.name.text;
             if (n.parent) s += " : " + n.parent->text;
             if (n.is_enum) s += " = { " + join_names(n.values) + " }";
-            out_ += s + ";";
-            finish(end);
+            simple(s + ";");
           } else if constexpr (std::is_same_v<T, ast::ObjectDecl>) {
-            out_ += "object " + join_names(n.names) + " : " + n.type.text + ";";
-            finish(end);
+            simple("object " + join_names(n.names) + " : " + n.type.text + ";");
           } else if constexpr (std::is_same_v<T, ast::AgentDecl>) {
-            out_ += agent_text(n);
-            finish(end);
+            simple(agent_text(n));
           } else if constexpr (std::is_same_v<T, ast::PredicateDecl>) {
-            out_ += (n.value_type ? "state " : "predicate ") + n.name.text + "(" +
-                    params_text(n.params) + ")" + (n.value_type ? " : " + n.value_type->text : "") +
-                    ";";
-            finish(end);
+            simple((n.value_type ? "state " : "predicate ") + n.name.text + "(" +
+                   params_text(n.params) + ")" + (n.value_type ? " : " + n.value_type->text : "") +
+                   ";");
           } else if constexpr (std::is_same_v<T, ast::OperatorDecl>) {
             op(n, d.range);
           } else if constexpr (std::is_same_v<T, ast::TaskDecl>) {
-            task(n);
+            task(n, d.range);
           } else if constexpr (std::is_same_v<T, ast::MethodDecl>) {
             method(n, d.range);
           } else if constexpr (std::is_same_v<T, ast::BnDecl>) {
             bn(n, d.range);
           } else if constexpr (std::is_same_v<T, ast::CptDecl>) {
-            just_opened_ = true;
-            cpt_top(n);
+            cpt(0, n);
           } else if constexpr (std::is_same_v<T, ast::InitBlock>) {
-            out_ += "init {";
-            finish(brace_after(d.range.begin));
-            just_opened_ = true;
+            open(0, "init", b, through(b, '{'));
             facts(1, n.facts, 0, n.facts.size());
             close(0, d.range);
           } else {
@@ -522,13 +682,6 @@ class Printer {
           }
         },
         d.node);
-  }
-
-  void cpt_top(const ast::CptDecl& c) {
-    // The declaration's own line has been started; print it without a second start().
-    std::size_t before = out_.size();
-    cpt(0, c, true);
-    (void)before;
   }
 
   static std::string escape(const std::string& s) {
@@ -552,7 +705,8 @@ class Printer {
   std::vector<Comment> comments_;
   std::size_t next_ = 0;
   std::string out_;
-  bool just_opened_ = false;
+  bool just_opened_ = false;        // the last line opened a block
+  bool line_comment_open_ = false;  // the line being printed ends in a `//` comment
 };
 
 }  // namespace
