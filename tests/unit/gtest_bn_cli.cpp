@@ -54,7 +54,7 @@ TEST(BnCli, InputErrorsExitWithOne) {
   CliRun node = coplan("bn query " + kCliData + "sprinkler.bif Wind");
   EXPECT_EQ(node.exit_code, 1);
   EXPECT_NE(node.out.find("unknown node 'Wind'"), std::string::npos);
-  CliRun bif = coplan("bn query " + kCliData + "missing_row.bif");
+  CliRun bif = coplan("bn query " + kCliData + "missing_row.bif --all");
   EXPECT_EQ(bif.exit_code, 1);
   EXPECT_NE(bif.out.find("missing_row.bif:12:1:"), std::string::npos) << bif.out;
 }
@@ -63,7 +63,7 @@ TEST(BnCli, UsageAndMissingFilesExitWithTwo) {
   EXPECT_EQ(coplan("bn").exit_code, 2);
   EXPECT_EQ(coplan("bn frobnicate x.bif").exit_code, 2);
   EXPECT_EQ(coplan("bn query " + kCliData + "sprinkler.bif --format xml").exit_code, 2);
-  CliRun missing = coplan("bn query /nonexistent/net.bif");
+  CliRun missing = coplan("bn query /nonexistent/net.bif --all");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.out.find("cannot read"), std::string::npos);
 }

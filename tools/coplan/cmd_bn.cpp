@@ -18,7 +18,7 @@ namespace {
 
 constexpr std::string_view kUsage =
     "coplan bn query FILE [--bn NAME] [--model MODEL.json] [--evidence a=x,b=y] [--format "
-    "table|json] [NODE...]\n"
+    "table|json] NODE... | --all\n"
     "       coplan bn export FILE [--bn NAME] [--model MODEL.json] [-o OUT.bif]";
 
 int run_bn(Args args);
@@ -30,6 +30,7 @@ struct Options {
   NetworkInput network;
   std::string evidence, format = "table", output;
   std::vector<std::string> nodes;
+  bool all = false;  // --all: every node of the network
 };
 
 // Parses the command line; returns an error message or "".
@@ -41,7 +42,11 @@ std::string parse(Args args, Options& o) {
   o.network.bn = opts.value("--bn").value_or("");
   o.network.model = opts.value("--model").value_or("");
   if (o.action == "query") {
-    o.evidence = opts.value("--evidence").value_or("");
+    o.all = opts.flag("--all");
+    auto evidence = opts.value("--evidence");
+    if (evidence && evidence->find_first_not_of(" \t,") == std::string::npos)
+      return "--evidence needs NODE=VALUE items, e.g. --evidence Rain=yes,Grass=wet";
+    o.evidence = evidence.value_or("");
     o.format = opts.value("--format").value_or("table");
   } else {
     o.output = opts.value("-o").value_or("");
@@ -52,6 +57,12 @@ std::string parse(Args args, Options& o) {
   o.network.file = files[0];
   if (o.action == "export" && files.size() > 1) return "unexpected argument '" + files[1] + "'";
   o.nodes.assign(files.begin() + 1, files.end());
+  for (const std::string& node : o.nodes) {
+    if (node.empty()) return "empty NODE name";
+  }
+  if (o.action == "query" && o.nodes.empty() && !o.all)
+    return "missing NODE: name the nodes to query after FILE, or give --all for every node";
+  if (o.all && !o.nodes.empty()) return "give either NODE names or --all, not both";
   if (o.format != "table" && o.format != "json") return "--format must be 'table' or 'json'";
   return "";
 }
@@ -93,12 +104,17 @@ int query(const Options& o, const bn::Network& net) {
   for (const std::string& name : o.nodes) {
     auto id = net.node_id(name);
     if (!id) {
-      std::cerr << "coplan bn: " << id.error().describe() << "\n";
+      std::string known;
+      for (bn::NodeId n = 0; n < net.size() && n < 12; ++n)
+        known += (n ? ", " : "") + net.node(n).name;
+      if (net.size() > 12) known += ", ...";
+      std::cerr << "coplan bn: query: " << id.error().describe()
+                << " (the network's nodes: " << known << ")\n";
       return kExitErrors;
     }
     ids.push_back(*id);
   }
-  if (ids.empty()) {
+  if (o.all) {
     for (bn::NodeId id = 0; id < net.size(); ++id) ids.push_back(id);
   }
   bn::Engine engine(net);
@@ -128,7 +144,7 @@ int export_bif(const Options& o, const bn::Network& net) {
     return kExitOk;
   }
   if (std::string error = exec::write_file_atomic(o.output, text); !error.empty()) {
-    std::cerr << "coplan bn: cannot write " << o.output << ": " << error << "\n";
+    std::cerr << "coplan bn: " << error << "\n";
     return kExitUsage;
   }
   return kExitOk;
