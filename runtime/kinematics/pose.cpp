@@ -1,6 +1,7 @@
 #include "runtime/kinematics/pose.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace coplan::kinematics {
 
@@ -23,6 +24,30 @@ Pose Pose::from_position_quaternion(const Eigen::Vector3d& p, const Eigen::Vecto
   Eigen::Quaterniond q(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
   q.normalize();
   return {q.toRotationMatrix(), p};
+}
+
+std::string unit_quaternion_problem(const Eigen::Vector4d& xyzw, double tolerance) {
+  char text[256];
+  if (!xyzw.allFinite()) {
+    std::snprintf(text, sizeof text, "the quaternion (%.10g, %.10g, %.10g, %.10g) is not finite",
+                  xyzw[0], xyzw[1], xyzw[2], xyzw[3]);
+    return text;
+  }
+  const double norm = xyzw.norm();
+  if (std::fabs(norm - 1.0) <= tolerance) return {};
+  const Eigen::Vector4d unit = norm > 0 ? Eigen::Vector4d(xyzw / norm) : Eigen::Vector4d::Zero();
+  if (norm > 0) {
+    std::snprintf(text, sizeof text,
+                  "the quaternion (%.10g, %.10g, %.10g, %.10g) has norm %.12g, not 1 (tolerance "
+                  "%g); give a unit quaternion x,y,z,w, e.g. (%.9g, %.9g, %.9g, %.9g)",
+                  xyzw[0], xyzw[1], xyzw[2], xyzw[3], norm, tolerance, unit[0], unit[1], unit[2],
+                  unit[3]);
+  } else {
+    std::snprintf(text, sizeof text,
+                  "the quaternion is zero; give a unit quaternion x,y,z,w, e.g. 0,0,0,1 for no "
+                  "rotation");
+  }
+  return text;
 }
 
 Eigen::Vector4d Pose::quaternion_xyzw() const {

@@ -61,10 +61,10 @@ TEST(KinematicsCli, IkSolvesAndExplainsFailures) {
 
 TEST(KinematicsCli, BadInput) {
   CliRun r = run_robot("fk --arm left --joints 0,0,0");
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.out, "expected 7 joint values, got 3")) << r.out;
   r = run_robot("fk --arm left --joints 0,x,0,0,0,0,0");
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.out, "'x' is not a number")) << r.out;
   r = run_robot("fk --arm left --joints 0,0,0,0,0,0,0 --link nowhere");
   EXPECT_EQ(r.code, 1);

@@ -1,5 +1,6 @@
 // `coplan robot`: forward and inverse kinematics, description summary and motion timing for a robot
 // arm described by URDF (Baxter's shipped description, or any URDF file with --base/--tip).
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -35,17 +36,23 @@ constexpr std::string_view kRobotUsage =
     "  --tool-offset M            tool point along the tip z axis, metres (Baxter default 0.1577)\n"
     "  --format text|json";
 
-// Exit-code-carrying error: kExitErrors for bad values, kExitUsage for bad command lines and I/O.
+// Exit-code-carrying error: kExitErrors for bad robot descriptions and failed solves, kExitUsage
+// for bad command lines (including malformed or out-of-range numbers) and I/O.
 struct RobotError {
   int code;
   std::string message;
+  bool show_usage = true;
 };
 
 [[noreturn]] void input_error(const std::string& message) {
-  throw RobotError{kExitErrors, message};
+  throw RobotError{kExitErrors, message, false};
 }
 [[noreturn]] void usage_failure(const std::string& message) {
   throw RobotError{kExitUsage, message};
+}
+// A number on the command line that is malformed, of the wrong count or out of range.
+[[noreturn]] void value_error(const std::string& message) {
+  throw RobotError{kExitUsage, message, false};
 }
 
 using Options = std::map<std::string, std::string>;
@@ -90,9 +97,10 @@ double parse_number(const std::string& text, const std::string& what) {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size() || errno == ERANGE || !std::isfinite(v)) {
-    input_error(what + ": '" + text + "' is not a number");
-  }
+  if (text.empty() || end != begin + text.size())
+    value_error(what + ": '" + text + "' is not a number");
+  if (errno == ERANGE || !std::isfinite(v))
+    value_error(what + ": '" + text + "' is not a finite number in the range of a double");
   return v;
 }
 
@@ -105,14 +113,14 @@ std::vector<double> parse_list(const std::string& text, const std::string& what)
     while (!item.empty() && item.back() == ' ') item.pop_back();
     values.push_back(parse_number(item, what));
   }
-  if (!text.empty() && text.back() == ',') input_error(what + ": trailing comma");
+  if (!text.empty() && text.back() == ',') value_error(what + ": trailing comma");
   return values;
 }
 
 std::vector<double> parse_joints(const std::string& text, const std::string& what, int dof) {
   std::vector<double> q = parse_list(text, what);
   if (static_cast<int>(q.size()) != dof) {
-    input_error(what + ": expected " + std::to_string(dof) + " joint values, got " +
+    value_error(what + ": expected " + std::to_string(dof) + " joint values, got " +
                 std::to_string(q.size()));
   }
   return q;
@@ -193,6 +201,13 @@ std::string num(double v) {
   return text;
 }
 
+// A number for messages: enough digits to recognise the value as it was typed.
+std::string brief(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
+}
+
 std::string fixed(double v, int digits = 6) {
   char text[40];
   std::snprintf(text, sizeof text, "%.*f", digits, v);
@@ -236,12 +251,34 @@ std::string text_numbers(const double* v, size_t n, int digits = 6) {
   return out;
 }
 
-void warn_outside_limits(const kin::Chain& chain, const std::vector<double>& q) {
+// Joint values within this of a limit (rad or m) are taken as at the limit, so that the limits
+// as `coplan robot info` prints them (6 significant digits) can be typed back.
+constexpr double kJointLimitTolerance = 1e-5;
+
+// Joint values outside the chain's position limits are refused: the arm cannot be there. Values
+// within kJointLimitTolerance outside are moved onto the limit.
+void check_limits(const kin::Chain& chain, std::vector<double>& q, const std::string& what) {
+  for (int i = 0; i < chain.dof() && i < static_cast<int>(q.size()); ++i) {
+    const kin::ChainJoint& j = chain.joints()[i];
+    if (q[i] < j.lower && q[i] >= j.lower - kJointLimitTolerance) q[i] = j.lower;
+    if (q[i] > j.upper && q[i] <= j.upper + kJointLimitTolerance) q[i] = j.upper;
+    if (q[i] < j.lower || q[i] > j.upper) {
+      value_error(what + ": " + j.name + " = " + brief(q[i]) + " is outside its limits [" +
+                  brief(j.lower) + ", " + brief(j.upper) + "] (value " + std::to_string(i + 1) +
+                  " of " + std::to_string(chain.dof()) + "; `coplan robot info` lists the limits)");
+    }
+  }
+}
+
+// A seed outside the limits is clamped into them by the solver; say so.
+void warn_clamped_seed(const kin::Chain& chain, const std::vector<double>& q) {
   for (int i = 0; i < chain.dof() && i < static_cast<int>(q.size()); ++i) {
     const kin::ChainJoint& j = chain.joints()[i];
     if (q[i] < j.lower || q[i] > j.upper) {
-      std::cerr << "coplan robot: warning: " << j.name << " = " << q[i]
-                << " is outside its limits [" << j.lower << ", " << j.upper << "]\n";
+      std::cerr << "coplan robot ik: warning: --seed-joints: " << j.name << " = " << brief(q[i])
+                << " is outside its limits [" << brief(j.lower) << ", " << brief(j.upper)
+                << "]; the search starts from " << brief(std::clamp(q[i], j.lower, j.upper))
+                << "\n";
     }
   }
 }
@@ -291,8 +328,8 @@ int run_fk(Args args) {
       args, {"robot", "arm", "base", "tip", "tool-offset", "format", "joints", "link"});
   const bool json = json_format(o);
   const Arm arm = load_arm(o);
-  const std::vector<double> q = parse_joints(require(o, "joints"), "--joints", arm.chain.dof());
-  warn_outside_limits(arm.chain, q);
+  std::vector<double> q = parse_joints(require(o, "joints"), "--joints", arm.chain.dof());
+  check_limits(arm.chain, q, "--joints");
   const auto link = get(o, "link");
   if (!link || *link == arm.chain.tip()) {
     print_pose(arm, arm.chain.tip(), arm.chain.forward(q), json);
@@ -306,10 +343,11 @@ int run_fk(Args args) {
 kin::Pose parse_target(const std::string& text) {
   const std::vector<double> v = parse_list(text, "--pose");
   if (v.size() != 7) {
-    input_error("--pose: expected x,y,z,qx,qy,qz,qw (7 values), got " + std::to_string(v.size()));
+    value_error("--pose: expected x,y,z,qx,qy,qz,qw (7 values), got " + std::to_string(v.size()));
   }
   const Eigen::Vector4d quat(v[3], v[4], v[5], v[6]);
-  if (quat.norm() < 1e-9) input_error("--pose: the quaternion is zero");
+  if (std::string problem = kin::unit_quaternion_problem(quat); !problem.empty())
+    value_error("--pose: " + problem);
   return kin::Pose::from_position_quaternion({v[0], v[1], v[2]}, quat);
 }
 
@@ -349,16 +387,18 @@ int run_ik(Args args) {
   kin::IkOptions options;
   if (auto t = get(o, "timeout-ms")) {
     options.timeout_ms = parse_number(*t, "--timeout-ms");
-    if (options.timeout_ms <= 0) input_error("--timeout-ms must be positive");
+    if (options.timeout_ms <= 0) value_error("--timeout-ms must be positive");
   }
   if (auto s = get(o, "seed")) {
     const double seed = parse_number(*s, "--seed");
-    if (seed < 0 || seed != std::floor(seed)) input_error("--seed must be a non-negative integer");
+    if (seed < 0 || seed != std::floor(seed) || seed > 9007199254740992.0)
+      value_error("--seed must be an integer from 0 to 2^53");
     options.seed = static_cast<std::uint64_t>(seed);
   }
   std::vector<double> seed_joints;
   if (auto s = get(o, "seed-joints")) {
     seed_joints = parse_joints(*s, "--seed-joints", arm.chain.dof());
+    warn_clamped_seed(arm.chain, seed_joints);
   }
   const kin::IkSolver solver(arm.chain, options);
   const kin::IkResult r = solver.solve(target, seed_joints);
@@ -401,17 +441,25 @@ int run_move(Args args) {
                                          "from", "to", "speed-ratio", "acceleration", "samples"});
   const bool json = json_format(o);
   const Arm arm = load_arm(o);
-  const std::vector<double> from = parse_joints(require(o, "from"), "--from", arm.chain.dof());
-  const std::vector<double> to = parse_joints(require(o, "to"), "--to", arm.chain.dof());
+  std::vector<double> from = parse_joints(require(o, "from"), "--from", arm.chain.dof());
+  std::vector<double> to = parse_joints(require(o, "to"), "--to", arm.chain.dof());
+  check_limits(arm.chain, from, "--from");
+  check_limits(arm.chain, to, "--to");
   kin::MotionLimits limits = kin::MotionLimits::from_chain(arm.chain);
-  if (auto r = get(o, "speed-ratio")) limits.speed_ratio = parse_number(*r, "--speed-ratio");
+  if (auto r = get(o, "speed-ratio")) {
+    limits.speed_ratio = parse_number(*r, "--speed-ratio");
+    if (!(limits.speed_ratio > 0 && limits.speed_ratio <= 1))
+      value_error("--speed-ratio must be in (0, 1], got " + *r);
+  }
   if (auto a = get(o, "acceleration")) {
     limits.default_acceleration = parse_number(*a, "--acceleration");
+    if (!(limits.default_acceleration > 0))
+      value_error("--acceleration must be positive (rad/s^2), got " + *a);
   }
   int samples = 0;
   if (auto s = get(o, "samples")) {
     const double n = parse_number(*s, "--samples");
-    if (n < 0 || n > 100000 || n != std::floor(n)) input_error("--samples must be 0..100000");
+    if (n < 0 || n > 100000 || n != std::floor(n)) value_error("--samples must be 0..100000");
     samples = static_cast<int>(n);
   }
   kin::JointTrajectory t;
@@ -459,7 +507,7 @@ int run_robot(Args args) {
     if (sub == "move") return run_move(rest);
     return usage_error(robot_command(), "unknown subcommand '" + sub + "'");
   } catch (const RobotError& e) {
-    if (e.code == kExitUsage) return usage_error(robot_command(), e.message);
+    if (e.code == kExitUsage && e.show_usage) return usage_error(robot_command(), e.message);
     std::cerr << "coplan robot " << sub << ": " << e.message << "\n";
     return e.code;
   }
