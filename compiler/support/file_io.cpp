@@ -1,5 +1,7 @@
 #include "compiler/support/file_io.hpp"
 
+#include "compiler/support/file_reader.hpp"
+
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -152,14 +154,14 @@ std::size_t remove_stale_of(const std::string& target) {
 }  // namespace
 
 std::optional<std::string> read_text_file(const std::string& path, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  // Regular files only, opened without blocking, within the size limit (file_reader.hpp).
+  FileReadError failure;
+  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
+  if (!text) {
     error = path + ": cannot read";
-    return std::nullopt;
+    if (failure.kind != ReadFailure::not_found) error += ": " + read_error_reason(failure);
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  return text;
 }
 
 std::string write_file_atomic(const std::string& path, std::string_view data) {

@@ -66,41 +66,76 @@ struct Descriptor {
 
 }  // namespace file_reader_detail
 
-// The whole content of the regular file at `path`, at most `max_bytes` long; or nullopt with
-// `error` saying why not.
-inline std::optional<std::string> read_regular_file(const std::string& path, std::size_t max_bytes,
-                                                    FileReadError& error) {
-  namespace d = file_reader_detail;
+namespace file_reader_detail {
+
+// Opens `path` for reading without blocking and checks the opened file: a descriptor of a
+// regular file within the limit (its fstat size in `size`), or -1 with `error` set.
+inline int open_regular(const std::string& path, std::size_t max_bytes, FileReadError& error,
+                        std::uint64_t& size) {
   error = {};
-  d::Descriptor file{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY)};
-  if (file.fd < 0) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) {
     int e = errno;
     struct stat st {};
     switch (e) {
       case ENOENT:
-        return d::fail(error, ReadFailure::not_found, "no such file");
+        fail(error, ReadFailure::not_found, "no such file");
+        return -1;
       case EACCES:
       case EPERM:
-        return d::fail(error, ReadFailure::unreadable, "permission denied");
+        fail(error, ReadFailure::unreadable, "permission denied");
+        return -1;
       case ENXIO:  // a socket, or a device without a driver: neither can be opened
         if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-          return d::fail(error, ReadFailure::not_regular, d::file_kind(st.st_mode));
+          fail(error, ReadFailure::not_regular, file_kind(st.st_mode));
+          return -1;
         }
         break;
       default:
         break;
     }
-    return d::fail(error, ReadFailure::unreadable, std::strerror(e));
+    fail(error, ReadFailure::unreadable, std::strerror(e));
+    return -1;
   }
+  Descriptor file{fd};
   struct stat st {};
-  if (::fstat(file.fd, &st) != 0)
-    return d::fail(error, ReadFailure::unreadable, std::strerror(errno));
-  if (!S_ISREG(st.st_mode))
-    return d::fail(error, ReadFailure::not_regular, d::file_kind(st.st_mode));
-  auto stat_size = static_cast<std::uint64_t>(st.st_size);
-  if (stat_size > max_bytes) {
-    return d::fail(error, ReadFailure::too_large, "larger than the limit", stat_size, max_bytes);
+  if (::fstat(fd, &st) != 0) {
+    fail(error, ReadFailure::unreadable, std::strerror(errno));
+    return -1;
   }
+  if (!S_ISREG(st.st_mode)) {
+    fail(error, ReadFailure::not_regular, file_kind(st.st_mode));
+    return -1;
+  }
+  size = static_cast<std::uint64_t>(st.st_size);
+  if (size > max_bytes) {
+    fail(error, ReadFailure::too_large, "larger than the limit", size, max_bytes);
+    return -1;
+  }
+  file.fd = -1;  // handed to the caller
+  return fd;
+}
+
+}  // namespace file_reader_detail
+
+// Whether `path` is a regular file within the limit that can be opened, without reading it (and
+// without blocking: for checking the arguments of a command before starting the work).
+inline bool check_regular_file(const std::string& path, FileReadError& error,
+                               std::size_t max_bytes = kDefaultMaxFileBytes) {
+  std::uint64_t size = 0;
+  file_reader_detail::Descriptor file{
+      file_reader_detail::open_regular(path, max_bytes, error, size)};
+  return file.fd >= 0;
+}
+
+// The whole content of the regular file at `path`, at most `max_bytes` long; or nullopt with
+// `error` saying why not.
+inline std::optional<std::string> read_regular_file(const std::string& path, std::size_t max_bytes,
+                                                    FileReadError& error) {
+  namespace d = file_reader_detail;
+  std::uint64_t stat_size = 0;
+  d::Descriptor file{d::open_regular(path, max_bytes, error, stat_size)};
+  if (file.fd < 0) return std::nullopt;
   // One byte more than the limit is room enough to see that the file grew past it.
   const std::size_t room = max_bytes == SIZE_MAX ? max_bytes : max_bytes + 1;
   std::string text;

@@ -1,5 +1,7 @@
 #include "runtime/bn/bif.hpp"
 
+#include "compiler/support/file_reader.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -593,15 +595,14 @@ Result<Network> read_bif(std::string_view text, std::string_view file_name,
 }
 
 Result<Network> read_bif_file(const std::string& path, std::vector<std::string>* warnings) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
+  FileReadError failure;
+  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
+  if (!text) {
+    Error e = make_error("cannot open file: " + read_error_reason(failure));
     e.file = path;
     return e;
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return read_bif(buffer.str(), path, warnings);
+  return read_bif(*text, path, warnings);
 }
 
 std::string write_bif(const Network& net) {

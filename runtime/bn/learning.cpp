@@ -1,5 +1,7 @@
 #include "runtime/bn/learning.hpp"
 
+#include "compiler/support/file_reader.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -226,15 +228,14 @@ Result<LearnReport> learn_from_csv(Network& net, std::string_view csv, const Lea
 
 Result<LearnReport> learn_from_csv_file(Network& net, const std::string& path,
                                         const LearnOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    Error e = make_error("cannot open file");
+  FileReadError failure;
+  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
+  if (!text) {
+    Error e = make_error("cannot open file: " + read_error_reason(failure));
     e.file = path;
     return e;
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return learn_from_csv(net, buffer.str(), options, path);
+  return learn_from_csv(net, *text, options, path);
 }
 
 Status observe(Network& net, const Evidence& observation, double forgetting) {

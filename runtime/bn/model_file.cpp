@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "compiler/support/file_reader.hpp"
+
 namespace coplan::bn {
 
 namespace {
@@ -175,11 +177,10 @@ Status overlay_model(Network& net, std::string_view text, std::string_view file)
 }
 
 Status load_model(Network& net, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return file_error(path, "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return overlay_model(net, buffer.str(), path);
+  FileReadError failure;
+  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
+  if (!text) return file_error(path, "cannot open file: " + read_error_reason(failure));
+  return overlay_model(net, *text, path);
 }
 
 }  // namespace coplan::bn

@@ -1,5 +1,7 @@
 #include "runtime/kinematics/urdf.hpp"
 
+#include "compiler/support/file_reader.hpp"
+
 #include <tinyxml2.h>
 
 #include <cctype>
@@ -235,11 +237,13 @@ UrdfModel parse_urdf(std::string_view xml, const std::string& source) {
 }
 
 UrdfModel load_urdf(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw UrdfError(path.string(), 0, "cannot read the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_urdf(text.str(), path.string());
+  coplan::FileReadError failure;
+  auto text = coplan::read_regular_file(path.string(), coplan::kDefaultMaxFileBytes, failure);
+  if (!text) {
+    throw UrdfError(path.string(), 0,
+                    "cannot read the file: " + coplan::read_error_reason(failure));
+  }
+  return parse_urdf(*text, path.string());
 }
 
 }  // namespace coplan::kinematics

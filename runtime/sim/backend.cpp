@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "compiler/support/file_reader.hpp"
 #include "runtime/backends/scripted.hpp"
 #include "runtime/bn/inference.hpp"
 #include "runtime/bn/model_file.hpp"
@@ -277,18 +278,22 @@ std::string SimBackend::load_person_networks() {
   for (const bn::Network& n : human_.networks) person_.emplace(n.name(), n);
   for (const std::string& path : {scene_.human.model, human_.model}) {
     if (path.empty()) continue;
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    auto j = nlohmann::json::parse(text.str(), nullptr, false);
-    if (!in || j.is_discarded() || !j.is_object() || !j.contains("network")) {
+    coplan::FileReadError failure;
+    std::string text =
+        coplan::read_regular_file(path, coplan::kDefaultMaxFileBytes, failure).value_or("");
+    if (failure.kind != coplan::ReadFailure::none) {
+      return "sim: " + path + ": not a readable model file (" +
+             coplan::read_error_reason(failure) + ")";
+    }
+    auto j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("network")) {
       return "sim: " + path + ": not a readable model file (docs/bn-model-file.md)";
     }
     std::string name = j["network"].is_string() ? j["network"].get<std::string>() : "";
     auto it = person_.find(name);
     bn::Status s = bn::ok_status();
     if (it != person_.end()) {
-      s = bn::overlay_model(it->second, text.str(), path);
+      s = bn::overlay_model(it->second, text, path);
     } else if (auto net = network_from_model(j)) {
       person_.emplace(name, std::move(*net));
     } else {

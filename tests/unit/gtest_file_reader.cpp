@@ -200,6 +200,22 @@ TEST_F(FileReader, AFileThatGrowsWhileBeingReadNeverYieldsMoreThanTheLimit) {
   EXPECT_GT(reads, 0);
 }
 
+TEST_F(FileReader, CheckingAFileOpensItWithoutReadingOrBlocking) {
+  FileReadError error;
+  EXPECT_TRUE(coplan::check_regular_file(write("a.csv", "x,y\n"), error));
+  EXPECT_EQ(error.kind, ReadFailure::none);
+  auto start = Clock::now();
+  EXPECT_FALSE(coplan::check_regular_file(fifo("data.csv"), error));
+  EXPECT_LT(Clock::now() - start, std::chrono::seconds(5));
+  EXPECT_EQ(coplan::read_error_reason(error), "it is a FIFO (named pipe), not a regular file");
+  EXPECT_FALSE(coplan::check_regular_file("/dev/zero", error));
+  EXPECT_EQ(error.kind, ReadFailure::not_regular);
+  EXPECT_FALSE(coplan::check_regular_file(write("big.csv", std::string(50, 'x')), error, 10));
+  EXPECT_EQ(coplan::read_error_reason(error), "it is 50 bytes, over the limit of 10 bytes");
+  EXPECT_FALSE(coplan::check_regular_file((dir_ / "none").string(), error));
+  EXPECT_EQ(error.kind, ReadFailure::not_found);
+}
+
 TEST_F(FileReader, PermissionDeniedIsUnreadable) {
   if (::geteuid() == 0) GTEST_SKIP() << "root reads any file";
   std::string p = write("secret.task", "type T;");

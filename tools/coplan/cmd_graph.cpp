@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "compiler/ir/plan_graph.hpp"
+#include "compiler/support/file_reader.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -23,13 +24,14 @@ int run_graph(Args args) {
   if (files.size() != 1) return usage_error(kGraph, "give one PLAN.json");
   if (format != "dot" && format != "json")
     return usage_error(kGraph, "--format must be dot or json");
-  std::ifstream in(files[0], std::ios::binary);
-  if (!in) {
-    std::cerr << "coplan graph: cannot read " << files[0] << "\n";
+  FileReadError failure;
+  auto content = read_regular_file(files[0], kDefaultMaxFileBytes, failure);
+  if (!content) {
+    std::cerr << "coplan graph: cannot read " << files[0] << ": " << read_error_reason(failure)
+              << "\n";
     return kExitUsage;
   }
-  std::stringstream text;
-  text << in.rdbuf();
+  std::stringstream text(std::move(*content));
   std::string error;
   auto graph = ir::read_plan_graph(text.str(), error);
   if (!graph) {

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "compiler/support/file_reader.hpp"
 #include "runtime/backends/session.hpp"
 #include "tools/coplan/options.hpp"
 
@@ -25,10 +26,12 @@ int run_replay(Args args) {
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kReplay, opts.error());
   if (files.size() != 1) return usage_error(kReplay, "expected one trace file");
-  std::ifstream in(files[0], std::ios::binary);
-  if (!in) return usage_error(kReplay, files[0] + ": cannot read");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  FileReadError failure;
+  auto content = read_regular_file(files[0], kDefaultMaxFileBytes, failure);
+  if (!content) {
+    return usage_error(kReplay, files[0] + ": cannot read: " + read_error_reason(failure));
+  }
+  std::stringstream buffer(std::move(*content));
   std::vector<std::string> recorded = split_lines(buffer.str());
   if (recorded.empty()) return usage_error(kReplay, files[0] + ": empty trace");
   std::string error;

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <string>
 
+#include "compiler/support/file_reader.hpp"
 #include "runtime/bn/learning.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "tools/coplan/command.hpp"
@@ -50,8 +51,9 @@ std::string parse(Args args, Options& o) {
 int run_train(Args args) {
   Options o;
   if (std::string message = parse(args, o); !message.empty()) return usage_error(kTrain, message);
-  if (!std::ifstream(o.data)) {
-    std::cerr << "coplan train: cannot read " << o.data << "\n";
+  if (FileReadError failure; !check_regular_file(o.data, failure)) {
+    std::cerr << "coplan train: cannot read " << o.data << ": " << read_error_reason(failure)
+              << "\n";
     return kExitUsage;
   }
   int exit_code = kExitOk;

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <vector>
 
+#include "compiler/support/file_reader.hpp"
 #include "runtime/bn/loader.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "tools/coplan/command.hpp"
@@ -13,8 +14,10 @@ namespace coplan::cli {
 std::optional<bn::Network> load_network_input(std::string_view command, const NetworkInput& in,
                                               int& exit_code) {
   for (const std::string& path : {in.file, in.model}) {
-    if (!path.empty() && !std::ifstream(path)) {
-      std::cerr << "coplan " << command << ": cannot read " << path << "\n";
+    FileReadError failure;
+    if (!path.empty() && !check_regular_file(path, failure)) {
+      std::cerr << "coplan " << command << ": cannot read " << path << ": "
+                << read_error_reason(failure) << "\n";
       exit_code = kExitUsage;
       return std::nullopt;
     }
