@@ -392,6 +392,37 @@ TEST_F(FileReaderCli, CheckOfAFifoOnTheCommandLineIsAnIoError) {
       << r.err;
 }
 
+TEST_F(FileReaderCli, EveryCommandRefusesFifosAndDevicesAtOnce) {
+  ASSERT_EQ(::mkfifo((dir_ / "pipe").c_str(), 0600), 0);
+  fs::create_symlink("/dev/zero", dir_ / "zero");
+  const std::string stool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/";
+  const std::string bif = std::string(COPLAN_SOURCE_DIR) + "/tests/data/bn/sprinkler.bif";
+  const std::vector<std::string> commands = {
+      "graph X",
+      "replay X",
+      "run X --backend scripted",
+      "bn query X --all",
+      "train " + bif + " X",
+      "run " + stool + "test1_case1.task --backend sim --faults X",
+      "fmt --check X",
+      "summary X",
+      "plan X",
+      "check X"};
+  for (const char* name : {"pipe", "zero"}) {
+    std::string path = (dir_ / name).string();
+    std::string kind = std::string(name) == "pipe" ? "FIFO (named pipe)" : "character device";
+    for (std::string command : commands) {
+      command.replace(command.find('X'), 1, path);
+      auto start = Clock::now();
+      auto r = coplan(command);
+      EXPECT_LT(Clock::now() - start, std::chrono::seconds(20)) << command;
+      EXPECT_NE(r.status, 0) << command;
+      EXPECT_NE(r.status, 124) << command;  // killed by the timeout
+      EXPECT_NE(r.err.find("it is a " + kind), std::string::npos) << command << "\n" << r.err;
+    }
+  }
+}
+
 }  // namespace cli
 
 }  // namespace file_reader_test
