@@ -1,15 +1,8 @@
 #include "runtime/bn/model_file.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
+#include "compiler/support/file_io.hpp"
 #include "compiler/support/file_reader.hpp"
 
 namespace coplan::bn {
@@ -33,17 +26,6 @@ json rows_of(const Network& net, NodeId id) {
     rows.push_back(std::vector<double>(begin, begin + static_cast<long>(card)));
   }
   return rows;
-}
-
-Status write_all(int fd, const std::string& text) {
-  std::size_t done = 0;
-  while (done < text.size()) {
-    ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return make_error(std::string("write failed: ") + std::strerror(errno));
-    done += static_cast<std::size_t>(n);
-  }
-  return ok_status();
 }
 
 // The node's table from its JSON entry, checked against the network's shape.
@@ -123,29 +105,9 @@ std::string model_to_json(const Network& net) {
 }
 
 Status save_model(const Network& net, const std::string& path) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-  int fd = ::mkstemp(tmpl.data());
-  if (fd < 0)
-    return file_error(path, std::string("cannot create a temporary file: ") + std::strerror(errno));
-  Status written = write_all(fd, model_to_json(net));
-  if (written && ::fsync(fd) != 0)
-    written = make_error(std::string("fsync failed: ") + std::strerror(errno));
-  ::close(fd);
-  if (written && std::rename(tmpl.c_str(), path.c_str()) != 0) {
-    written = make_error(std::string("cannot rename the temporary file: ") + std::strerror(errno));
-  }
-  if (!written) {
-    ::unlink(tmpl.c_str());
-    return file_error(path, written.error().message);
-  }
-  int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  // The writer's message names the path (and a symbolic link's target) itself.
+  std::string error = write_file_atomic(path, model_to_json(net));
+  if (!error.empty()) return make_error(std::move(error));
   return ok_status();
 }
 
@@ -181,6 +143,40 @@ Status load_model(Network& net, const std::string& path) {
   auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
   if (!text) return file_error(path, "cannot open file: " + read_error_reason(failure));
   return overlay_model(net, *text, path);
+}
+
+Result<Network> network_from_model(std::string_view text, std::string_view file) {
+  json doc = json::parse(text.begin(), text.end(), nullptr, false);
+  if (doc.is_discarded())
+    return file_error(file, "not valid JSON (the file is corrupt or truncated)");
+  if (!doc.is_object() || !doc.contains("nodes") || !doc["nodes"].is_array() ||
+      !doc.contains("network") || !doc["network"].is_string()) {
+    return file_error(file, "not a model file (needs \"network\" and \"nodes\")");
+  }
+  Network net(doc["network"].get<std::string>());
+  try {
+    for (const json& n : doc["nodes"]) {
+      auto id = net.add_node(n.at("name").get<std::string>(),
+                             n.at("values").get<std::vector<std::string>>());
+      if (!id) return file_error(file, id.error().message, id.error().node);
+    }
+    for (const json& n : doc["nodes"]) {
+      auto parents = n.value("parents", std::vector<std::string>{});
+      auto s = net.set_parents(*net.find(n.at("name").get<std::string>()), parents);
+      if (!s) return file_error(file, s.error().message, s.error().node);
+    }
+  } catch (const std::exception& e) {
+    return file_error(file, std::string("bad model file: ") + e.what());
+  }
+  if (auto s = overlay_model(net, text, file); !s) return s.error();
+  return net;
+}
+
+Result<Network> load_network_from_model(const std::string& path) {
+  FileReadError failure;
+  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
+  if (!text) return file_error(path, "cannot open file: " + read_error_reason(failure));
+  return network_from_model(*text, path);
 }
 
 }  // namespace coplan::bn

@@ -18,5 +18,10 @@ Status save_model(const Network& net, const std::string& path);
 Status overlay_model(Network& net, std::string_view json,
                      std::string_view file_name = "model.json");
 Status load_model(Network& net, const std::string& path);
+// A whole network from a model file alone: the entries' values and parents give the structure,
+// then their tables. For a network whose declaration is not at hand (a plan file's networks).
+Result<Network> network_from_model(std::string_view json,
+                                   std::string_view file_name = "model.json");
+Result<Network> load_network_from_model(const std::string& path);
 
 }  // namespace coplan::bn

@@ -19,7 +19,7 @@
 
 #include "compiler/support/file_io.hpp"
 
-namespace coplan {
+namespace coplan::file_io_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -275,4 +275,4 @@ TEST_F(FileIo, RandomizedSituationsKeepTheRules) {
 }
 
 }  // namespace
-}  // namespace coplan
+}  // namespace coplan::file_io_test

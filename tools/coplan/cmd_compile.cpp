@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "compiler/diagnostics/render.hpp"
-#include "runtime/executor/file_io.hpp"
+#include "compiler/support/file_io.hpp"
 #include "runtime/planner/lower.hpp"
 #include "runtime/planner/planner.hpp"
 #include "tools/coplan/options.hpp"
@@ -42,8 +42,8 @@ int run_compile(Args args) {
     return kExitOk;
   }
   // Atomic, so a failed or interrupted write never leaves a truncated plan for the runtime.
-  if (std::string error = exec::write_file_atomic(*out, text); !error.empty()) {
-    std::cerr << "coplan compile: cannot write " << *out << ": " << error << "\n";
+  if (std::string error = write_file_atomic(*out, text); !error.empty()) {
+    std::cerr << "coplan compile: " << error << "\n";
     return kExitUsage;
   }
   return kExitOk;

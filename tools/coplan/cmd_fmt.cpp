@@ -1,15 +1,11 @@
 // `coplan fmt`: rewrites task files in the canonical layout (atomically), or checks them.
-#include <unistd.h>
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "compiler/diagnostics/render.hpp"
 #include "compiler/driver/loader.hpp"
 #include "compiler/format/formatter.hpp"
 #include "compiler/parser/parser.hpp"
+#include "compiler/support/file_io.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -17,28 +13,6 @@ namespace coplan::cli {
 namespace {
 
 constexpr std::string_view kUsage = "coplan fmt [--check | --stdout] FILE...";
-
-bool write_atomically(const std::string& path, const std::string& text, std::string& error) {
-  std::string tmp = path + ".coplan-fmt.tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      error = "cannot write '" + tmp + "'";
-      std::remove(tmp.c_str());
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    error = "cannot replace '" + path + "': " + ec.message();
-    std::remove(tmp.c_str());
-    return false;
-  }
-  return true;
-}
 
 int run_fmt(Args args) {
   const Command self{"fmt", "", kUsage, nullptr};
@@ -83,8 +57,8 @@ int run_fmt(Args args) {
         status = std::max(status, kExitErrors);
       }
     } else if (formatted != text) {
-      std::string error;
-      if (!write_atomically(path, formatted, error)) {
+      // Atomic, through symbolic links, keeping the file's mode (compiler/support/file_io.hpp).
+      if (std::string error = write_file_atomic(path, formatted); !error.empty()) {
         std::cerr << "coplan fmt: " << error << "\n";
         status = kExitUsage;
       }

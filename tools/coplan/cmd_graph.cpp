@@ -5,6 +5,7 @@
 
 #include "compiler/ir/plan_graph.hpp"
 #include "compiler/support/file_reader.hpp"
+#include "compiler/support/file_io.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -43,10 +44,8 @@ int run_graph(Args args) {
     std::cout << rendered;
     return kExitOk;
   }
-  std::ofstream file(*out, std::ios::binary);
-  file << rendered;
-  if (!file) {
-    std::cerr << "coplan graph: cannot write " << *out << "\n";
+  if (std::string error = write_file_atomic(*out, rendered); !error.empty()) {
+    std::cerr << "coplan graph: " << error << "\n";
     return kExitUsage;
   }
   return kExitOk;

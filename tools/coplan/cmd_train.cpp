@@ -70,7 +70,7 @@ int run_train(Args args) {
               << "\n";
   }
   if (auto s = bn::save_model(*net, o.output); !s) {
-    std::cerr << s.error().describe() << "\n";
+    std::cerr << "coplan train: " << s.error().describe() << "\n";
     return kExitUsage;
   }
   std::cout << "learned " << report->learned.size() << " of " << net->size() << " nodes from "
