@@ -9,8 +9,8 @@
 #include "runtime/backends/process.hpp"
 #include "runtime/backends/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
+#include "compiler/ir/plan_graph.hpp"
 #include "runtime/bn/model_file.hpp"
-#include "runtime/bn/paper_models.hpp"
 #include "runtime/executor/live_log.hpp"
 
 namespace coplan::backends {
@@ -66,21 +66,64 @@ std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& err
   return nullptr;
 }
 
-// The paper models, unless the backend knows the networks the plan was made with.
-void load_models(exec::PreferenceLearner& prefs, const std::string& dir,
-                 std::vector<bn::Network> known) {
-  for (bn::Network net : {bn::human_affordance_model(), bn::robot_affordance_model()}) {
-    auto same = [&](const bn::Network& k) { return lower(k.name()) == net.name(); };
-    if (std::none_of(known.begin(), known.end(), same)) known.push_back(std::move(net));
+// The networks the run learns into (docs/runtime.md, "Preference models"): those the plan was
+// made with, as the run knows them -- the task files' domain, the backend's (the simulator's
+// sim.human), and for the networks a plan file names (variants, ask points) that neither knows,
+// the whole network from DIR/<name>.json. Each is overlaid with DIR/<name>.json where that
+// exists; a file there that cannot be read stops the run before it starts, as the first feedback
+// would overwrite it.
+std::string load_models(exec::PreferenceLearner& prefs, const RunConfig& config,
+                        std::vector<bn::Network> known) {
+  namespace fs = std::filesystem;
+  const std::string& dir = config.models_dir;
+  auto file_of = [&](const std::string& name) {
+    return (fs::path(dir) / (lower(name) + ".json")).string();
+  };
+  auto cannot_use = [&](const std::string& path, const std::string& network, const bn::Error& e) {
+    return "learned model " + path + " cannot be used for network '" + network +
+           "': " + e.describe() + "; the run would overwrite it with the next feedback. " +
+           "Move the file aside (or delete it) to start from the plan's tables, or pass another "
+           "--models DIR";
+  };
+  auto is_known = [&](const std::string& name) {
+    return std::any_of(known.begin(), known.end(),
+                       [&](const bn::Network& k) { return lower(k.name()) == lower(name); });
+  };
+  if (!dir.empty()) {
+    std::string error;
+    auto graph = ir::read_plan_graph(config.plan_text, error);
+    std::vector<std::string> named;
+    if (graph) {
+      for (const ir::PlanNode& n : graph->nodes) {
+        if (n.variant) named.push_back(n.variant->network);
+      }
+      for (const ir::AskPoint& a : graph->ask_points) named.push_back(a.network);
+    }
+    for (const std::string& name : named) {
+      const std::string path = file_of(name);
+      if (is_known(name) || !fs::exists(path)) continue;
+      auto net = bn::load_network_from_model(path);
+      if (!net) return cannot_use(path, name, net.error());
+      known.push_back(std::move(*net));
+    }
   }
+  std::vector<std::string> added;
   for (bn::Network net : known) {
+    if (std::find(added.begin(), added.end(), lower(net.name())) != added.end()) continue;
+    added.push_back(lower(net.name()));
     std::string path;
     if (!dir.empty()) {
-      path = (std::filesystem::path(dir) / (lower(net.name()) + ".json")).string();
-      if (std::filesystem::exists(path)) (void)bn::load_model(net, path);
+      path = file_of(net.name());
+      std::error_code ec;
+      if (fs::exists(path, ec)) {
+        if (auto s = bn::load_model(net, path); !s) return cannot_use(path, net.name(), s.error());
+      } else if (ec) {
+        return "cannot look up " + path + ": " + ec.message();
+      }
     }
     prefs.add(std::move(net), path);
   }
+  return "";
 }
 
 }  // namespace
@@ -132,10 +175,10 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
   }
 }
 
-static std::unique_ptr<PlannerReplanner> make_replanner(const RunConfig& config,
-                                                        std::string& error) {
-  // The models the run starts from: the plan was made with them.
-  planner::PlanOptions options;
+// The task files lowered as the plan was made: with the models the run starts from.
+static std::optional<planner::LoweredFiles> lower_task_files(const RunConfig& config,
+                                                             planner::PlanOptions& options,
+                                                             std::string& error) {
   options.models_dir = config.models_dir;
   planner::LoweredFiles files = planner::lower_files(config.task_files, options);
   if (!files.domain) {
@@ -146,9 +189,9 @@ static std::unique_ptr<PlannerReplanner> make_replanner(const RunConfig& config,
         break;
       }
     }
-    return nullptr;
+    return std::nullopt;
   }
-  return std::make_unique<PlannerReplanner>(std::move(files), options);
+  return files;
 }
 
 SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
@@ -161,10 +204,16 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
     return out;
   }
   std::unique_ptr<PlannerReplanner> planner_replanner;
-  if (!replanner && !config.task_files.empty()) {
-    planner_replanner = make_replanner(config, out.error);
-    if (!planner_replanner) return out;
-    replanner = planner_replanner.get();
+  std::vector<bn::Network> networks;  // the domain's, when the run has its task files
+  if (!config.task_files.empty()) {
+    planner::PlanOptions options;
+    auto files = lower_task_files(config, options, out.error);
+    if (!files) return out;
+    networks = files->domain->networks;
+    if (!replanner) {
+      planner_replanner = std::make_unique<PlannerReplanner>(std::move(*files), options);
+      replanner = planner_replanner.get();
+    }
   }
   auto backend = make_backend(config, out.error);
   if (!backend) return out;
@@ -173,6 +222,10 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
     out.error = "the " + backend->name() + " backend needs the real clock (--clock real)";
     return out;
   }
+  exec::PreferenceLearner prefs;
+  for (bn::Network& net : backend->preference_models()) networks.push_back(std::move(net));
+  out.error = load_models(prefs, config, std::move(networks));
+  if (!out.error.empty()) return out;
   exec::EventLoop loop(config.clock);
   out.error = backend->open(loop, *plan);
   if (!out.error.empty()) return out;
@@ -182,8 +235,6 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
     log.emplace(*live);
     trace.set_listener([&](std::string_view l) { log->add(l); });
   }
-  exec::PreferenceLearner prefs;
-  load_models(prefs, config.models_dir, backend->preference_models());
   {
     exec::Executor executor(*plan, *backend, loop, trace, config.options);
     executor.set_replanner(replanner);

@@ -32,7 +32,13 @@ PreferenceUpdate PreferenceLearner::apply(const WorldEvent& fb) {
   PreferenceUpdate out;
   auto it = models_.find(lower(fb.network));
   if (it == models_.end()) {
-    out.error = "no model named '" + fb.network + "'";
+    // Say which networks the run does know, so that a plan file's run without its models in
+    // --models DIR (docs/runtime.md, "Preference models") is understood.
+    std::string known;
+    for (const auto& [key, model] : models_)
+      known += (known.empty() ? "" : ", ") + model.net.name();
+    out.error = "no model named '" + fb.network + "' in this run (" +
+                (known.empty() ? std::string("it has none") : "it has " + known) + ")";
     return out;
   }
   bn::Network& net = it->second.net;

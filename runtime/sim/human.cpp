@@ -210,27 +210,7 @@ json human_to_json(const HumanModel& m) {
 }
 
 bn::Result<bn::Network> network_from_model(const json& model) {
-  if (!model.is_object() || !model.contains("nodes") || !model["nodes"].is_array() ||
-      !model.contains("network") || !model["network"].is_string()) {
-    return bn::make_error("not a model file (needs \"network\" and \"nodes\")");
-  }
-  bn::Network net(model["network"].get<std::string>());
-  try {
-    for (const json& n : model["nodes"]) {
-      auto id = net.add_node(n.at("name").get<std::string>(),
-                             n.at("values").get<std::vector<std::string>>());
-      if (!id) return id.error();
-    }
-    for (const json& n : model["nodes"]) {
-      auto parents = n.value("parents", std::vector<std::string>{});
-      auto s = net.set_parents(*net.find(n.at("name").get<std::string>()), parents);
-      if (!s) return s.error();
-    }
-  } catch (const std::exception& e) {
-    return bn::make_error(std::string("bad model file: ") + e.what());
-  }
-  if (auto s = bn::overlay_model(net, model.dump(), net.name()); !s) return s.error();
-  return net;
+  return bn::network_from_model(model.dump(), "");
 }
 
 std::optional<HumanModel> human_from_json(const json& j, std::string& error) {

@@ -1,6 +1,7 @@
 // `coplan run`: executes a plan on a backend and writes the trace (docs/runtime.md).
 #include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -114,6 +115,10 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, s
   c.options.on_exhausted =
       exhausted == "replan" ? exec::OnExhausted::replan : exec::OnExhausted::fail;
   c.models_dir = opts.value("--models").value_or("");
+  if (!c.models_dir.empty() && !std::filesystem::is_directory(c.models_dir)) {
+    error = "--models " + c.models_dir +
+            " is not a directory (create it first; learned models are saved there)";
+  }
   return error.empty();
 }
 
@@ -140,6 +145,23 @@ bool add_sim_human(const std::string& human, backends::RunConfig& config, std::s
   return error.empty();
 }
 
+// Checked before the run, so that its trace is not lost at the end: "" or why `path` cannot be
+// written (its directory is missing or not writable, or it is a directory).
+std::string check_writable(const std::string& path) {
+  if (path.empty()) return "";
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "--trace " + path + " is a directory";
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::is_directory(dir, ec))
+    return "--trace " + path + ": the directory " + dir.string() + " does not exist";
+  if (::access(dir.c_str(), W_OK) != 0) {
+    return "--trace " + path + ": the directory " + dir.string() + " is not writable";
+  }
+  return "";
+}
+
 int run_run(Args args) {
   OptionParser opts(args);
   bool quiet = opts.flag("--quiet");
@@ -153,6 +175,7 @@ int run_run(Args args) {
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kRun, opts.error());
   if (!ok) return usage_error(kRun, error);
+  if (std::string e = check_writable(trace_path); !e.empty()) return usage_error(kRun, e);
   bool task_files =
       !files.empty() && std::all_of(files.begin(), files.end(), [](const std::string& f) {
         return f.size() > 5 && f.compare(f.size() - 5, 5, ".task") == 0;
@@ -211,11 +234,13 @@ int run_run(Args args) {
     std::cerr << "coplan run: " << result.error << "\n";
     return kExitUsage;
   }
-  if (!trace_path.empty()) {
-    std::string werr = exec::write_file_atomic(trace_path, result.trace);
-    if (!werr.empty()) std::cerr << "coplan run: " << werr << "\n";
-  }
+  std::string trace_error;
+  if (!trace_path.empty()) trace_error = write_file_atomic(trace_path, result.trace);
   print_summary(result);
+  if (!trace_error.empty()) {
+    std::cerr << "coplan run: the trace was not written: " << trace_error << "\n";
+    return kExitUsage;
+  }
   if (result.run.status == exec::RunStatus::interrupted) return 130;
   return result.run.status == exec::RunStatus::completed ? kExitOk : kExitErrors;
 }
