@@ -303,6 +303,8 @@ class Printer {
     }
     // (text token after which it goes, comment) in source order.
     std::vector<std::pair<int, const Comment*>> placed;
+    const int last = static_cast<int>(to.size()) - 1;
+    const bool opens_block = last > 0 && text[to[static_cast<std::size_t>(last)].begin] == '{';
     std::size_t i = 0;
     int anchor = -1;
     while (next_ < comments_.size() && comments_[next_].begin < end) {
@@ -313,18 +315,13 @@ class Printer {
         flush_one(depth);
         continue;
       }
-      placed.push_back({anchor, &c});
+      // A `//` comment right before a block's opening brace goes after the brace: the brace
+      // stays on the line it opens.
+      int k = opens_block && !c.is_block && anchor == last - 1 ? last : anchor;
+      placed.push_back({k, &c});
       ++next_;
-    }
-    // A `//` comment right before a block's opening brace goes after the brace, with what
-    // follows it: the brace stays on the line it opens.
-    const int last = static_cast<int>(to.size()) - 1;
-    if (last > 0 && text[to[static_cast<std::size_t>(last)].begin] == '{') {
-      bool moved = false;
-      for (auto& [k, c] : placed) {
-        moved |= k == last - 1 && !c->is_block;
-        if (moved && k == last - 1) k = last;
-      }
+      // A `//` comment that ends the line leaves the comments after it to lead the next line.
+      if (!c.is_block && k == last) break;
     }
     std::string out;
     std::size_t at = 0;
