@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "compiler/ir/limits.hpp"
 #include "compiler/ir/plan_graph.hpp"
 #include "runtime/executor/file_io.hpp"
 
@@ -77,7 +78,7 @@ std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanGraph& grap
   }
   op.params = node.params;
   op.label = make_label(op.name, op.params);
-  op.duration = static_cast<Micros>(std::llround(node.duration * 1e6));
+  op.duration = ir::seconds_to_micros(node.duration);
   op.attempts = node.attempts;
   for (const ir::FactValue& f : node.pre) {
     op.pre.push_back({plan.intern_fact(f.fact), plan.intern_value(f.value)});

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "compiler/ir/limits.hpp"
+
 namespace coplan::exec {
 
 namespace {
@@ -51,7 +53,10 @@ Operator make_operator(Plan& plan, const std::string& name, const std::vector<st
     o.params.emplace_back("p" + std::to_string(i), params[i]);
   }
   o.label = make_label(name, o.params);
-  o.duration = static_cast<Micros>(std::llround(seconds * 1e6));
+  if (!ir::valid_duration(seconds)) {
+    throw std::invalid_argument("duration of " + name + " must be 0 to 1e7 seconds");
+  }
+  o.duration = ir::seconds_to_micros(seconds);
   for (const std::string& c : pre) o.pre.push_back(parse_condition(plan, c));
   for (const std::string& c : effects) o.effects.push_back(parse_condition(plan, c));
   return o;
