@@ -230,7 +230,8 @@ struct VariantClause {
 struct NumberClause {
   double value = 0;
   std::string text;
-  SourceRange range;
+  SourceRange range;    // the clause
+  SourceRange literal;  // the number alone
 };
 
 struct OperatorDecl {

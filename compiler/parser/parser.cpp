@@ -372,7 +372,7 @@ class Builder {
     ast::NumberClause c;
     c.text = std::string(n.string_view());
     c.value = number_value(n.string_view());
-    c.range = range(n);
+    c.range = c.literal = range(n);
     return c;
   }
 
@@ -675,7 +675,8 @@ class Builder {
   }
 
   // The grammar's number literals are what from_chars reads: an optional minus sign, digits, an
-  // optional fraction and exponent. Out of range, strtod gives what C does (infinity or zero).
+  // optional fraction and exponent. Out of range, strtod gives what C does (infinity or zero):
+  // every number has an upper bound that infinity is above (E0005, compiler/sema/numbers.hpp).
   static double number_value(std::string_view text) {
     double value = 0;
     auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "compiler/ir/limits.hpp"
 #include "compiler/sema/analyzer.hpp"
+#include "compiler/sema/numbers.hpp"
 
 namespace coplan::sema {
 
@@ -252,12 +254,18 @@ void Analyzer::check_operator(Operator& op) {
                    "operator '" + d.name.text + "' has more than one '" + what + "' clause");
     }
   }
-  if (d.duration && !(d.duration->value >= 0)) {
+  if (d.duration &&
+      !check_upper_bound(sink_, d.duration->value, d.duration->literal, ir::kMaxDurationSeconds,
+                         "duration", d.duration->text,
+                         "the largest duration, 10000000 s (about 116 days)") &&
+      !(d.duration->value >= 0)) {
     sink_.report("E0502", d.duration->range, "duration must be a number of seconds, 0 or more");
   }
-  if (d.attempts) {
+  if (d.attempts &&
+      !check_upper_bound(sink_, d.attempts->value, d.attempts->literal, ir::kMaxAttempts,
+                         "attempts", d.attempts->text, "the largest number of attempts, 1000")) {
     double a = d.attempts->value;
-    if (!(a >= 1) || std::floor(a) != a || a > 1000) {
+    if (!(a >= 1) || std::floor(a) != a) {
       sink_.report("E0502", d.attempts->range, "attempts must be a whole number from 1 to 1000");
     }
   }
@@ -459,8 +467,11 @@ void Analyzer::check_bodies() {
     Scope scope = params_scope(task.decl->params, task.module, &task.param_types, nullptr, nullptr);
     check_query(*task.decl->choose, scope, &task.choose_network, &task.choose_node);
     if (task.decl->threshold) {
-      double t = task.decl->threshold->value;
-      if (!(t >= 0 && t <= 1)) {
+      const ast::NumberClause& threshold = *task.decl->threshold;
+      double t = threshold.value;
+      if (!check_upper_bound(sink_, t, threshold.literal, 1, "threshold", threshold.text,
+                             "1, the largest probability") &&
+          !(t >= 0)) {
         sink_.report("E0407", task.decl->threshold->range,
                      "threshold must be a probability from 0 to 1");
       }

@@ -5,7 +5,9 @@
 #include <functional>
 #include <unordered_map>
 
+#include "compiler/ir/limits.hpp"
 #include "compiler/sema/analyzer.hpp"
+#include "compiler/sema/numbers.hpp"
 
 namespace coplan::sema {
 
@@ -214,17 +216,25 @@ void Analyzer::check_cpt(const Network& net, const BnNode& node) {
       continue;
     }
     double sum = 0;
-    bool negative = false;
+    bool out_of_range = false;
     for (std::size_t i = 0; i < row.values.size(); ++i) {
-      if (row.values[i] < 0 || !std::isfinite(row.values[i])) {
-        sink_.report("E0404", row.value_ranges[i],
+      const SourceRange& at = row.value_ranges[i];
+      const std::string_view literal =
+          std::string_view(program_.sources.file(at.file).text).substr(at.begin, at.end - at.begin);
+      if (cpt.counts
+              ? check_upper_bound(sink_, row.values[i], at, ir::kMaxCount, "count", literal,
+                                  "the largest count, 1000000000")
+              : check_upper_bound(sink_, row.values[i], at, 1, "probability", literal, "1")) {
+        out_of_range = true;
+      } else if (!(row.values[i] >= 0)) {
+        sink_.report("E0404", at,
                      std::string(cpt.counts ? "count" : "probability") +
                          " must be a finite number, 0 or more");
-        negative = true;
+        out_of_range = true;
       }
       sum += row.values[i];
     }
-    if (negative) continue;
+    if (out_of_range) continue;
     if (!cpt.counts && std::fabs(sum - 1.0) > 1e-9) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.12g", sum);
