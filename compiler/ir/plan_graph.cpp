@@ -1,9 +1,16 @@
 #include "compiler/ir/plan_graph.hpp"
 
 #include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <tuple>
+
+#include "compiler/ir/limits.hpp"
 
 namespace coplan::ir {
 
@@ -106,43 +113,64 @@ void reduce_edges(PlanGraph& g) {
   g.edges = std::move(kept);
 }
 
+namespace {
+
+// Saturating, so that an out-of-range graph (refused by validate) still gets finite figures.
+std::int64_t add_micros(std::int64_t a, std::int64_t b) {
+  std::int64_t sum = 0;
+  if (__builtin_add_overflow(a, b, &sum)) return b > 0 ? INT64_MAX : INT64_MIN;
+  return sum;
+}
+
+double to_seconds(std::int64_t us) {
+  return static_cast<double>(us) / static_cast<double>(kMicrosPerSecond);
+}
+
+}  // namespace
+
+// In whole microseconds, as the executor counts: the makespan of the graph is the one a run with
+// nominal durations reports, to the microsecond.
 void compute_derived(PlanGraph& g) {
   const std::size_t n = g.nodes.size();
-  std::vector<double> start(n, 0);
+  std::vector<std::int64_t> duration(n), start(n, 0);
+  for (std::size_t v = 0; v < n; ++v) duration[v] = seconds_to_micros(g.nodes[v].duration);
   std::vector<int> via(n, -1);
   std::vector<PlanEdge> edges = g.edges;
   std::sort(edges.begin(), edges.end(), [](const PlanEdge& a, const PlanEdge& b) {
     return a.to != b.to ? a.to < b.to : a.from < b.from;
   });
   for (const auto& e : edges) {
-    double t = start[static_cast<std::size_t>(e.from)] +
-               g.nodes[static_cast<std::size_t>(e.from)].duration;
-    auto to = static_cast<std::size_t>(e.to);
+    const auto from = static_cast<std::size_t>(e.from);
+    const auto to = static_cast<std::size_t>(e.to);
+    if (from >= n || to >= n) continue;  // refused by validate
+    const std::int64_t t = add_micros(start[from], duration[from]);
     if (via[to] == -1 || t > start[to]) {
       start[to] = t;
       via[to] = e.from;
     }
   }
-  g.makespan = 0;
+  std::int64_t makespan = 0;
   int last = -1;
   double total = 0;
   for (std::size_t v = 0; v < n; ++v) {
-    double end = start[v] + g.nodes[v].duration;
-    total += g.nodes[v].duration * static_cast<double>(g.nodes[v].agents.size());
-    if (last == -1 || end > g.makespan) g.makespan = end, last = static_cast<int>(v);
+    const std::int64_t end = add_micros(start[v], duration[v]);
+    total += to_seconds(duration[v]) * static_cast<double>(g.nodes[v].agents.size());
+    if (last == -1 || end > makespan) makespan = end, last = static_cast<int>(v);
   }
+  g.makespan = to_seconds(makespan);
   g.critical_path.clear();
   for (int v = last; v != -1; v = via[static_cast<std::size_t>(v)]) g.critical_path.push_back(v);
   std::reverse(g.critical_path.begin(), g.critical_path.end());
-  for (auto& a : g.agents) a.busy = 0;
-  for (const auto& node : g.nodes) {
-    for (const auto& name : node.agents) {
-      for (auto& a : g.agents) {
-        if (a.name == name) a.busy += node.duration;
+  std::vector<std::int64_t> busy(g.agents.size(), 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    for (const auto& name : g.nodes[v].agents) {
+      for (std::size_t a = 0; a < g.agents.size(); ++a) {
+        if (g.agents[a].name == name) busy[a] = add_micros(busy[a], duration[v]);
       }
     }
   }
-  g.parallelism = g.makespan > 0 ? total / g.makespan : 0;
+  for (std::size_t a = 0; a < g.agents.size(); ++a) g.agents[a].busy = to_seconds(busy[a]);
+  g.parallelism = makespan > 0 ? total / g.makespan : 0;
 }
 
 namespace {
@@ -235,6 +263,21 @@ struct ReadError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A number as the message shows it: "1e+300", "2.9", "-1".
+std::string number_text(double v) {
+  char buf[40];
+  for (int digits : {15, 17}) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;  // the shortest of the two that reads back
+  }
+  return buf;
+}
+
+// Where a field is: "nodes[2].duration"; fields of the top level are named alone.
+std::string field_path(const std::string& where, const std::string& key) {
+  return where == "plan graph" ? key : where + "." + key;
+}
+
 const json& field(const json& j, const std::string& key, const std::string& where) {
   if (!j.is_object()) throw ReadError(where + ": expected an object");
   auto it = j.find(key);
@@ -244,25 +287,51 @@ const json& field(const json& j, const std::string& key, const std::string& wher
 
 std::string get_string(const json& j, const std::string& key, const std::string& where) {
   const json& v = field(j, key, where);
-  if (!v.is_string()) throw ReadError(where + "." + key + ": expected a string");
+  if (!v.is_string()) throw ReadError(field_path(where, key) + ": expected a string");
   return v.get<std::string>();
 }
 
-double get_number(const json& j, const std::string& key, const std::string& where) {
+// A number from `lo` to `hi` (JSON numbers are finite: the parser refuses overflow).
+double get_number(const json& j, const std::string& key, const std::string& where, double lo,
+                  double hi, const std::string& range) {
   const json& v = field(j, key, where);
-  if (!v.is_number()) throw ReadError(where + "." + key + ": expected a number");
-  return v.get<double>();
+  if (!v.is_number()) throw ReadError(field_path(where, key) + ": expected a number");
+  const double x = v.get<double>();
+  if (!(x >= lo && x <= hi)) {
+    throw ReadError(field_path(where, key) + ": " + number_text(x) + " is out of range (" + range +
+                    ")");
+  }
+  return x;
 }
 
-int get_int(const json& j, const std::string& key, const std::string& where) {
-  const json& v = field(j, key, where);
-  if (!v.is_number_integer()) throw ReadError(where + "." + key + ": expected an integer");
-  return v.get<int>();
+// A whole number from `lo` to `hi`: 2.9 or 2.0 is not one, nor 4294967296 where an int is meant.
+int get_int(const json& v, const std::string& at, long long lo = 0, long long hi = INT_MAX) {
+  if (!v.is_number_integer()) {
+    if (v.is_number()) {
+      throw ReadError(at + ": expected a whole number, not " + number_text(v.get<double>()));
+    }
+    throw ReadError(at + ": expected an integer");
+  }
+  // Bounds within int's range; non-negative integers are read as unsigned, the others as signed.
+  const bool fits = v.is_number_unsigned()
+                        ? v.get<unsigned long long>() <= static_cast<unsigned long long>(hi) &&
+                              static_cast<long long>(v.get<unsigned long long>()) >= lo
+                        : v.get<long long>() >= lo && v.get<long long>() <= hi;
+  if (!fits) {
+    throw ReadError(at + ": " + v.dump() + " is out of range (a whole number from " +
+                    std::to_string(lo) + " to " + std::to_string(hi) + ")");
+  }
+  return static_cast<int>(v.get<long long>());
+}
+
+int get_int(const json& j, const std::string& key, const std::string& where, long long lo = 0,
+            long long hi = INT_MAX) {
+  return get_int(field(j, key, where), field_path(where, key), lo, hi);
 }
 
 const json& get_array(const json& j, const std::string& key, const std::string& where) {
   const json& v = field(j, key, where);
-  if (!v.is_array()) throw ReadError(where + "." + key + ": expected an array");
+  if (!v.is_array()) throw ReadError(field_path(where, key) + ": expected an array");
   return v;
 }
 
@@ -286,7 +355,8 @@ std::map<std::string, double> get_distribution(const json& j, const std::string&
   std::map<std::string, double> out;
   for (auto it = v.begin(); it != v.end(); ++it) {
     if (!it->is_number() || it->get<double>() < 0 || it->get<double>() > 1) {
-      throw ReadError(where + "." + key + "." + it.key() + ": expected a probability");
+      throw ReadError(where + "." + key + "." + it.key() + ": expected a probability (0 to 1)" +
+                      (it->is_number() ? ", not " + number_text(it->get<double>()) : ""));
     }
     out[it.key()] = it->get<double>();
   }
@@ -306,9 +376,10 @@ std::vector<FactValue> get_facts(const json& j, const std::string& key, const st
 // "parent": absent at the root, else an index into the tree (range-checked by validate).
 int get_parent(const json& j, const std::string& where) {
   if (!j.contains("parent")) return -1;
-  int p = get_int(j, "parent", where);
-  if (p < 0) throw ReadError(where + ".parent: expected a tree index (0 or more)");
-  return p;
+  const json& p = j["parent"];
+  if (p.is_number_integer() && !p.is_number_unsigned() && p.get<long long>() < 0)
+    throw ReadError(where + ".parent: expected a tree index (0 or more)");
+  return get_int(j, "parent", where);
 }
 
 // Version 1 stored every node's whole decomposition path; version 2 stores the tree once. A
@@ -358,8 +429,9 @@ PlanNode read_node(const json& j, const std::string& at) {
     std::string p = at + ".params[" + std::to_string(i) + "]";
     n.params.emplace_back(get_string(params[i], "name", p), get_string(params[i], "value", p));
   }
-  n.duration = get_number(j, "duration", at);
-  n.attempts = get_int(j, "attempts", at);
+  n.duration = get_number(j, "duration", at, 0, kMaxDurationSeconds,
+                          "seconds, 0 to 10000000 (about 116 days)");
+  n.attempts = get_int(j, "attempts", at, 1, kMaxAttempts);
   n.pre = get_facts(j, "pre", at);
   n.effects = get_facts(j, "effects", at);
   n.parent = get_parent(j, at);
@@ -390,7 +462,7 @@ AskPoint read_ask(const json& j, const std::string& at) {
   a.network = get_string(j, "network", at);
   a.node = get_string(j, "node", at);
   a.chosen = get_string(j, "chosen", at);
-  a.threshold = get_number(j, "threshold", at);
+  a.threshold = get_number(j, "threshold", at, 0, 1, "a probability, 0 to 1");
   a.candidates = get_distribution(j, "candidates", at);
   a.parent = get_parent(j, at);
   return a;
@@ -401,7 +473,7 @@ PlanGraph read_graph(const json& j) {
   if (get_string(j, "format", "plan graph") != kPlanGraphFormat) {
     throw ReadError("format: this is not a Coplan plan graph");
   }
-  int version = get_int(j, "version", "plan graph");
+  int version = get_int(j, "version", "plan graph", INT_MIN, INT_MAX);
   if (version != 1 && version != kPlanGraphVersion) {
     throw ReadError("version: plan graph version " + std::to_string(version) +
                     " is not supported (this build reads versions 1 to " +
@@ -413,8 +485,9 @@ PlanGraph read_graph(const json& j) {
   const json& agents = get_array(j, "agents", "plan graph");
   for (std::size_t i = 0; i < agents.size(); ++i) {
     std::string at = "agents[" + std::to_string(i) + "]";
-    g.agents.push_back({get_string(agents[i], "name", at), get_string(agents[i], "kind", at),
-                        get_number(agents[i], "busy", at)});
+    g.agents.push_back(
+        {get_string(agents[i], "name", at), get_string(agents[i], "kind", at),
+         get_number(agents[i], "busy", at, 0, kMaxPlanWorkSeconds, "seconds, 0 to 1e12")});
   }
   g.initial_state = get_facts(j, "initial_state", "plan graph");
   if (version >= 2) g.tree = read_tree(j);
@@ -436,13 +509,14 @@ PlanGraph read_graph(const json& j) {
     if (version == 1)
       g.ask_points.back().parent = from_paths.entry(get_strings(asks[i], "path", at));
   }
-  g.makespan = get_number(j, "makespan", "plan graph");
+  g.makespan =
+      get_number(j, "makespan", "plan graph", 0, kMaxPlanWorkSeconds, "seconds, 0 to 1e12");
   const json& path = get_array(j, "critical_path", "plan graph");
-  for (const auto& v : path) {
-    if (!v.is_number_integer()) throw ReadError("critical_path: expected node ids");
-    g.critical_path.push_back(v.get<int>());
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    g.critical_path.push_back(get_int(path[i], "critical_path[" + std::to_string(i) + "]"));
   }
-  g.parallelism = get_number(j, "parallelism", "plan graph");
+  g.parallelism = get_number(j, "parallelism", "plan graph", 0, std::numeric_limits<double>::max(),
+                             "0 or more");
   return g;
 }
 
@@ -450,8 +524,14 @@ std::string validate_node(const PlanGraph& g, std::size_t i) {
   const PlanNode& n = g.nodes[i];
   std::string at = "nodes[" + std::to_string(i) + "]";
   if (n.id != static_cast<int>(i)) return at + ".id: expected " + std::to_string(i);
-  if (!(n.duration >= 0)) return at + ".duration: must be 0 or more";
-  if (n.attempts < 1) return at + ".attempts: must be at least 1";
+  if (!valid_duration(n.duration)) {
+    return at + ".duration: " + number_text(n.duration) +
+           " is out of range (seconds, 0 to 10000000 (about 116 days))";
+  }
+  if (n.attempts < 1 || n.attempts > kMaxAttempts) {
+    return at + ".attempts: " + std::to_string(n.attempts) +
+           " is out of range (a whole number from 1 to 1000)";
+  }
   if (n.agents.empty()) return at + ".agents: an action needs an agent";
   if (n.parent >= static_cast<int>(g.tree.size())) {
     return at + ".parent: refers to a tree entry that does not exist";
@@ -473,8 +553,34 @@ std::string validate(const PlanGraph& g) {
       return "tree[" + std::to_string(i) + "].parent: must name an earlier entry of the tree";
     }
   }
+  double work = 0;
   for (std::size_t i = 0; i < g.nodes.size(); ++i) {
     if (std::string e = validate_node(g, i); !e.empty()) return e;
+    work += g.nodes[i].duration * g.nodes[i].attempts;
+  }
+  if (work > kMaxPlanWorkSeconds) {
+    return "nodes: the plan's work (the sum of duration × attempts) is " + number_text(work) +
+           " s, more than the largest, 1e12 s";
+  }
+  for (std::size_t i = 0; i < g.agents.size(); ++i) {
+    const double busy = g.agents[i].busy;
+    if (!(busy >= 0 && busy <= kMaxPlanWorkSeconds)) {
+      return "agents[" + std::to_string(i) + "].busy: " + number_text(busy) +
+             " is out of range (seconds, 0 to 1e12)";
+    }
+  }
+  if (!(g.makespan >= 0 && g.makespan <= kMaxPlanWorkSeconds)) {
+    return "makespan: " + number_text(g.makespan) + " is out of range (seconds, 0 to 1e12)";
+  }
+  if (!(g.parallelism >= 0 && std::isfinite(g.parallelism))) {
+    return "parallelism: " + number_text(g.parallelism) + " is out of range (0 or more)";
+  }
+  for (std::size_t i = 0; i < g.ask_points.size(); ++i) {
+    if (!(g.ask_points[i].threshold >= 0 && g.ask_points[i].threshold <= 1)) {
+      return "ask_points[" + std::to_string(i) +
+             "].threshold: " + number_text(g.ask_points[i].threshold) +
+             " is out of range (a probability, 0 to 1)";
+    }
   }
   const int n = static_cast<int>(g.nodes.size());
   for (std::size_t i = 0; i < g.edges.size(); ++i) {
@@ -512,15 +618,111 @@ std::optional<PlanGraph> from_json(const json& j, std::string& error) {
   return std::nullopt;
 }
 
+namespace {
+
+// Builds the document like json::parse and keeps the JSON path of the value being read, so that a
+// number too large for a double ("duration": 1e400, which nlohmann refuses without a position)
+// is reported with its field and its line and column.
+class LocatingParser {
+ public:
+  LocatingParser(json& out, const std::string& text) : dom_(out, false), text_(text) {}
+
+  bool null() { return value(), dom_.null(); }
+  bool boolean(bool b) { return value(), dom_.boolean(b); }
+  bool number_integer(json::number_integer_t v) { return value(), dom_.number_integer(v); }
+  bool number_unsigned(json::number_unsigned_t v) { return value(), dom_.number_unsigned(v); }
+  bool number_float(json::number_float_t v, const std::string& s) {
+    return value(), dom_.number_float(v, s);
+  }
+  bool string(std::string& s) { return value(), dom_.string(s); }
+  bool binary(json::binary_t& b) { return value(), dom_.binary(b); }
+  bool start_object(std::size_t n) {
+    value();
+    path_.push_back({false, -1, {}});
+    return dom_.start_object(n);
+  }
+  bool key(std::string& k) {
+    path_.back().key = k;
+    return dom_.key(k);
+  }
+  bool end_object() {
+    path_.pop_back();
+    return dom_.end_object();
+  }
+  bool start_array(std::size_t n) {
+    value();
+    path_.push_back({true, -1, {}});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    path_.pop_back();
+    return dom_.end_array();
+  }
+
+  template <class Exception>
+  bool parse_error(std::size_t offset, const std::string& token, const Exception& e) {
+    if (e.id == 406) {
+      // Number overflow: `offset` is just past the number.
+      const std::size_t begin = std::min(text_.size(), offset - std::min(offset, token.size()));
+      std::size_t line = 1, column = 1;
+      for (std::size_t i = 0; i < begin; ++i) {
+        if (text_[i] == '\n') {
+          ++line, column = 1;
+        } else if ((static_cast<unsigned char>(text_[i]) & 0xC0) != 0x80) {
+          ++column;
+        }
+      }
+      error = where(true) + ": number " + token +
+              " is out of range (too large for a number) at line " + std::to_string(line) +
+              ", column " + std::to_string(column);
+    } else {
+      // what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
+      std::string what = e.what();
+      auto bracket = what.find("] ");
+      error = "not valid JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2));
+    }
+    return false;
+  }
+
+  std::string error;
+
+ private:
+  struct Level {
+    bool array;
+    long index;
+    std::string key;
+  };
+
+  void value() {
+    if (!path_.empty() && path_.back().array) ++path_.back().index;
+  }
+
+  // The path of the value being read; `pending`: its array index is not counted yet.
+  std::string where(bool pending) const {
+    std::string out;
+    for (std::size_t i = 0; i < path_.size(); ++i) {
+      const Level& l = path_[i];
+      if (l.array) {
+        out += "[" + std::to_string(l.index + (pending && i + 1 == path_.size() ? 1 : 0)) + "]";
+      } else {
+        out += (out.empty() ? "" : ".") + l.key;
+      }
+    }
+    return out.empty() ? "plan graph" : out;
+  }
+
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  const std::string& text_;
+  std::vector<Level> path_;
+};
+
+}  // namespace
+
 std::optional<PlanGraph> read_plan_graph(const std::string& text, std::string& error) {
   json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // what() is "[json.exception.parse_error.101] parse error at line L, column C: ...".
-    std::string what = e.what();
-    auto bracket = what.find("] ");
-    error = "not valid JSON: " + (bracket == std::string::npos ? what : what.substr(bracket + 2));
+  LocatingParser parser(j, text);
+  if (!json::sax_parse(text, &parser) || !parser.error.empty()) {
+    error = parser.error.empty() ? "not valid JSON" : parser.error;
     return std::nullopt;
   }
   return from_json(j, error);

@@ -82,7 +82,16 @@ std::optional<ir::PlanGraph> plan(const Domain& domain, const PlanOptions& optio
   if (!keys_fit(domain, sink)) return std::nullopt;
   auto result = search(domain, options, sink);
   if (!result) return std::nullopt;
-  return build_graph(domain, *result);
+  ir::PlanGraph graph = build_graph(domain, *result);
+  // The plan must be one the plan-file reader and the executor accept (docs/plan-graph.md).
+  if (std::string error = ir::validate(graph); !error.empty()) {
+    sink.report("E0608", domain.problem_range, "the plan cannot be run: " + error)
+        .note(
+            "the executor counts time in microseconds; plans are bounded so that it never "
+            "overflows (see 'Numbers' in docs/language.md)");
+    return std::nullopt;
+  }
+  return graph;
 }
 
 CompileResult compile_files(const std::vector<std::string>& paths, const PlanOptions& options) {
