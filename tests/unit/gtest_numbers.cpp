@@ -552,6 +552,15 @@ TEST_F(NumbersCli, TaskFileNumbersAreErrorsAtTheLiteral) {
   EXPECT_FALSE(std::filesystem::exists(plan));
 }
 
+TEST_F(NumbersCli, PlanPrintsTheMakespanToTheMicrosecond) {
+  Slots slots = kValid;
+  slots["FIX"] = "1000000.25";
+  slots["POLISH"] = "0.0000005";  // 1 µs
+  auto r = coplan("plan " + file("shop.task", task_text(slots)).string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("makespan 1000000.250001 s, parallelism 1"), std::string::npos) << r.out;
+}
+
 TEST_F(NumbersCli, PlanFileOverflowIsAUsageErrorWithItsLocation) {
   auto r = coplan("compile " + file("shop.task", task_text(kValid)).string() + " -o " +
                   (dir_ / "plan.json").string());
@@ -575,6 +584,26 @@ TEST_F(NumbersCli, PlanFileOverflowIsAUsageErrorWithItsLocation) {
   r = coplan("run " + huge.string() + " --backend scripted");
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("nodes[0].duration: 1e+300 is out of range"), std::string::npos) << r.err;
+}
+
+// Files that were once accepted or crashed a command (tests/data/numbers/README.md).
+TEST_F(NumbersCli, RegressionFilesAreRefusedWithTheirLocation) {
+  const std::filesystem::path dir = std::filesystem::path(COPLAN_SOURCE_DIR) / "tests/data/numbers";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const bool plan = entry.path().extension() == ".json";
+    if (!plan && entry.path().extension() != ".task") continue;
+    ++files;
+    std::string expected = testing_cli::slurp(entry.path().string() + ".expected");
+    expected.erase(expected.find_last_not_of('\n') + 1);
+    auto r = coplan((plan ? "run " : "check ") + entry.path().string() +
+                    (plan ? " --backend scripted" : ""));
+    EXPECT_EQ(r.status, plan ? 2 : 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << name << ": " << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << name << ": " << r.err;
+  }
+  EXPECT_GE(files, 5);
 }
 
 }  // namespace

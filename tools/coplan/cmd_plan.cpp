@@ -2,7 +2,9 @@
 #include <cstdio>
 #include <iostream>
 
+#include "compiler/ir/limits.hpp"
 #include "compiler/ir/plan_graph.hpp"
+#include "runtime/executor/trace.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -57,9 +59,11 @@ void print_table(const ir::PlanGraph& g) {
     std::cout << "ask: " << a.task << ": " << a.network << "." << a.node << " chose " << a.chosen
               << " below the threshold " << a.threshold << "\n";
   }
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "makespan %.6g s, parallelism %.3g\n", g.makespan, g.parallelism);
-  std::cout << buf;
+  // The makespan to the microsecond, as a run reports it ("%g" would print 1000000.5 as 1e+06).
+  char buf[64];
+  std::snprintf(buf, sizeof buf, ", parallelism %.3g\n", g.parallelism);
+  std::cout << "makespan " << exec::format_seconds(ir::seconds_to_micros(g.makespan)) << " s"
+            << buf;
 }
 
 int run_plan(Args args) {
