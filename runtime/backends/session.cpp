@@ -58,7 +58,7 @@ std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& err
       error = "the process backend needs a command (--process CMD)";
       return nullptr;
     }
-    return std::make_unique<ProcessBackend>(c.process_command);
+    return std::make_unique<ProcessBackend>(c.process_command, c.process_options);
   }
   std::string known = "scripted, process";
   for (const auto& [name, factory] : backend_registry()) known += ", " + name;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/backends/process.hpp"
 #include "runtime/executor/executor.hpp"
 
 namespace coplan::backends {
@@ -21,6 +22,7 @@ struct RunConfig {
   std::string backend = "scripted";
   std::string process_command;  // process backend: shell command
   std::uint64_t seed = 1;
+  ProcessOptions process_options;  // process backend: ready timeout, kill grace, limits
   exec::ClockMode clock = exec::ClockMode::virtual_time;
   exec::ExecutorOptions options;
   std::string models_dir;  // preference models: DIR/human.json, DIR/robot.json ("" = in memory)

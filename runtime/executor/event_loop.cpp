@@ -1,5 +1,6 @@
 #include "runtime/executor/event_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 namespace coplan::exec {
@@ -12,7 +13,16 @@ std::int64_t steady_ns() {
       .count();
 }
 
+// The longest single wait of next(); it waits again after it.
+constexpr std::int64_t kLongestWaitNs = std::int64_t{3600} * 1'000'000'000;
+
 }  // namespace
+
+Micros saturating_add(Micros a, Micros b) {
+  a = std::clamp<Micros>(a, 0, kLatest);
+  b = std::clamp<Micros>(b, -kLatest, kLatest);  // |a + b| <= 2 * kLatest: no overflow
+  return std::clamp<Micros>(a + b, 0, kLatest);
+}
 
 EventLoop::EventLoop(ClockMode mode) : mode_(mode), start_ns_(steady_ns()) {}
 
@@ -38,8 +48,9 @@ TimerId EventLoop::post_at(Micros at, Event event) {
   TimerId id;
   {
     std::lock_guard lock(mutex_);
+    at = std::clamp<Micros>(at, 0, kLatest);
     if (mode_ == ClockMode::virtual_time && at < virtual_now_) at = virtual_now_;
-    id = {at < 0 ? 0 : at, ++seq_};
+    id = {at, ++seq_};
     timers_.emplace(std::make_pair(id.at, id.seq), std::move(event));
   }
   wake_.notify_one();
@@ -92,9 +103,12 @@ std::optional<Event> EventLoop::next() {
     if (timers_.empty()) {
       wake_.wait(lock);
     } else {
-      auto due = std::chrono::steady_clock::time_point(
-          std::chrono::nanoseconds(start_ns_ + timers_.begin()->first.first * 1000));
-      wake_.wait_until(lock, due);
+      // Timers are at most kLatest (2^62 ns) and start_ns_ is the steady clock's own reading,
+      // so the deadline fits; a far one is waited for an hour at a time.
+      std::int64_t due_ns = start_ns_ + timers_.begin()->first.first * 1000;
+      due_ns = std::min(due_ns, steady_ns() + kLongestWaitNs);
+      wake_.wait_until(lock,
+                       std::chrono::steady_clock::time_point(std::chrono::nanoseconds(due_ns)));
     }
   }
 }

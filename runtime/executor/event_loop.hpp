@@ -3,11 +3,14 @@
 // timer is due. Virtual clock: nothing sleeps; when no event is ready, time jumps to the earliest
 // timer. Events at equal times come out in the order they were posted, so virtual runs are
 // deterministic. post/post_at/cancel/now are thread-safe; next() is called by one thread.
+// Times are saturated, never overflowed: a timer later than kLatest (about 146 years) is kept
+// at kLatest, a negative or past one is due at once, and a delay adds to now() without wrapping.
 #pragma once
 
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -17,6 +20,13 @@
 namespace coplan::exec {
 
 enum class ClockMode { virtual_time, real_time };
+
+// The latest time a timer can have: 2^62 ns, so that nanosecond deadlines on the real clock
+// cannot overflow.
+inline constexpr Micros kLatest = (Micros{1} << 62) / 1000;
+
+// a + b, held within [0, kLatest].
+Micros saturating_add(Micros a, Micros b);
 
 struct TimerId {
   Micros at = -1;
@@ -32,7 +42,9 @@ class EventLoop {
   Micros now() const;
   void post(Event event);
   TimerId post_at(Micros at, Event event);
-  TimerId post_after(Micros delay, Event event) { return post_at(now() + delay, std::move(event)); }
+  TimerId post_after(Micros delay, Event event) {
+    return post_at(saturating_add(now(), delay), std::move(event));
+  }
   void cancel(TimerId id);
   bool has_timers() const;
   // The next event, waiting for it under the real clock. Virtual clock: nullopt when nothing is

@@ -45,8 +45,9 @@ TEST(BackendProcess, DyingProcessFailsOperatorsWithBackendLost) {
   std::string trace;
   exec::RunResult r = run_with("crash", trace);
   EXPECT_EQ(r.status, exec::RunStatus::failed);
-  EXPECT_NE(r.report.find("backend-lost"), std::string::npos) << r.report;
-  EXPECT_NE(trace.find("the process exited with status 3"), std::string::npos) << trace;
+  EXPECT_NE(trace.find("\"backend_lost\""), std::string::npos) << trace;
+  EXPECT_NE(trace.find("process backend: the process exited with status 3"), std::string::npos)
+      << trace;
 }
 
 TEST(BackendProcess, MalformedMessageIsAClearFailure) {

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -26,12 +27,21 @@ constexpr std::string_view kUsage =
     "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process|sim] [--process CMD] "
     "[--seed N] [--faults F] [--trace OUT.jsonl] [--clock virtual|real] "
     "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
-    "[--max-attempts N] [--models DIR] [--plans N] [--human scripted|terminal] [--quiet]";
+    "[--max-attempts N] [--models DIR] [--plans N] [--human scripted|terminal] "
+    "[--process-ready-timeout SECONDS] [--process-grace SECONDS] [--quiet]";
+
+// The ranges of the time options: an operator's timeout is at most its duration (at most 1e7 s,
+// docs/plan-graph.md) times the factor, or the minimum.
+constexpr double kMaxTimeoutFactor = 1000;
+constexpr double kMaxSeconds = 1e7;
+constexpr double kMaxProcessSeconds = 3600;
 
 const Command kRun{"run", "", kUsage, nullptr};
 
 // SIGINT is blocked in every thread and taken by one thread with sigwait, which asks the
-// executor to stop; the run then cancels what is running and the trace is still written.
+// executor to stop; the run then cancels what is running and the trace is still written. A
+// SIGINT before the executor exists (a process backend starting up) stops the wait for its ready
+// message and stops the executor as soon as it is attached, so that Ctrl-C is always obeyed.
 class InterruptGuard {
  public:
   InterruptGuard() {
@@ -53,6 +63,7 @@ class InterruptGuard {
     std::lock_guard lock(mutex_);
     executor_ = executor;
   }
+    if (executor_ && interrupted_) executor_->stop();
 
  private:
   void wait() {
@@ -61,7 +72,12 @@ class InterruptGuard {
       sigwait(&set_, &sig);
       std::lock_guard lock(mutex_);
       if (done_) return;
-      if (executor_) executor_->stop();
+      interrupted_ = true;
+      if (executor_) {
+        executor_->stop();
+      } else {
+        backends::ProcessBackend::interrupt_start_up();
+      }
     }
   }
   sigset_t set_, old_;
@@ -69,6 +85,7 @@ class InterruptGuard {
   std::mutex mutex_;
   exec::Executor* executor_ = nullptr;
   bool done_ = false;
+  bool interrupted_ = false;
 };
 
 void print_summary(const backends::SessionResult& r) {
@@ -100,15 +117,31 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, s
   std::string exhausted = opts.value("--on-exhausted").value_or("fail");
   try {
     c.seed = std::stoull(opts.value("--seed").value_or("1"));
-    c.options.timeout_factor = std::stod(opts.value("--timeout-factor").value_or("3"));
-    c.options.min_timeout =
-        static_cast<exec::Micros>(std::stod(opts.value("--min-timeout").value_or("2")) * 1e6);
     c.options.max_attempts = std::stoi(opts.value("--max-attempts").value_or("0"));
   } catch (const std::exception&) {
-    error = "bad number in --seed, --timeout-factor, --min-timeout or --max-attempts";
+    error = "bad number in --seed or --max-attempts";
     return false;
   }
   if (clock != "virtual" && clock != "real") error = "unknown --clock '" + clock + "'";
+  // Times are checked here, so that the executor's arithmetic never sees a value it cannot hold.
+  double factor = 3, min_timeout = 2;
+  double ready = static_cast<double>(c.process_options.ready_timeout) / 1e6;
+  double grace = static_cast<double>(c.process_options.kill_grace) / 1e6;
+  // Every option is taken off the command line, even after a bad one; the first error is kept.
+  auto number = [&](const char* option, double lo, double hi, const char* unit, double& out) {
+    std::string bad;
+    auto text = opts.value(option);
+    if (text && !parse_number_in_range(option, *text, lo, hi, unit, out, bad) && error.empty())
+      error = bad;
+  };
+  number("--timeout-factor", 0, kMaxTimeoutFactor, "a factor", factor);
+  number("--min-timeout", 0, kMaxSeconds, "seconds", min_timeout);
+  number("--process-ready-timeout", 0.001, kMaxProcessSeconds, "seconds", ready);
+  number("--process-grace", 0, kMaxProcessSeconds, "seconds", grace);
+  c.options.timeout_factor = factor;
+  c.options.min_timeout = static_cast<exec::Micros>(std::llround(min_timeout * 1e6));
+  c.process_options.ready_timeout = static_cast<exec::Micros>(std::llround(ready * 1e6));
+  c.process_options.kill_grace = static_cast<exec::Micros>(std::llround(grace * 1e6));
   if (exhausted != "fail" && exhausted != "replan")
     error = "unknown --on-exhausted '" + exhausted + "'";
   c.clock = clock == "real" ? exec::ClockMode::real_time : exec::ClockMode::virtual_time;

@@ -1,5 +1,9 @@
 #include "tools/coplan/options.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
 namespace coplan::cli {
 
 bool OptionParser::flag(const std::string& name) {
@@ -48,6 +52,33 @@ std::vector<std::string> OptionParser::positional() {
     }
   }
   return out;
+}
+
+namespace {
+
+std::string format_limit(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
+}  // namespace
+
+bool parse_number_in_range(const std::string& option, const std::string& text, double lo, double hi,
+                           const std::string& unit, double& out, std::string& error) {
+  auto fail = [&] {
+    error = option + " takes " + unit + " from " + format_limit(lo) + " to " + format_limit(hi) +
+            ", got '" + text + "'";
+    return false;
+  };
+  // strtod alone would take "inf", "nan", hexadecimal and leading blanks.
+  if (text.empty() || text.find_first_not_of("0123456789.eE+-") != std::string::npos) return fail();
+  char* end = nullptr;
+  double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || !std::isfinite(v) || !(v >= lo && v <= hi))
+    return fail();
+  out = v;
+  return true;
 }
 
 }  // namespace coplan::cli

@@ -26,4 +26,9 @@ class OptionParser {
   std::string error_;
 };
 
+// A number option: `text` must be a whole decimal number (digits, a point, an exponent; no
+// trailing characters) from `lo` to `hi`. Otherwise sets `error` naming the option and the range.
+bool parse_number_in_range(const std::string& option, const std::string& text, double lo, double hi,
+                           const std::string& unit, double& out, std::string& error);
+
 }  // namespace coplan::cli

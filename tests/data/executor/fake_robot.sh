@@ -4,7 +4,9 @@
 #   crash     exits with status 3 on the first start
 #   garbage   answers the first start with a line that is not JSON
 #   unknown   fails every operator with reason "unknown-operator"
+# It says ready first, as every process backend must (docs/backends.md).
 mode="${1:-ok}"
+echo '{"type":"ready","protocol":1}'
 while IFS= read -r line; do
   case "$line" in
     *'"type":"shutdown"'*) exit 0 ;;
