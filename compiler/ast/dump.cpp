@@ -45,36 +45,78 @@ std::string params_string(const List<Param>& ps) {
 
 }  // namespace
 
-std::string to_string(const Formula& f) {
-  using K = Formula::Kind;
-  auto list = [&](const char* op) {
-    std::string s = std::string("(") + op;
-    for (const auto& c : f.children) s += " " + to_string(c);
-    return s + ")";
-  };
-  switch (f.kind) {
-    case K::True:
-      return "true";
-    case K::False:
-      return "false";
-    case K::Atom:
-      return atom_string(f.atom);
-    case K::Equal:
-      return "(== " + to_string(f.lhs) + " " + to_string(f.rhs) + ")";
-    case K::NotEqual:
-      return "(!= " + to_string(f.lhs) + " " + to_string(f.rhs) + ")";
-    case K::Not:
-      return list("not");
-    case K::And:
-      return list("and");
-    case K::Or:
-      return list("or");
-    case K::Forall:
-      return "(forall (" + params_string(f.vars) + ") " + to_string(f.children[0]) + ")";
-    case K::Exists:
-      return "(exists (" + params_string(f.vars) + ") " + to_string(f.children[0]) + ")";
+namespace {
+
+int precedence(const Formula& f) {
+  if (f.kind == Formula::Kind::Or) return 1;
+  if (f.kind == Formula::Kind::And) return 2;
+  return 3;
+}
+
+// The one printer of formulas, in either syntax.
+class FormulaPrinter {
+ public:
+  explicit FormulaPrinter(FormulaSyntax syntax) : source_(syntax == FormulaSyntax::Source) {}
+
+  std::string print(const Formula& f) const {
+    using K = Formula::Kind;
+    switch (f.kind) {
+      case K::True:
+        return "true";
+      case K::False:
+        return "false";
+      case K::Atom:
+        return atom_string(f.atom);
+      case K::Equal:
+      case K::NotEqual: {
+        const char* op = f.kind == K::Equal ? "==" : "!=";
+        if (source_) return to_string(f.lhs) + " " + op + " " + to_string(f.rhs);
+        return std::string("(") + op + " " + to_string(f.lhs) + " " + to_string(f.rhs) + ")";
+      }
+      case K::Not:
+        return source_ ? "not " + operand(f.children[0], 3) : list("not", f);
+      case K::And:
+      case K::Or: {
+        const char* op = f.kind == K::And ? "and" : "or";
+        if (!source_) return list(op, f);
+        // A nested conjunction or disjunction was written in parentheses (the parser makes one
+        // node of `a and b and c`): it keeps them, so that the text parses to the same tree.
+        std::string s;
+        for (std::size_t i = 0; i < f.children.size(); ++i)
+          s += (i ? std::string(" ") + op + " " : "") + operand(f.children[i], precedence(f) + 1);
+        return s;
+      }
+      case K::Forall:
+      case K::Exists: {
+        std::string head = std::string(f.kind == K::Forall ? "forall" : "exists") + " (" +
+                           params_string(f.vars) + ") ";
+        if (source_) return head + operand(f.children[0], 3);
+        return "(" + head + print(f.children[0]) + ")";
+      }
+    }
+    return "?";
   }
-  return "?";
+
+ private:
+  // `f` as an operand that binds at least as tightly as `min_precedence`.
+  std::string operand(const Formula& f, int min_precedence) const {
+    std::string s = print(f);
+    return precedence(f) < min_precedence ? "(" + s + ")" : s;
+  }
+
+  std::string list(const char* op, const Formula& f) const {
+    std::string s = std::string("(") + op;
+    for (const auto& c : f.children) s += " " + print(c);
+    return s + ")";
+  }
+
+  bool source_;
+};
+
+}  // namespace
+
+std::string to_string(const Formula& f, FormulaSyntax syntax) {
+  return FormulaPrinter(syntax).print(f);
 }
 
 namespace {

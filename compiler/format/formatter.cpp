@@ -37,51 +37,8 @@ std::string atom_text(const ast::Atom& a) {
   return ast::to_string(ast::Term{a.head, a.args, a.is_call, a.range});
 }
 
-int precedence(const ast::Formula& f) {
-  using K = ast::Formula::Kind;
-  if (f.kind == K::Or) return 1;
-  if (f.kind == K::And) return 2;
-  return 3;
-}
-
-std::string formula_text(const ast::Formula& f);
-
-std::string operand(const ast::Formula& f, int min_precedence) {
-  std::string s = formula_text(f);
-  return precedence(f) < min_precedence ? "(" + s + ")" : s;
-}
-
 std::string formula_text(const ast::Formula& f) {
-  using K = ast::Formula::Kind;
-  switch (f.kind) {
-    case K::True:
-      return "true";
-    case K::False:
-      return "false";
-    case K::Atom:
-      return atom_text(f.atom);
-    case K::Equal:
-      return ast::to_string(f.lhs) + " == " + ast::to_string(f.rhs);
-    case K::NotEqual:
-      return ast::to_string(f.lhs) + " != " + ast::to_string(f.rhs);
-    case K::Not:
-      return "not " + operand(f.children[0], 3);
-    case K::Forall:
-      return "forall (" + params_text(f.vars) + ") " + operand(f.children[0], 3);
-    case K::Exists:
-      return "exists (" + params_text(f.vars) + ") " + operand(f.children[0], 3);
-    case K::And:
-    case K::Or: {
-      // `a and b and c` is one conjunction of three: a nested one of the same kind was written
-      // in parentheses, which it keeps so that the formatted text parses to the same tree.
-      std::string s;
-      int p = precedence(f);
-      for (std::size_t i = 0; i < f.children.size(); ++i)
-        s += (i ? (f.kind == K::And ? " and " : " or ") : "") + operand(f.children[i], p + 1);
-      return s;
-    }
-  }
-  return "";
+  return ast::to_string(f, ast::FormulaSyntax::Source);
 }
 
 std::string query_text(const ast::BnQuery& q) {
