@@ -33,6 +33,9 @@ double ScriptedBackend::uniform() {
 std::string ScriptedBackend::open(exec::EventLoop& loop, const exec::Plan& plan) {
   loop_ = &loop;
   plan_ = &plan;
+  world_.assign(plan.facts.size(), plan.false_value());
+  reported_.clear();
+  for (const exec::Atom& a : plan.initial) world_[static_cast<std::size_t>(a.fact)] = a.value;
   for (const ScriptedEvent& e : script_.events) {
     if (e.at >= 0 && e.on_start.empty()) schedule(e, to_micros(e.at));
   }
@@ -86,14 +89,67 @@ void ScriptedBackend::start(const exec::Operator& op, int attempt) {
   const ScriptedFailure* f = failure_for(op, attempt);
   if (!f) {
     loop_->post_at(now + d, exec::completion(op.id, attempt, true));
+    reported_[op.id] = {attempt, now + d, op.effects};
   } else if (!f->hang) {
     Micros at = f->after >= 0 ? to_micros(f->after) : d;
     loop_->post_at(now + at, exec::completion(op.id, attempt, false, f->reason));
   }
 }
 
-void ScriptedBackend::cancel(int, int) {
+void ScriptedBackend::cancel(int op, int attempt) {
   ++cancelled_;
+  auto it = reported_.find(op);
+  if (it != reported_.end() && it->second.attempt == attempt) reported_.erase(it);
+}
+
+void ScriptedBackend::apply(const std::vector<exec::Atom>& effects) {
+  for (const exec::Atom& a : effects) {
+    auto f = static_cast<std::size_t>(a.fact);
+    if (f >= world_.size()) world_.resize(f + 1, 0);
+    world_[f] = a.value;
+  }
+}
+
+// A reported success whose operator the executor no longer counts as running was delivered (a
+// completion the executor rejects is always cancelled first): its effects are in the world now.
+void ScriptedBackend::settle(const std::vector<int>& running) {
+  for (auto it = reported_.begin(); it != reported_.end();) {
+    if (std::find(running.begin(), running.end(), it->first) != running.end()) {
+      ++it;
+      continue;
+    }
+    apply(it->second.effects);
+    it = reported_.erase(it);
+  }
+}
+
+// The executor's state wins, except for facts that an operator still under way will write.
+void ScriptedBackend::retract(const exec::Retraction& r) {
+  settle(r.running);
+  std::vector<char> busy(r.state.size(), 0);
+  for (const auto& [id, rep] : reported_) {
+    for (const exec::Atom& a : rep.effects) {
+      if (static_cast<std::size_t>(a.fact) < busy.size())
+        busy[static_cast<std::size_t>(a.fact)] = 1;
+    }
+  }
+  if (world_.size() < r.state.size()) world_.resize(r.state.size(), 0);
+  for (std::size_t f = 0; f < r.state.size(); ++f) {
+    if (!busy[f]) world_[f] = r.state[f];
+  }
+}
+
+const std::vector<int>& ScriptedBackend::world() {
+  Micros now = loop_ ? loop_->now() : 0;
+  for (auto it = reported_.begin(); it != reported_.end();) {
+    if (it->second.end > now) {
+      ++it;
+      continue;
+    }
+    apply(it->second.effects);
+    it = reported_.erase(it);
+  }
+  return world_;
 }
 
 void ScriptedBackend::ask(const exec::AskPoint& ask) {

@@ -31,6 +31,7 @@ class TerminalHuman : public exec::Backend {
   void start(const exec::Operator& op, int attempt) override;
   void cancel(int op, int attempt) override;
   void ask(const exec::AskPoint& ask) override;
+  void retract(const exec::Retraction& r) override { robot_->retract(r); }
   void close() override;
 
  private:

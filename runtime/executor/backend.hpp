@@ -17,6 +17,19 @@
 
 namespace coplan::exec {
 
+// What the executor has undone (docs/backends.md, `retract`): the operators whose work it no
+// longer assumes (a late error's retraction, a success held back because it relied on a
+// retracted operator, a cancelled attempt), its world state afterwards (a value index per fact of
+// `plan`, the executor's own plan, which may have grown by re-planning) and the operators it
+// still counts as running. The backend makes its world agree with `state` for everything those
+// running operators do not touch.
+struct Retraction {
+  const Plan& plan;
+  std::vector<int> ops;
+  std::vector<int> running;
+  const std::vector<int>& state;
+};
+
 class Backend {
  public:
   virtual ~Backend() = default;
@@ -29,6 +42,8 @@ class Backend {
   virtual void cancel(int op, int attempt) = 0;
   // Asks the human at an ask point; the answer comes back as a WorldKind::answer event.
   virtual void ask(const AskPoint& ask) = 0;
+  // The executor undid work (above); called before anything else is started.
+  virtual void retract(const Retraction& r) { (void)r; }
   // Called once after the run (also after an interruption).
   virtual void close() {}
   // Networks the plan was made with, when the backend knows them (the simulator gets the

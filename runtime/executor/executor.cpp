@@ -116,7 +116,23 @@ bool Executor::ready(const Operator& o) {
     if (st(d).phase != Phase::done && st(d).phase != Phase::dropped) return false;
   }
   if (!preconditions_hold(o)) return false;
+  if (waits_for_held_back(o)) return false;
   return gate_on_ask(o);
+}
+
+// An operator still running on a retracted effect (its success will be held back) may be
+// changing an object an operator about to start works on: the leg a retracted pass gave the
+// person is still being mounted. The operator waits until that one has ended (and the backend
+// has been brought back into agreement); objects are the operators' parameters.
+bool Executor::waits_for_held_back(const Operator& o) const {
+  for (int r : agent_op_) {
+    if (r < 0 || !st(r).tainted) continue;
+    for (const auto& [name, object] : op(r).params) {
+      auto same = [&](const auto& p) { return p.second == object; };
+      if (std::any_of(o.params.begin(), o.params.end(), same)) return true;
+    }
+  }
+  return false;
 }
 
 bool Executor::preconditions_hold(const Operator& o) const {
@@ -156,8 +172,10 @@ void Executor::start(int id) {
   s.started = loop_.now();
   s.tainted = false;
   s.supporters.clear();
+  s.pre_writers.clear();
   for (const Atom& a : o.pre) {
     int w = writer_[static_cast<std::size_t>(a.fact)];
+    s.pre_writers.push_back(w);
     if (w >= 0 && std::find(s.supporters.begin(), s.supporters.end(), w) == s.supporters.end()) {
       s.supporters.push_back(w);
     }
@@ -225,6 +243,7 @@ void Executor::on_timeout(const Event& e) {
   if (s.phase != Phase::running || s.attempt != e.attempt) return;
   backend_.cancel(e.op, e.attempt);
   end_running(e.op);
+  tell_backend({e.op});
   failed(e.op, "timeout");
 }
 
@@ -252,7 +271,8 @@ void Executor::succeeded(int id) {
                    .num("cause", s.cause)
                    .str("why", "relied on a retracted operator"));
     ++result_.summary.retractions;
-    insert_after_cause(id, s.cause);
+    put_back(id);
+    tell_backend({id});
     return;
   }
   s.phase = Phase::done;
@@ -284,10 +304,40 @@ void Executor::failed(int id, const std::string& reason) {
 }
 
 void Executor::reschedule(int id) {
-  st(id).phase = Phase::pending;
-  pending_.insert(pending_.begin(), id);
+  put_back(id);
+  auto at = std::find(pending_.begin(), pending_.end(), id) - pending_.begin();
   trace_.add(
-      line("operator_rescheduled").num("op", id).str("label", op(id).label).num("position", 0));
+      line("operator_rescheduled").num("op", id).str("label", op(id).label).num("position", at));
+}
+
+// An operator goes back to the list at the top (Fig. 3, step 7), but never before a pending
+// operator it depends on: a plan edge, or the writer of one of its preconditions when it last
+// started (which a retraction may have sent back). So the list stays in an order that every
+// agent can follow: an operator that claims its agents is never waiting for one behind it.
+void Executor::put_back(int id) {
+  OpState& s = st(id);
+  s.phase = Phase::pending;
+  const Operator& o = op(id);
+  auto before = [&](int p) {
+    return std::find(o.deps.begin(), o.deps.end(), p) != o.deps.end() ||
+           std::find(s.supporters.begin(), s.supporters.end(), p) != s.supporters.end();
+  };
+  auto pos = pending_.begin();
+  for (auto it = pending_.begin(); it != pending_.end(); ++it) {
+    if (before(*it)) pos = it + 1;
+  }
+  pending_.insert(pos, id);
+}
+
+// The executor's world is authoritative: after it undid work the backend hears which operators
+// and the state the executor now assumes, and makes its own world agree (docs/backends.md).
+void Executor::tell_backend(std::vector<int> undone) {
+  std::string ops = "[";
+  for (std::size_t i = 0; i < undone.size(); ++i) {
+    ops += (i ? "," : "") + std::to_string(undone[i]);
+  }
+  trace_.add(line("backend_retract").raw("ops", ops + "]"));
+  backend_.retract(Retraction{plan_, std::move(undone), running_ops(), state_});
 }
 
 void Executor::exhausted(int id) {
@@ -317,7 +367,8 @@ std::vector<int> Executor::running_ops() const {
 
 bool Executor::try_replan(int id, const std::string& reason) {
   if (!replanner_ || result_.summary.replans >= options_.max_replans) return false;
-  ReplanRequest request{plan_, id, state_, pending_, op(id).path, reason, {}, running_ops()};
+  ReplanRequest request{plan_,  id, assumed_state(), pending_, op(id).path,
+                        reason, {}, running_ops()};
   if (!request.subtask.empty()) request.subtask.pop_back();
   std::optional<Replacement> r = replanner_->replan(request);
   if (!r) {
@@ -347,7 +398,7 @@ void Executor::replan_answer(std::size_t k, const std::string& value) {
     trace_.add(line("note").str("text", "no replanner: " + task + " keeps the plan's choice"));
     return;
   }
-  ReplanRequest request{plan_,    -1,    state_,       pending_, plan_.asks[k].path,
+  ReplanRequest request{plan_,    -1,    assumed_state(), pending_, plan_.asks[k].path,
                         "answer", value, running_ops()};
   request.subtask.push_back(task);
   std::optional<Replacement> r = replanner_->replan(request);
@@ -364,6 +415,26 @@ void Executor::replan_answer(std::size_t k, const std::string& value) {
                  .num("dropped", static_cast<std::int64_t>(r->drop.size()))
                  .num("added", static_cast<std::int64_t>(r->add.size())));
   apply_replacement(std::move(*r));
+}
+
+// The state a re-planning starts from: the live state with the effects of every running operator
+// assumed, in the order they started. Those operators are not re-planned (the replanner leaves a
+// task with a running operator alone) and finish or are retried first, so a plan made from the
+// live state alone would redo or contradict what they are doing.
+std::vector<int> Executor::assumed_state() const {
+  std::vector<int> out = state_;
+  std::vector<int> running = running_ops();
+  std::sort(running.begin(), running.end(), [&](int a, int b) {
+    return st(a).started < st(b).started || (st(a).started == st(b).started && a < b);
+  });
+  for (int id : running) {
+    for (const Atom& a : op(id).effects) {
+      auto f = static_cast<std::size_t>(a.fact);
+      if (f >= out.size()) out.resize(f + 1, plan_.false_value());
+      out[f] = a.value;
+    }
+  }
+  return out;
 }
 
 void Executor::apply_replacement(Replacement r) {
@@ -424,8 +495,7 @@ void Executor::set_fact(int fact, int value, int writer, int cause) {
 void Executor::on_error_button(const WorldEvent& w) {
   int agent = plan_.find_agent(w.agent);
   int target = w.op;
-  if (target < 0 && agent >= 0) target = running_on(agent);
-  if (target < 0 && agent >= 0) target = last_done_by(agent);
+  if (target < 0 && agent >= 0) target = attribute_press(agent);
   TraceLine l = line("error_button");
   l.str("agent", w.agent).num("op", target);
   trace_.add(std::move(l));
@@ -433,10 +503,56 @@ void Executor::on_error_button(const WorldEvent& w) {
   if (st(target).phase == Phase::running) {
     backend_.cancel(target, st(target).attempt);
     end_running(target);
+    tell_backend({target});
     failed(target, "human-error");
   } else if (st(target).phase == Phase::done) {
     late_failure(target);
   }
+}
+
+// A press that names only the arm (a real person presses a button on an arm): the operator the
+// arm is running; otherwise, when the arm holds a part, the operator that grasped it (followed
+// back through hand-overs), since what is wrong with a part in the gripper was wrong since it
+// was grasped; otherwise the arm's last finished operator, which put its last part where it is.
+int Executor::attribute_press(int agent) const {
+  if (int r = running_on(agent); r >= 0) return r;
+  if (int g = grasp_of_held(agent); g >= 0) return g;
+  return last_done_by(agent);
+}
+
+// The done operator that took hold of the part the arm holds: the writer of the true
+// `holding(ARM, PART)` fact and, while that writer needed another `holding(_, PART)`, the
+// writer of that one. -1 when the arm holds nothing.
+int Executor::grasp_of_held(int agent) const {
+  const std::string prefix = "holding(" + plan_.agents[static_cast<std::size_t>(agent)] + ", ";
+  int writer = -1;
+  std::string part;
+  for (std::size_t f = 0; f < state_.size() && f < plan_.facts.size(); ++f) {
+    const std::string& name = plan_.facts[f];
+    if (state_[f] != plan_.true_value() || writer_[f] < 0 || !name.starts_with(prefix) ||
+        !name.ends_with(")")) {
+      continue;
+    }
+    writer = writer_[f];
+    part = name.substr(prefix.size(), name.size() - prefix.size() - 1);
+    break;
+  }
+  const std::string suffix = ", " + part + ")";
+  for (int guard = 0; writer >= 0 && guard <= static_cast<int>(ops_.size()); ++guard) {
+    const Operator& o = op(writer);
+    const OpState& s = st(writer);
+    int next = -1;
+    for (std::size_t i = 0; i < o.pre.size() && i < s.pre_writers.size(); ++i) {
+      const std::string& name = plan_.facts[static_cast<std::size_t>(o.pre[i].fact)];
+      if (o.pre[i].value == plan_.true_value() && name.starts_with("holding(") &&
+          name.ends_with(suffix)) {
+        next = s.pre_writers[i];
+      }
+    }
+    if (next < 0 || st(next).phase != Phase::done) break;
+    writer = next;
+  }
+  return writer;
 }
 
 int Executor::running_on(int agent) const {
@@ -486,10 +602,10 @@ void Executor::late_failure(int id) {
   done_order_.erase(std::remove_if(done_order_.begin(), done_order_.end(), in_group),
                     done_order_.end());
   rebuild_world(id);
-  std::sort(group.begin() + 1, group.end());
-  for (auto it = group.rbegin(); it + 1 != group.rend(); ++it) {
-    pending_.insert(pending_.begin(), *it);
-  }
+  // The dependents go back at the top in the order they ran (each ran after what it relied on),
+  // and the reported operator before them (failed() reschedules it).
+  pending_.insert(pending_.begin(), group.begin() + 1, group.end());
+  tell_backend(group);
   failed(id, "human-error");
 }
 
@@ -506,18 +622,6 @@ void Executor::rebuild_world(int cause) {
   for (std::size_t f = 0; f < state_.size(); ++f) {
     set_fact(static_cast<int>(f), target[f], writers[f], cause);
   }
-}
-
-void Executor::insert_after_cause(int id, int cause) {
-  st(id).phase = Phase::pending;
-  auto pos = std::find(pending_.begin(), pending_.end(), cause);
-  if (pos == pending_.end()) {
-    pending_.insert(pending_.begin(), id);
-    return;
-  }
-  ++pos;
-  while (pos != pending_.end() && st(*pos).cause == cause && *pos < id) ++pos;
-  pending_.insert(pos, id);
 }
 
 // --- world events: error channel, preferences, answers, backend loss --------------------------
@@ -576,17 +680,13 @@ void Executor::on_answer(const WorldEvent& w) {
   trace_.add(line("note").str("text", "answer for no open ask point: " + w.task));
 }
 
+// A lost backend (its process died or wrote garbage, the kill button) is the run's failure, not
+// an operator's: the running operators are cancelled without counting an attempt against them
+// and the report names the backend and its message.
 void Executor::on_backend_lost(const std::string& message) {
   trace_.add(line("backend_lost").str("message", message));
-  std::vector<int> lost;
-  for (std::size_t i = 0; i < ops_.size(); ++i) {
-    if (ops_[i].phase == Phase::running) lost.push_back(static_cast<int>(i));
-  }
-  for (int id : lost) {
-    if (st(id).phase != Phase::running || finished_) continue;
-    end_running(id);
-    failed(id, "backend-lost");
-  }
+  cancel_running("backend lost");
+  fail_plan("backend lost (" + backend_.name() + "): " + message);
 }
 
 // --- end of the run ---------------------------------------------------------------------------

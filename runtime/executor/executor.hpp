@@ -8,8 +8,11 @@
 // list until it has failed `attempts` times, after which the plan fails or, with
 // OnExhausted::replan, the Replanner replaces the affected sub-task. A late error (an operator
 // that already succeeded is reported wrong) retracts its effects and those of every operator that
-// causally depended on it, and re-executes it. The run ends when the list is empty and nothing
-// is running.
+// causally depended on it, and re-executes it; the backend is told what was undone
+// (Backend::retract). Operators that go back to the list never stand before one they depend on
+// (a plan edge, or the writer of a precondition when they last started), so a retraction cannot
+// leave the plan unable to progress. A lost backend fails the run. The run ends when the list is
+// empty and nothing is running.
 #pragma once
 
 #include <optional>
@@ -117,7 +120,8 @@ class Executor {
     int ask = -1;          // ask point that must be answered first
     Micros started = 0;
     TimerId timeout;
-    std::vector<int> supporters;  // writers of its preconditions when it started
+    std::vector<int> supporters;   // writers of its preconditions when it started
+    std::vector<int> pre_writers;  // the writer of each precondition (-1: initial state)
     std::vector<std::string> reasons;
   };
   enum class AskPhase { open, waiting, answered };
@@ -126,6 +130,7 @@ class Executor {
   void dispatch();
   bool ready(const Operator& op);
   bool preconditions_hold(const Operator& op) const;
+  bool waits_for_held_back(const Operator& op) const;
   bool gate_on_ask(const Operator& op);
   void start(int id);
   void handle(const Event& event);
@@ -145,12 +150,16 @@ class Executor {
   void replan_answer(std::size_t ask, const std::string& value);
   std::vector<int> running_ops() const;
   void apply_replacement(Replacement r);
+  std::vector<int> assumed_state() const;
   void late_failure(int id);
   std::vector<int> dependents_of(int id) const;
   void rebuild_world(int cause);
   void apply_effects(int id);
   void set_fact(int fact, int value, int writer, int cause);
-  void insert_after_cause(int id, int cause);
+  void put_back(int id);
+  void tell_backend(std::vector<int> undone);
+  int attribute_press(int agent) const;
+  int grasp_of_held(int agent) const;
   int last_done_by(int agent) const;
   int running_on(int agent) const;
   void cancel_running(const std::string& why);

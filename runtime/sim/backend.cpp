@@ -271,6 +271,131 @@ void SimBackend::cancel(int op, int) {
   running_.erase(it);
 }
 
+// --- agreement with the executor -------------------------------------------------------------
+
+namespace {
+
+// A fact's value in the executor's state, "" when the executor's plan has no such fact.
+std::string fact_value(const exec::Retraction& r, const std::map<std::string, int>& index,
+                       const std::string& fact) {
+  auto it = index.find(fact);
+  if (it == index.end()) return "";
+  auto f = static_cast<std::size_t>(it->second);
+  int v = f < r.state.size() ? r.state[f] : r.plan.false_value();
+  return r.plan.values[static_cast<std::size_t>(v)];
+}
+
+// Whether a ground fact such as "holding(left_arm, CF)" names `object` among its arguments.
+bool mentions(const std::string& fact, const std::string& object) {
+  std::size_t open = fact.find('(');
+  if (open == std::string::npos) return false;
+  std::size_t from = open + 1;
+  while (from < fact.size()) {
+    std::size_t end = fact.find_first_of(",)", from);
+    if (end == std::string::npos) end = fact.size();
+    std::size_t b = fact.find_first_not_of(' ', from);
+    if (b < end && fact.compare(b, end - b, object) == 0) return true;
+    from = end + 1;
+  }
+  return false;
+}
+
+// Whether the simulator models the fact (SimBackend::facts): where a part is and who holds it.
+bool simulated(const std::string& fact) {
+  for (const char* kind : {"loose(", "position(", "holding(", "hand_empty(", "has(", "held(",
+                           "mounted("}) {
+    if (fact.starts_with(kind)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void SimBackend::retract(const exec::Retraction& r) {
+  std::map<std::string, int> index;
+  for (std::size_t f = 0; f < r.plan.facts.size(); ++f)
+    index[r.plan.facts[f]] = static_cast<int>(f);
+  // Parts that an operator still under way changes are left to it: their facts agree once it
+  // is done (or is undone in turn).
+  std::vector<std::string> busy;
+  for (int id : r.running) {
+    if (id < 0 || id >= static_cast<int>(r.plan.ops.size())) continue;
+    for (const exec::Atom& a : r.plan.ops[static_cast<std::size_t>(id)].effects) {
+      const std::string& fact = r.plan.facts[static_cast<std::size_t>(a.fact)];
+      if (!simulated(fact)) continue;
+      for (const auto& [part, state] : world_.parts) {
+        if (mentions(fact, part)) busy.push_back(part);
+      }
+    }
+  }
+  std::vector<std::string> humans;
+  for (std::size_t a = 0; a < r.plan.agents.size(); ++a) {
+    if (r.plan.is_human(static_cast<int>(a))) humans.push_back(r.plan.agents[a]);
+  }
+  for (auto& [id, p] : world_.parts) {
+    if (std::find(busy.begin(), busy.end(), id) != busy.end()) continue;
+    auto is_true = [&](const std::string& fact) { return fact_value(r, index, fact) == "true"; };
+    std::string arm_by, human_by;
+    for (const auto& [agent, state] : arms_) {
+      if (is_true("holding(" + agent + ", " + id + ")")) arm_by = agent;
+    }
+    for (const std::string& h : humans) {
+      if (is_true("has(" + h + ", " + id + ")")) human_by = h;
+    }
+    if (!arm_by.empty()) {
+      p.holder = Holder::arm;
+      p.by = arm_by;
+      p.held = is_true("held(" + id + ")");
+    } else if (!human_by.empty()) {
+      p.holder = Holder::human;
+      p.by = human_by;
+      p.held = false;
+    } else if (is_true("mounted(" + id + ")")) {
+      p.holder = Holder::mounted;
+      p.by.clear();
+      p.held = false;
+    } else if (is_true("loose(" + id + ")")) {
+      std::string place = fact_value(r, index, "position(" + id + ")");
+      if (!scene_.part(id)->slots.count(place)) place = p.origin;
+      if (p.holder != Holder::slot || p.place != place) {
+        world_.put_on_slot(p, place);
+        p.grasp_arm.clear();
+        p.grasp_op = -1;
+      }
+    } else {
+      continue;  // the executor's facts do not say where it is
+    }
+    p.lost_from.clear();
+  }
+}
+
+std::map<std::string, std::string> SimBackend::facts() const {
+  std::map<std::string, std::string> out;
+  std::vector<std::string> humans;
+  for (std::size_t a = 0; plan_ && a < plan_->agents.size(); ++a) {
+    if (plan_->is_human(static_cast<int>(a))) humans.push_back(plan_->agents[a]);
+  }
+  auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
+  for (const auto& [agent, state] : arms_) {
+    bool empty = true;
+    for (const auto& [id, p] : world_.parts) empty = empty && !World::holds(p, agent);
+    out["hand_empty(" + agent + ")"] = flag(empty);
+  }
+  for (const auto& [id, p] : world_.parts) {
+    out["loose(" + id + ")"] = flag(p.holder == Holder::slot);
+    if (p.holder == Holder::slot) out["position(" + id + ")"] = p.place;
+    out["mounted(" + id + ")"] = flag(p.holder == Holder::mounted);
+    out["held(" + id + ")"] = flag(p.holder == Holder::arm && p.held);
+    for (const auto& [agent, state] : arms_) {
+      out["holding(" + agent + ", " + id + ")"] = flag(World::holds(p, agent));
+    }
+    for (const std::string& h : humans) {
+      out["has(" + h + ", " + id + ")"] = flag(p.holder == Holder::human && p.by == h);
+    }
+  }
+  return out;
+}
+
 // --- the person's preferences ----------------------------------------------------------------
 
 std::string SimBackend::load_person_networks() {

@@ -40,6 +40,12 @@ class SimBackend : public exec::Backend {
   void start(const exec::Operator& op, int attempt) override;
   void cancel(int op, int attempt) override;
   void ask(const exec::AskPoint& ask) override;
+  // The executor undid work: every part no running operator touches is put where the executor's
+  // facts have it (on the slot of its position, in a gripper, in the person's hands, mounted).
+  void retract(const exec::Retraction& r) override;
+  // The world as the plan's part facts (loose, position of a loose part, holding, hand_empty,
+  // has, held, mounted), named as the executor names them: "holding(left_arm, CF)" -> "true".
+  std::map<std::string, std::string> facts() const;
   // The domain's networks (from the fault script's sim.human): what the plan was made with.
   std::vector<bn::Network> preference_models() const override { return human_.networks; }
 
