@@ -1,6 +1,7 @@
 // The canonical formatter of `coplan fmt`: prints a module's AST in the one canonical layout
-// and keeps every comment (own-line comments before the construct that follows them, trailing
-// comments on their line). Formatting its own output changes nothing.
+// and keeps every comment, in source order, at the place fixed by the source token it follows
+// (before a line, inside it after that token, or trailing it; docs/language.md, Formatting).
+// The output parses to the same AST, and formatting it again changes nothing.
 #pragma once
 
 #include <string>

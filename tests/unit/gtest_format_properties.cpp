@@ -140,9 +140,12 @@ std::vector<Token> tokens(const std::string& text) {
   auto comments = coplan::scan_comments(text);
   std::vector<Token> out;
   std::size_t c = 0, i = 0;
-  auto word = [](char ch) {
-    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-' ||
+  auto name_char = [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' ||
            static_cast<unsigned char>(ch) >= 0x80;
+  };
+  auto number_char = [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '-' || ch == '+';
   };
   while (i < text.size()) {
     if (c < comments.size() && comments[c].begin == i) {
@@ -155,8 +158,11 @@ std::vector<Token> tokens(const std::string& text) {
         ++i;
         while (i < text.size() && text[i] != '"') i += text[i] == '\\' ? 2 : 1;
         ++i;
-      } else if (word(text[i])) {
-        while (i < text.size() && word(text[i])) ++i;
+      } else if (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '-') {
+        ++i;  // a number, `-0.5` or `1e-3`: one token
+        while (i < text.size() && number_char(text[i])) ++i;
+      } else if (name_char(text[i])) {
+        while (i < text.size() && name_char(text[i])) ++i;
       } else if ((text[i] == '=' || text[i] == '!') && i + 1 < text.size() && text[i + 1] == '=') {
         i += 2;
       } else {
