@@ -512,7 +512,7 @@ Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
                                  "); add the row, or a 'default' row for every row not listed");
   }
   auto s = net.set_probabilities(id, std::move(table), 1e-5);
-  return s ? s : Status(located(s.error()));
+  return s ? s : Status(error_at(b.where, s.error().message));
 }
 
 Result<Network> Parser::build() {
@@ -574,7 +574,7 @@ Result<Network> Parser::build() {
   if (auto s = net.validate(); !s) {
     auto id = net.find(s.error().node);
     Error e = id ? error_at(block_of[static_cast<std::size_t>(*id)]->where, s.error().message)
-                 : located(s.error());
+                 : error_at(tokens_.front(), s.error().message);
     e.node = s.error().node;
     return e;
   }

@@ -2,6 +2,7 @@
 // every case is an error with file:line:col (or, for engine calls, a message naming the size).
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,33 @@ TEST(BnLimits, SaturatingSizes) {
             "the table of 'X' would have 25165824 entries (8388608 (2^23) parent configurations "
             "× 3 values), over the limit of 16777216 (2^24); give the node fewer parents or "
             "fewer values");
+}
+
+// Over random parent cardinalities: the saturating product and check_table_size agree with exact
+// 128-bit arithmetic, however far past 2^64 the true size is.
+TEST(BnLimits, SizeChecksAgreeWithWideArithmetic) {
+  std::mt19937_64 rng(2024);
+  for (int k = 0; k < 500; ++k) {
+    const int parents = std::uniform_int_distribution<int>(0, 12)(rng);
+    const int bits = std::uniform_int_distribution<int>(1, 31)(rng);
+    std::uniform_int_distribution<std::uint64_t> card(1, (std::uint64_t{1} << bits) - 1);
+    unsigned __int128 exact = 1;
+    std::uint64_t rows = 1;
+    bool overflowed = false;
+    for (int p = 0; p < parents; ++p) {
+      const std::uint64_t c = card(rng);
+      rows = saturating_multiply(rows, c);
+      exact *= c;
+      if (exact > UINT64_MAX) {
+        overflowed = true;
+        exact = static_cast<unsigned __int128>(UINT64_MAX) + 1;  // stays above 2^64 from here
+      }
+    }
+    EXPECT_EQ(rows, overflowed ? UINT64_MAX : static_cast<std::uint64_t>(exact)) << k;
+    const std::uint64_t values = card(rng);
+    const unsigned __int128 entries = exact * values;
+    EXPECT_EQ(check_table_size("X", rows, values).ok(), entries <= kMaxTableEntries) << k;
+  }
 }
 
 TEST(BnLimits, TwoParentsOf65537ValuesAreRefusedAtTheBlock) {
