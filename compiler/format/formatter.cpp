@@ -237,6 +237,74 @@ class Printer {
     out_ += '\n';
   }
 
+  static bool is_paren(std::string_view t) { return t == "(" || t == ")"; }
+
+  // Matches the tokens of a source stretch to those of its formatted text. The text holds the
+  // same tokens less redundant parentheses: the other tokens match in order, and between two of
+  // them the parentheses match as a longest common subsequence. When the other tokens differ
+  // (merged clauses), each source token matches the next equal token of the text.
+  std::vector<int> align(std::string_view text, const std::vector<Token>& from,
+                         const std::vector<Token>& to) const {
+    auto src_tok = [&](std::size_t i) {
+      return src_.substr(from[i].begin, from[i].end - from[i].begin);
+    };
+    auto text_tok = [&](std::size_t k) {
+      return text.substr(to[k].begin, to[k].end - to[k].begin);
+    };
+    std::vector<int> match(from.size(), -1);
+    std::vector<std::size_t> s_words, t_words;
+    for (std::size_t i = 0; i < from.size(); ++i)
+      if (!is_paren(src_tok(i))) s_words.push_back(i);
+    for (std::size_t k = 0; k < to.size(); ++k)
+      if (!is_paren(text_tok(k))) t_words.push_back(k);
+    bool same = s_words.size() == t_words.size();
+    for (std::size_t w = 0; same && w < s_words.size(); ++w)
+      same = same_token(src_tok(s_words[w]), text_tok(t_words[w]));
+    if (!same) {
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < from.size() && j < to.size(); ++i) {
+        for (std::size_t k = j; k < to.size(); ++k) {
+          if (same_token(src_tok(i), text_tok(k))) {
+            match[i] = static_cast<int>(k);
+            j = k + 1;
+            break;
+          }
+        }
+      }
+      return match;
+    }
+    // Slot w holds the parentheses before word w (the last one those after the last word).
+    std::size_t si = 0, tk = 0;
+    for (std::size_t w = 0; w <= s_words.size(); ++w) {
+      std::size_t se = w < s_words.size() ? s_words[w] : from.size();
+      std::size_t te = w < t_words.size() ? t_words[w] : to.size();
+      std::size_t n = se - si, m = te - tk;
+      // Longest common subsequence of the two runs of parentheses (short runs).
+      std::vector<std::vector<int>> l(n + 1, std::vector<int>(m + 1, 0));
+      for (std::size_t x = n; x-- > 0;) {
+        for (std::size_t y = m; y-- > 0;) {
+          l[x][y] = src_tok(si + x) == text_tok(tk + y) ? l[x + 1][y + 1] + 1
+                                                        : std::max(l[x + 1][y], l[x][y + 1]);
+        }
+      }
+      for (std::size_t x = 0, y = 0; x < n && y < m;) {
+        if (src_tok(si + x) == text_tok(tk + y)) {
+          match[si + x] = static_cast<int>(tk + y);
+          ++x;
+          ++y;
+        } else if (l[x + 1][y] >= l[x][y + 1]) {
+          ++x;
+        } else {
+          ++y;
+        }
+      }
+      if (w < s_words.size()) match[se] = static_cast<int>(te);
+      si = se + 1;
+      tk = te + 1;
+    }
+    return match;
+  }
+
   // `text` with the comments that lie inside its source stretch [begin, end) put after the
   // token each follows. The formatted text holds the stretch's tokens in order, less redundant
   // parentheses (and, for merged clauses, plus tokens of later ones): each source token is
@@ -246,18 +314,7 @@ class Printer {
     if (next_ >= comments_.size() || comments_[next_].begin >= end) return text;
     std::vector<Token> from = tokens(src_, begin, end, true);
     std::vector<Token> to = tokens(text, 0, static_cast<uint32_t>(text.size()), false);
-    std::vector<int> match(from.size(), -1);  // source token -> text token
-    std::size_t j = 0;
-    for (std::size_t i = 0; i < from.size() && j < to.size(); ++i) {
-      std::string_view a = src_.substr(from[i].begin, from[i].end - from[i].begin);
-      for (std::size_t k = j; k < to.size(); ++k) {
-        if (same_token(a, std::string_view(text).substr(to[k].begin, to[k].end - to[k].begin))) {
-          match[i] = static_cast<int>(k);
-          j = k + 1;
-          break;
-        }
-      }
-    }
+    std::vector<int> match = align(text, from, to);  // source token -> text token, or -1
     // (text token after which it goes, comment) in source order.
     std::vector<std::pair<int, const Comment*>> placed;
     const int last = static_cast<int>(to.size()) - 1;

@@ -287,6 +287,66 @@ std::vector<Edit> random_edits(const std::string& text, const std::vector<Token>
   return edits;
 }
 
+// ---- Random formulas ----------------------------------------------------------------------------
+
+// A random formula as the grammar allows it to be written: precedence left to the parser or
+// spelled out, redundant parentheses, nested quantifiers, comparisons.
+class FormulaWriter {
+ public:
+  explicit FormulaWriter(std::mt19937& rng) : rng_(rng) {}
+
+  std::string any(int depth) {
+    std::string s = conjunction(depth);
+    for (int n = static_cast<int>(rng_() % 3); depth > 0 && n > 0 && rng_() % 2; --n)
+      s += " or " + conjunction(depth);
+    return s;
+  }
+
+ private:
+  std::string conjunction(int depth) {
+    std::string s = unary(depth);
+    for (int n = static_cast<int>(rng_() % 3); depth > 0 && n > 0 && rng_() % 2; --n)
+      s += " and " + unary(depth);
+    return s;
+  }
+
+  std::string unary(int depth) {
+    if (depth <= 0) return primary();
+    switch (rng_() % 6) {
+      case 0:
+        return "not " + unary(depth - 1);
+      case 1:
+        return std::string(rng_() % 2 ? "forall" : "exists") + " (x: Part" +
+               (rng_() % 2 ? ", y: Arm" : "") + ") " + unary(depth - 1);
+      case 2:
+      case 3:
+        return "(" + any(depth - 1) + ")";
+      default:
+        return primary();
+    }
+  }
+
+  std::string primary() {
+    switch (rng_() % 7) {
+      case 0:
+        return "true";
+      case 1:
+        return "false";
+      case 2:
+        return "f(x) == g(y, x)";
+      case 3:
+        return "x != y";
+      case 4:
+        return "ready";
+      default:
+        return std::string(1, static_cast<char>('p' + rng_() % 4)) + "(x" +
+               (rng_() % 2 ? ", y" : "") + ")";
+    }
+  }
+
+  std::mt19937& rng_;
+};
+
 // ---- The corpus --------------------------------------------------------------------------------
 
 std::vector<Input> corpus() {
@@ -398,6 +458,36 @@ TEST(FormatProperties, RandomCommentsAndWhiteSpace) {
                   << small;
   }
   EXPECT_EQ(checked, cases);
+}
+
+TEST(FormatProperties, RandomFormulas) {
+  // Formatting keeps the tree of every formula: the parentheses it drops are redundant, the ones
+  // it keeps or adds are needed. Comments are inserted as in the other variations.
+  const int cases = env_int("COPLAN_FMT_CASES", kDefaultCases);
+  const uint32_t seed = static_cast<uint32_t>(env_int("COPLAN_FMT_SEED", kSeed)) ^ 0x5eedu;
+  const std::string path = std::string(COPLAN_SOURCE_DIR) + "/domains/formulas.task";
+  int failures = 0;
+  for (int i = 0; i < cases && failures < 3; ++i) {
+    std::mt19937 rng(seed + static_cast<uint32_t>(i));
+    FormulaWriter w(rng);
+    Input in{path, "operator o(x: Part, y: Arm) by y {\n  pre " + w.any(4) + ";\n  pre " +
+                       w.any(2) + ";\n  effect {\n    when " + w.any(3) +
+                       " {\n      done(x);\n    }\n  }\n}\n"};
+    ASSERT_TRUE(format(in.path, in.text)) << "generated formula does not parse:\n" << in.text;
+    auto toks = tokens(in.text);
+    auto edits = i % 2 ? random_edits(in.text, toks, rng) : std::vector<Edit>{};
+    std::string x = apply(in.text, toks, edits);
+    std::string why = failure(path, x, false);
+    if (why.empty()) continue;
+    ++failures;
+    std::string small = shrink(in, edits, false);
+    fs::path keep =
+        fs::current_path() / ("fmt_formula_failure_" + std::to_string(seed + i) + ".task");
+    std::ofstream(keep, std::ios::binary) << small;
+    ADD_FAILURE() << "formula case " << i << " (" << keep.string() << "): " << why
+                  << "\nshrunk input:\n"
+                  << small;
+  }
 }
 
 }  // namespace format_properties_test
