@@ -1,10 +1,13 @@
 #include "runtime/sim/human.hpp"
 
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "runtime/bn/inference.hpp"
 #include "runtime/bn/model_file.hpp"
+#include "runtime/executor/file_io.hpp"
 #include "runtime/planner/domain.hpp"
 #include "runtime/planner/lower.hpp"
 #include "runtime/sim/input_error.hpp"
@@ -145,7 +148,7 @@ std::string text_at(const json& j, const char* key, const std::string& at) {
 }
 
 HumanChoice choice_from_json(const json& j, const std::string& at) {
-  if (!j.is_object()) throw InputError(at, "expected an object");
+  backends::check_keys(j, at, {"task", "network", "node", "given", "planned", "ops"});
   HumanChoice c;
   c.task = text_at(j, "task", at);
   c.network = text_at(j, "network", at);
@@ -213,31 +216,106 @@ bn::Result<bn::Network> network_from_model(const json& model) {
   return bn::network_from_model(model.dump(), "");
 }
 
-std::optional<HumanModel> human_from_json(const json& j, std::string& error) {
+HumanModel read_human_model(const json& j, const std::string& at) {
+  backends::check_keys(j, at, {"comment", "networks", "choices", "model"});
   HumanModel m;
+  m.model = backends::string_value(j, "model", at, "");
+  const json& nets = backends::array_value(j, "networks", at);
+  for (std::size_t i = 0; i < nets.size(); ++i) {
+    std::string where = backends::element(backends::member(at, "networks"), i);
+    check_model_json(nets[i], where);
+    auto net = network_from_model(nets[i]);
+    if (!net) throw InputError(where, net.error().message);
+    m.networks.push_back(std::move(*net));
+  }
+  const json& choices = backends::array_value(j, "choices", at);
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    m.choices.push_back(
+        choice_from_json(choices[i], backends::element(backends::member(at, "choices"), i)));
+  }
+  return m;
+}
+
+std::optional<HumanModel> human_from_json(const json& j, std::string& error) {
   try {
-    if (!j.is_object()) throw InputError("sim.human", "expected an object");
-    if (j.contains("model")) m.model = text_at(j, "model", "sim.human");
-    const json nets = j.value("networks", json::array());
-    if (!nets.is_array()) throw InputError("sim.human.networks", "expected a list of models");
-    for (std::size_t i = 0; i < nets.size(); ++i) {
-      auto net = network_from_model(nets[i]);
-      if (!net) {
-        throw InputError("sim.human.networks[" + std::to_string(i) + "]", net.error().message);
-      }
-      m.networks.push_back(std::move(*net));
-    }
-    const json choices = j.value("choices", json::array());
-    if (!choices.is_array()) throw InputError("sim.human.choices", "expected a list");
-    for (std::size_t i = 0; i < choices.size(); ++i) {
-      m.choices.push_back(
-          choice_from_json(choices[i], "sim.human.choices[" + std::to_string(i) + "]"));
-    }
+    return read_human_model(j, "sim.human");
   } catch (const std::exception& e) {
     error = e.what();
     return std::nullopt;
   }
-  return m;
+}
+
+void check_model_json(const json& model, const std::string& at) {
+  using backends::check_keys;
+  using backends::element;
+  using backends::member;
+  check_keys(model, at, {"comment", "format", "version", "network", "nodes"});
+  (void)backends::string_value(model, "format", at, "");
+  (void)backends::string_value(model, "network", at);
+  if (model.contains("version") && !model["version"].is_number_integer()) {
+    throw InputError(member(at, "version"), "expected a whole number (1)");
+  }
+  if (!model.contains("nodes")) throw InputError(at, "missing 'nodes'");
+  const json& nodes = backends::array_value(model, "nodes", at);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    std::string n = element(member(at, "nodes"), i);
+    check_keys(nodes[i], n, {"comment", "name", "values", "parents", "counts", "probabilities"});
+    (void)backends::string_value(nodes[i], "name", n);
+    for (const char* key : {"values", "parents"}) {
+      const json& list = backends::array_value(nodes[i], key, n);
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        if (!list[k].is_string()) {
+          throw InputError(element(member(n, key), k), "expected a name (a string)");
+        }
+      }
+    }
+    if (nodes[i].contains("counts") && nodes[i].contains("probabilities")) {
+      throw InputError(member(n, "counts"), "give either 'counts' or 'probabilities', not both");
+    }
+    for (const char* key : {"counts", "probabilities"}) {
+      const json& rows = backends::array_value(nodes[i], key, n);
+      for (std::size_t r = 0; r < rows.size(); ++r) {
+        std::string row = element(member(n, key), r);
+        if (!rows[r].is_array()) throw InputError(row, "expected a row of numbers");
+        for (std::size_t k = 0; k < rows[r].size(); ++k) {
+          const json& x = rows[r][k];
+          if (!x.is_number() || !std::isfinite(x.get<double>()) || x.get<double>() < 0) {
+            throw InputError(element(row, k), "expected a number >= 0");
+          }
+        }
+      }
+    }
+  }
+}
+
+bool check_model_file(const std::string& path, std::string& error) {
+  auto text = exec::read_text_file(path, error);
+  if (!text) {
+    error = "the person's model file: " + error;
+    return false;
+  }
+  return backends::read_json_input(
+      *text, path, "model file",
+      [](const backends::JsonInput& in) { check_model_json(in.root(), ""); }, error);
+}
+
+bn::Result<std::string> sample_outcome(const bn::Network& net, const HumanChoice& c, double u) {
+  auto node = net.node_id(c.node);
+  if (!node) return node.error();
+  auto evidence = bn::make_evidence(net, c.given);
+  if (!evidence) return evidence.error();
+  auto post = bn::Engine(net).posterior(*node, *evidence);
+  if (!post) return post.error();
+  double sum = 0;
+  std::size_t pick = post->size() - 1;
+  for (std::size_t v = 0; v < post->size(); ++v) {
+    sum += (*post)[v];
+    if (u < sum) {
+      pick = v;
+      break;
+    }
+  }
+  return net.node(*node).values[pick];
 }
 
 std::string human_model_text(const FrontEndResult& front, const ir::PlanGraph& graph,

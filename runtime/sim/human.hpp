@@ -46,8 +46,24 @@ struct HumanModel {
 std::vector<HumanChoice> plan_choices(const planner::Domain& domain, const ir::PlanGraph& graph);
 
 // sim.human as JSON and back; errors name the JSON location ("sim.human.choices[2].ops: ...").
+// read_human_model throws InputError (input_error.hpp) with the location under `at`.
 nlohmann::json human_to_json(const HumanModel& model);
 std::optional<HumanModel> human_from_json(const nlohmann::json& j, std::string& error);
+HumanModel read_human_model(const nlohmann::json& j, const std::string& at);
+
+// The keys and types of a model file (docs/bn-model-file.md) at JSON location `at`: throws
+// InputError for an unknown key ("nodes[1].probabilites: unknown key ...; did you mean
+// 'probabilities'?") or a value of the wrong type. The tables themselves are checked when they
+// are overlaid on a network.
+void check_model_json(const nlohmann::json& model, const std::string& at);
+// A model file the person's network is overlaid with: readable, JSON and check_model_json, with
+// errors as "FILE:LINE:COL: LOCATION: PROBLEM".
+bool check_model_file(const std::string& path, std::string& error);
+
+// The person's outcome at a choice point: the value of the choice's node drawn with `u` in
+// [0, 1) from P(node | the choice's evidence) of `net`. Every answer and every preference the
+// simulated person gives for a choice comes from this one draw.
+bn::Result<std::string> sample_outcome(const bn::Network& net, const HumanChoice& choice, double u);
 
 // A network from a model file's JSON (values and parents give the structure, then the tables).
 bn::Result<bn::Network> network_from_model(const nlohmann::json& model);

@@ -1,15 +1,15 @@
 #include "runtime/sim/scene.hpp"
 
+#include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-
 #include <set>
-#include <sstream>
 #include <stdexcept>
+
 #include "runtime/executor/file_io.hpp"
 
 #include "runtime/kinematics/robot.hpp"
+#include "runtime/sim/human.hpp"
 #include "runtime/sim/input_error.hpp"
 
 namespace coplan::sim {
@@ -18,106 +18,127 @@ using nlohmann::json;
 
 namespace {
 
+using backends::check_keys;
+using backends::element;
+using backends::member;
+
 const json& need(const json& j, const char* key, const std::string& at) {
-  if (!j.is_object() || !j.contains(key))
+  if (!j.is_object() || !j.contains(key)) {
     throw InputError(at, std::string("missing '") + key + "'");
+  }
   return j[key];
 }
 
 double number(const json& j, const char* key, const std::string& at, double fallback) {
-  if (!j.contains(key)) return fallback;
-  if (!j[key].is_number()) throw InputError(at + "." + key, "expected a number");
-  return j[key].get<double>();
+  return backends::finite_number(j, key, at, fallback);
 }
 
 double non_negative(const json& j, const char* key, const std::string& at, double fallback) {
-  double v = number(j, key, at, fallback);
-  if (v < 0) throw InputError(at + "." + key, "expected a number >= 0");
-  return v;
+  return backends::non_negative(j, key, at, fallback);
 }
 
 std::string text(const json& j, const char* key, const std::string& at) {
-  const json& v = need(j, key, at);
-  if (!v.is_string()) throw InputError(at + "." + key, "expected a string");
-  return v.get<std::string>();
+  return backends::string_value(j, key, at);
 }
 
 Eigen::Vector3d vec3(const json& j, const std::string& at) {
   if (!j.is_array() || j.size() != 3) throw InputError(at, "expected [x, y, z]");
   Eigen::Vector3d v;
   for (int i = 0; i < 3; ++i) {
-    if (!j[i].is_number()) throw InputError(at, "expected [x, y, z]");
+    if (!j[i].is_number() || !std::isfinite(j[i].get<double>())) {
+      throw InputError(at, "expected [x, y, z]");
+    }
     v[i] = j[i].get<double>();
   }
   return v;
 }
 
 Pose read_pose(const json& j, const std::string& at) {
-  Eigen::Vector3d xyz = vec3(need(j, "xyz", at), at + ".xyz");
+  check_keys(j, at, {"comment", "xyz", "rpy"});
+  Eigen::Vector3d xyz = vec3(need(j, "xyz", at), member(at, "xyz"));
   Eigen::Vector3d rpy =
-      j.contains("rpy") ? vec3(j["rpy"], at + ".rpy") : Eigen::Vector3d(M_PI, 0, 0);
+      j.contains("rpy") ? vec3(j["rpy"], member(at, "rpy")) : Eigen::Vector3d(M_PI, 0, 0);
   return Pose::from_xyz_rpy(xyz, rpy);
 }
 
 GripperSpec read_gripper(const json& j, const std::string& at) {
+  check_keys(j, at, {"comment", "type", "close_time", "open_time", "miss_probability"});
   GripperSpec g;
   std::string type = text(j, "type", at);
   if (type != "electric" && type != "vacuum") {
-    throw InputError(at + ".type", "expected \"electric\" or \"vacuum\", got \"" + type + "\"");
+    throw InputError(member(at, "type"),
+                     "expected \"electric\" or \"vacuum\", got \"" + type + "\"");
   }
   g.type = type == "vacuum" ? GripperType::vacuum : GripperType::electric;
   g.close_time = non_negative(j, "close_time", at, g.close_time);
   g.open_time = non_negative(j, "open_time", at, g.open_time);
   g.miss_probability = non_negative(j, "miss_probability", at, 0);
-  if (g.miss_probability > 1) throw InputError(at + ".miss_probability", "expected 0..1");
+  if (g.miss_probability > 1) throw InputError(member(at, "miss_probability"), "expected 0..1");
   return g;
 }
 
 ArmSpec read_arm(const json& j, const std::string& at) {
+  check_keys(j, at, {"comment", "agent", "side", "gripper", "home"});
   ArmSpec a;
   a.agent = text(j, "agent", at);
   a.side = text(j, "side", at);
   if (!kinematics::parse_side(a.side)) {
-    throw InputError(at + ".side", "expected \"left\" or \"right\", got \"" + a.side + "\"");
+    throw InputError(member(at, "side"), "expected \"left\" or \"right\", got \"" + a.side + "\"");
   }
-  a.gripper = read_gripper(need(j, "gripper", at), at + ".gripper");
+  a.gripper = read_gripper(need(j, "gripper", at), member(at, "gripper"));
   if (j.contains("home")) {
     if (!j["home"].is_array() || j["home"].size() != 7) {
-      throw InputError(at + ".home", "expected 7 joint positions");
+      throw InputError(member(at, "home"), "expected 7 joint positions");
     }
-    for (const json& q : j["home"]) a.home.push_back(q.get<double>());
+    for (std::size_t i = 0; i < 7; ++i) {
+      const json& q = j["home"][i];
+      if (!q.is_number() || !std::isfinite(q.get<double>())) {
+        throw InputError(element(member(at, "home"), i), "expected a joint position (radians)");
+      }
+      a.home.push_back(q.get<double>());
+    }
   }
   return a;
 }
 
 PartSpec read_part(const json& j, const std::string& at) {
+  check_keys(j, at, {"comment", "id", "marker", "slots"});
   PartSpec p;
   p.id = text(j, "id", at);
   const json& marker = need(j, "marker", at);
-  if (!marker.is_number_integer()) throw InputError(at + ".marker", "expected an integer");
-  p.marker = marker.get<int>();
+  if (!marker.is_number_integer()) throw InputError(member(at, "marker"), "expected an integer");
+  p.marker = backends::whole_number(j, "marker", at, 0, 0);
   const json& slots = need(j, "slots", at);
-  if (!slots.is_object() || slots.empty()) throw InputError(at + ".slots", "expected an object");
-  for (auto& [place, v] : slots.items()) p.slots[place] = vec3(v, at + ".slots." + place);
+  if (!slots.is_object() || slots.empty()) {
+    throw InputError(member(at, "slots"), "expected an object");
+  }
+  for (auto& [place, v] : slots.items()) {
+    p.slots[place] = vec3(v, member(member(at, "slots"), place));
+  }
   return p;
 }
 
 HumanSpec read_human(const json& j, const std::string& at) {
+  check_keys(j, at,
+             {"comment", "agent", "position", "reach", "times", "pull_delay", "notice_delay",
+              "time_noise", "model"});
   HumanSpec h;
   if (j.contains("agent")) h.agent = text(j, "agent", at);
-  if (j.contains("position")) h.position = vec3(j["position"], at + ".position");
+  if (j.contains("position")) h.position = vec3(j["position"], member(at, "position"));
   h.reach = non_negative(j, "reach", at, h.reach);
   h.pull_delay = non_negative(j, "pull_delay", at, h.pull_delay);
   h.notice_delay = non_negative(j, "notice_delay", at, h.notice_delay);
   h.time_noise = non_negative(j, "time_noise", at, h.time_noise);
-  if (h.time_noise >= 1) throw InputError(at + ".time_noise", "expected a fraction below 1");
+  if (h.time_noise >= 1) {
+    throw InputError(member(at, "time_noise"), "expected a fraction below 1");
+  }
   if (j.contains("model")) h.model = text(j, "model", at);
   if (j.contains("times")) {
+    std::string times = member(at, "times");
+    check_keys(j["times"], times, {"take", "orient", "mount"});
     for (auto& [name, v] : j["times"].items()) {
-      if (!v.is_number() || v.get<double>() < 0) {
-        throw InputError(at + ".times." + name, "expected a number >= 0");
-      }
-      h.times[name] = v.get<double>();
+      (void)v;
+      h.times[name] = non_negative(j["times"], name.c_str(), times, 0);
     }
   }
   return h;
@@ -125,12 +146,10 @@ HumanSpec read_human(const json& j, const std::string& at) {
 
 template <typename T, typename Read>
 std::vector<T> read_list(const json& j, const char* key, Read read) {
-  const json& a = need(j, key, "scene");
+  const json& a = need(j, key, "");
   if (!a.is_array() || a.empty()) throw InputError(key, "expected a non-empty list");
   std::vector<T> out;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    out.push_back(read(a[i], std::string(key) + "[" + std::to_string(i) + "]"));
-  }
+  for (std::size_t i = 0; i < a.size(); ++i) out.push_back(read(a[i], element(key, i)));
   return out;
 }
 
@@ -138,35 +157,39 @@ void check_unique(const Scene& s) {
   std::set<std::string> ids, agents;
   std::set<int> markers;
   for (std::size_t i = 0; i < s.parts.size(); ++i) {
-    std::string at = "parts[" + std::to_string(i) + "]";
+    std::string at = element("parts", i);
     if (!ids.insert(s.parts[i].id).second) throw InputError(at + ".id", "duplicate part id");
     if (!markers.insert(s.parts[i].marker).second)
       throw InputError(at + ".marker", "duplicate marker");
   }
   for (std::size_t i = 0; i < s.arms.size(); ++i) {
     if (!agents.insert(s.arms[i].agent).second) {
-      throw InputError("arms[" + std::to_string(i) + "].agent", "duplicate arm agent");
+      throw InputError(element("arms", i) + ".agent", "duplicate arm agent");
     }
   }
 }
 
 Scene read_scene(const json& j) {
-  if (!j.is_object()) throw InputError("scene", "expected an object");
+  check_keys(j, "",
+             {"comment", "robot", "speed_ratio", "approach_height", "grasp_height",
+              "variant_offset", "arms", "parts", "poses", "human", "perception"});
   Scene s;
-  if (j.contains("robot")) s.robot = text(j, "robot", "scene");
-  s.speed_ratio = number(j, "speed_ratio", "scene", s.speed_ratio);
+  if (j.contains("robot")) s.robot = text(j, "robot", "");
+  s.speed_ratio = number(j, "speed_ratio", "", s.speed_ratio);
   if (s.speed_ratio <= 0 || s.speed_ratio > 1) throw InputError("speed_ratio", "expected (0, 1]");
-  s.approach_height = non_negative(j, "approach_height", "scene", s.approach_height);
-  s.grasp_height = non_negative(j, "grasp_height", "scene", s.grasp_height);
-  s.variant_offset = non_negative(j, "variant_offset", "scene", s.variant_offset);
+  s.approach_height = non_negative(j, "approach_height", "", s.approach_height);
+  s.grasp_height = non_negative(j, "grasp_height", "", s.grasp_height);
+  s.variant_offset = non_negative(j, "variant_offset", "", s.variant_offset);
   s.arms = read_list<ArmSpec>(j, "arms", read_arm);
   s.parts = read_list<PartSpec>(j, "parts", read_part);
   if (j.contains("poses")) {
-    for (auto& [name, v] : j["poses"].items()) s.poses[name] = read_pose(v, "poses." + name);
+    if (!j["poses"].is_object()) throw InputError("poses", "expected {name: pose}");
+    for (auto& [name, v] : j["poses"].items()) s.poses[name] = read_pose(v, member("poses", name));
   }
   if (j.contains("human")) s.human = read_human(j["human"], "human");
   if (j.contains("perception")) {
     const json& p = j["perception"];
+    check_keys(p, "perception", {"comment", "position_noise", "detect_time"});
     s.perception.position_noise = non_negative(p, "position_noise", "perception", 0.002);
     s.perception.detect_time = non_negative(p, "detect_time", "perception", 0.2);
   }
@@ -195,32 +218,30 @@ const Pose* Scene::pose(std::string_view name) const {
   return it == poses.end() ? nullptr : &it->second;
 }
 
-std::optional<Scene> parse_scene(std::string_view text, std::string& error) {
-  json j = json::parse(text, nullptr, false, true);
-  if (j.is_discarded()) {
-    error = "scene: not valid JSON";
+std::optional<Scene> parse_scene(std::string_view text, std::string& error,
+                                 const std::string& file) {
+  std::optional<Scene> out;
+  if (!backends::read_json_input(
+          text, file, "scene", [&](const backends::JsonInput& in) { out = read_scene(in.root()); },
+          error)) {
     return std::nullopt;
   }
-  try {
-    return read_scene(j);
-  } catch (const std::exception& e) {
-    error = e.what();
-    return std::nullopt;
-  }
+  return out;
 }
 
 std::optional<Scene> load_scene(const std::string& path, std::string& error) {
   auto text = exec::read_text_file(path, error);
   if (!text) return std::nullopt;
-  auto scene = parse_scene(*text, error);
-  if (!scene) {
-    error = path + ": " + error;
-    return scene;
-  }
-  // A relative model path is relative to the scene file.
+  auto scene = parse_scene(*text, error, path);
+  if (!scene) return scene;
+  // A relative model path is relative to the scene file; the file is checked input too.
   std::filesystem::path model(scene->human.model);
   if (!model.empty() && model.is_relative()) {
     scene->human.model = (std::filesystem::path(path).parent_path() / model).string();
+  }
+  if (!scene->human.model.empty() && !check_model_file(scene->human.model, error)) {
+    error = path + ": human.model: " + error;
+    return std::nullopt;
   }
   return scene;
 }

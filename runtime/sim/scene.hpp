@@ -72,8 +72,10 @@ struct Scene {
 };
 
 // Parses a scene; on failure returns nullopt and sets `error` to "<where>: <what>", e.g.
-// "parts[1].slots.table: expected [x, y, z]".
-std::optional<Scene> parse_scene(std::string_view text, std::string& error);
+// "parts[1].slots.table: expected [x, y, z]", or with `file` to "FILE:LINE:COL: <where>: <what>".
+// Unknown keys are errors ("arms[0].gripen: unknown key 'gripen'; did you mean 'gripper'?").
+std::optional<Scene> parse_scene(std::string_view text, std::string& error,
+                                 const std::string& file = "");
 std::optional<Scene> load_scene(const std::string& path, std::string& error);
 // stdlib/scenes/<name>.json when `name` has no '/' and no ".json", else the path itself.
 std::string resolve_scene(const std::string& name);

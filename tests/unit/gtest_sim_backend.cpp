@@ -301,7 +301,7 @@ TEST(SimFaultsScript, ScriptedFailureOfOneAttempt) {
 TEST(SimFaultsScript, BadSimSectionIsReported) {
   std::string error;
   EXPECT_FALSE(parse_sim_faults(R"({"sim": {"vacuum_open": [{"at": 1}]}})", error));
-  EXPECT_EQ(error, "fault script: sim.vacuum_open[0]: needs 'arm'");
+  EXPECT_EQ(error, "sim.vacuum_open[0]: missing 'arm'");
 }
 
 std::vector<double> run_times(std::uint64_t seed) {

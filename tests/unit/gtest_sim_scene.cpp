@@ -36,7 +36,9 @@ TEST(SimScene, LoadsTheStoolScene) {
 }
 
 TEST(SimScene, BadScenesSayWhereAndWhat) {
-  EXPECT_EQ(error_of("{"), "scene: not valid JSON");
+  EXPECT_EQ(error_of("{"),
+            "scene: not valid JSON: syntax error while parsing object key - unexpected end of "
+            "input; expected string literal");
   EXPECT_EQ(error_of(R"({"parts": []})"), "scene: missing 'arms'");
   const std::string arm =
       R"({"agent": "left_arm", "side": "left", "gripper": {"type": "electric"}})";
