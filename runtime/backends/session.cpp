@@ -143,6 +143,7 @@ std::string config_line(const RunConfig& c) {
             {"plan", plan},
             {"faults", faults}};
   if (!c.task_files.empty()) j["tasks"] = c.task_files;
+  if (!c.inputs.empty()) j["inputs"] = json::parse(exec::inputs_json(c.inputs));
   return j.dump() + "\n";
 }
 
@@ -168,6 +169,11 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
     c.plan_text = j.at("plan").dump();
     c.faults_text = j.at("faults").is_null() ? "" : j.at("faults").dump();
     if (j.contains("tasks")) c.task_files = j.at("tasks").get<std::vector<std::string>>();
+    if (j.contains("inputs")) {
+      std::string bad;
+      c.inputs = exec::inputs_from_json(j.at("inputs").dump(), bad);
+      if (!bad.empty()) throw std::runtime_error(bad);
+    }
     return c;
   } catch (const std::exception& e) {
     error = std::string("bad run header: ") + e.what();

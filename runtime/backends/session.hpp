@@ -13,6 +13,7 @@
 
 #include "runtime/backends/process.hpp"
 #include "runtime/executor/executor.hpp"
+#include "runtime/executor/trace.hpp"
 
 namespace coplan::backends {
 
@@ -30,6 +31,8 @@ struct RunConfig {
   // the planner (PlannerReplanner): exhausted operators under OnExhausted::replan, and ask
   // points answered differently from the plan. Replay reads them again from disk.
   std::vector<std::string> task_files;
+  // The files the run depended on, with a digest of each (recorded in the header as "inputs").
+  std::vector<exec::RunInput> inputs;
 };
 
 struct SessionResult {

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
 namespace coplan::exec {
 
@@ -129,6 +131,79 @@ void Trace::add(TraceLine line) {
   if (listener_) listener_(text);
   text_ += text;
   ++lines_;
+}
+
+std::uint64_t fnv1a64(std::string_view bytes) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::string content_digest(std::string_view bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx",
+                static_cast<unsigned long long>(fnv1a64(bytes)));
+  return buf;
+}
+
+RunInput digest_input(std::string role, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::path abs = std::filesystem::absolute(path, ec);
+  RunInput in{std::move(role), (ec ? std::filesystem::path(path) : abs).lexically_normal().string(),
+              "absent"};
+  std::string error;
+  if (std::filesystem::is_regular_file(in.path, ec)) {
+    if (auto text = read_text_file(in.path, error)) in.digest = content_digest(*text);
+  }
+  return in;
+}
+
+std::string inputs_json(const std::vector<RunInput>& inputs) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const RunInput& i : inputs) {
+    a.push_back({{"role", i.role}, {"path", i.path}, {"digest", i.digest}});
+  }
+  return a.dump();
+}
+
+std::vector<RunInput> inputs_from_json(std::string_view text, std::string& error) {
+  std::vector<RunInput> out;
+  nlohmann::json a = nlohmann::json::parse(text, nullptr, false);
+  if (!a.is_array()) {
+    error = "inputs: expected a list of {role, path, digest}";
+    return out;
+  }
+  for (const nlohmann::json& i : a) {
+    if (!i.is_object() || !i.contains("path") || !i["path"].is_string() || !i.contains("digest") ||
+        !i["digest"].is_string()) {
+      error = "inputs: expected a list of {role, path, digest}";
+      return {};
+    }
+    out.push_back(
+        {i.value("role", ""), i["path"].get<std::string>(), i["digest"].get<std::string>()});
+  }
+  return out;
+}
+
+std::vector<std::string> changed_inputs(const std::vector<RunInput>& recorded) {
+  std::vector<std::string> out;
+  for (const RunInput& r : recorded) {
+    RunInput now = digest_input(r.role, r.path);
+    if (now.digest == r.digest) continue;
+    std::string what = r.role + " " + r.path;
+    if (now.digest == "absent") {
+      out.push_back(what + " no longer exists; the run used " + r.digest);
+    } else if (r.digest == "absent") {
+      out.push_back(what + " exists now (digest " + now.digest + "); the run had no such file");
+    } else {
+      out.push_back(what + " changed since the run (digest now " + now.digest + "); the run used " +
+                    r.digest);
+    }
+  }
+  return out;
 }
 
 std::string Trace::save(const std::string& path) const {

@@ -35,6 +35,27 @@ class TraceLine {
 void append_json_string(std::string& out, std::string_view s);
 std::string format_seconds(Micros us);  // 12500000 -> "12.5"
 
+// A file a run depended on, as the run header records it (docs/trace.md, "Inputs"): what it was
+// for, its path and a digest of its contents, so that a replay can say which input changed.
+struct RunInput {
+  std::string role;    // "task", "plan", "fault script", "scene", "human model", "model"
+  std::string path;    // absolute
+  std::string digest;  // content_digest(), or "absent" when there was no such file
+};
+
+// 64-bit FNV-1a (offset basis 14695981039346656037, prime 1099511628211) over the bytes.
+std::uint64_t fnv1a64(std::string_view bytes);
+// "fnv1a64:" and the 16 hex digits of fnv1a64(bytes).
+std::string content_digest(std::string_view bytes);
+// The input as it is on disk now (the path made absolute; "absent" when it cannot be read).
+RunInput digest_input(std::string role, const std::string& path);
+// The header's "inputs" value (a JSON array of {role, path, digest}) and back.
+std::string inputs_json(const std::vector<RunInput>& inputs);
+std::vector<RunInput> inputs_from_json(std::string_view json, std::string& error);
+// For every recorded input whose file differs now: "scene /x/stool.json changed since the run
+// (digest now fnv1a64:...); the run used fnv1a64:..." (or "... no longer exists").
+std::vector<std::string> changed_inputs(const std::vector<RunInput>& recorded);
+
 class Trace {
  public:
   void add(TraceLine line);

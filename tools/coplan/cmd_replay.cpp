@@ -1,17 +1,19 @@
 // `coplan replay`: re-runs a recorded virtual-clock trace and reports the first divergence.
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "compiler/support/file_reader.hpp"
 #include "runtime/backends/session.hpp"
+#include "runtime/executor/trace.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
 
 namespace {
 
-constexpr std::string_view kUsage = "coplan replay TRACE.jsonl";
+constexpr std::string_view kUsage = "coplan replay TRACE.jsonl [--allow-changed]";
 const Command kReplay{"replay", "", kUsage, nullptr};
 
 std::vector<std::string> split_lines(const std::string& text) {
@@ -21,8 +23,14 @@ std::vector<std::string> split_lines(const std::string& text) {
   return out;
 }
 
+// The inputs of the run (the header's "inputs") that differ now, one line each.
+void print_changed(const std::vector<std::string>& changed, std::ostream& out) {
+  for (const std::string& c : changed) out << "replay: " << c << "\n";
+}
+
 int run_replay(Args args) {
   OptionParser opts(args);
+  bool allow_changed = opts.flag("--allow-changed");
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kReplay, opts.error());
   if (files.size() != 1) return usage_error(kReplay, "expected one trace file");
@@ -41,6 +49,26 @@ int run_replay(Args args) {
     std::cerr << "coplan replay: warning: the trace was recorded on the real clock; times will "
                  "differ\n";
   }
+  // A replay re-runs what the header records, but the task files (re-planning), the scene, the
+  // person's model files and the learned models are read from disk again: when one of them
+  // changed, the replay would not be the run. It refuses, unless --allow-changed.
+  std::vector<std::string> changed = exec::changed_inputs(config->inputs);
+  bool models_changed = std::any_of(changed.begin(), changed.end(),
+                                    [](const std::string& c) { return c.starts_with("model "); });
+  if (!changed.empty()) {
+    print_changed(changed, std::cerr);
+    if (models_changed) {
+      std::cerr << "replay: a run saves what it learns under --models " << config->models_dir
+                << ", so replay with a copy of the models as they were before the run\n";
+    }
+    if (!allow_changed) {
+      std::cerr << "coplan replay: " << changed.size()
+                << (changed.size() == 1 ? " input" : " inputs")
+                << " of the run changed; not replaying (--allow-changed replays anyway and "
+                   "reports the divergence)\n";
+      return kExitErrors;
+    }
+  }
   backends::SessionResult result = backends::run_session(*config);
   if (!result.error.empty()) {
     std::cerr << "coplan replay: " << result.error << "\n";
@@ -52,6 +80,7 @@ int run_replay(Args args) {
     if (recorded[i] == replayed[i]) continue;
     std::cout << files[0] << ":" << i + 1 << ": first divergence\n  recorded: " << recorded[i]
               << "\n  replayed: " << replayed[i] << "\n";
+    print_changed(changed, std::cout);
     return kExitErrors;
   }
   if (recorded.size() != replayed.size()) {
@@ -59,6 +88,7 @@ int run_replay(Args args) {
               << (recorded.size() > replayed.size() ? "recorded" : "replayed")
               << " trace has more lines (" << recorded.size() << " recorded, " << replayed.size()
               << " replayed)\n";
+    print_changed(changed, std::cout);
     return kExitErrors;
   }
   std::cout << files[0] << ": identical (" << recorded.size() << " lines)\n";

@@ -18,6 +18,7 @@
 #include "runtime/planner/planner.hpp"
 #include "runtime/sim/backend.hpp"
 #include "tools/coplan/options.hpp"
+#include "tools/coplan/run_checks.hpp"
 
 namespace coplan::cli {
 
@@ -214,6 +215,7 @@ int run_run(Args args) {
         return f.size() > 5 && f.compare(f.size() - 5, 5, ".task") == 0;
       });
   std::string human;  // the simulated human's model (sim backend only)
+  std::optional<backends::ReplanDomain> replan;  // what a re-plan could add to the plan
   if (task_files) {
     // Plan on the fly: the same compile as `coplan compile`, then run its plan graph.
     // Plans with what earlier runs learned (--models DIR), as the executor's feedback saves it.
@@ -231,6 +233,11 @@ int run_run(Args args) {
     config.plan_text = ir::write_plan_graph(*compiled.graph);
     human = sim_human(compiled, config, error);
     for (const auto& f : files) config.task_files.push_back(std::filesystem::absolute(f).string());
+    config.inputs = source_inputs(compiled.front);
+    if (config.options.on_exhausted == exec::OnExhausted::replan ||
+        !compiled.graph->ask_points.empty()) {
+      replan = replan_domain_of(compiled);
+    }
   } else {
     if (files.size() != 1)
       return usage_error(kRun, "expected one plan file, or task files to plan");
@@ -249,6 +256,14 @@ int run_run(Args args) {
     if (!script) return usage_error(kRun, error);
     config.faults_text = std::move(*script);
   }
+  // The fault script is checked input, matched against the plan before anything runs.
+  CheckedFaults checked;
+  if (!faults.empty() && !check_faults(faults, config.faults_text, config,
+                                       replan ? &*replan : nullptr, checked, std::cerr)) {
+    return kExitUsage;
+  }
+  auto inputs = run_inputs(config, task_files ? "" : files[0], checked);
+  config.inputs.insert(config.inputs.end(), inputs.begin(), inputs.end());
   if (!add_sim_human(human, config, error)) return usage_error(kRun, error);
   backends::BackendWrapper wrap;
   if (terminal) {
@@ -270,6 +285,7 @@ int run_run(Args args) {
   std::string trace_error;
   if (!trace_path.empty()) trace_error = write_file_atomic(trace_path, result.trace);
   print_summary(result);
+  print_fault_summary(checked, config.backend, result.trace, std::cout);
   if (!trace_error.empty()) {
     std::cerr << "coplan run: the trace was not written: " << trace_error << "\n";
     return kExitUsage;
