@@ -140,6 +140,7 @@ std::string SimBackend::open(exec::EventLoop& loop, const exec::Plan& plan) {
   if (std::string e = load_person_networks(); !e.empty()) return e;
   choices_of_op_.clear();
   decided_.assign(human_.choices.size(), false);
+  outcomes_.assign(human_.choices.size(), std::nullopt);
   for (std::size_t i = 0; i < human_.choices.size(); ++i) {
     for (int op : human_.choices[i].ops) choices_of_op_[op].push_back(i);
   }
@@ -434,44 +435,40 @@ const bn::Network* SimBackend::person_network(const std::string& name) const {
   return it == person_.end() ? nullptr : &it->second;
 }
 
-// The person makes up their mind when the first operator of a choice starts: they sample the
-// outcome from their own network and, when it is not the plan's, say so (preference feedback).
+// The person's outcome for a choice, drawn once from their own network -- at the choice's ask
+// point or when its first operator starts, whichever comes first -- so that what they answer
+// and the preference they state later come from the same draw. nullptr when they cannot decide.
+const std::string* SimBackend::outcome(std::size_t i) {
+  if (outcomes_[i]) return outcomes_[i]->empty() ? nullptr : &*outcomes_[i];
+  outcomes_[i] = "";
+  const HumanChoice& c = human_.choices[i];
+  const bn::Network* net = person_network(c.network);
+  if (!net) return nullptr;
+  auto value = sample_outcome(*net, c, human_uniform());
+  if (!value) {
+    exec::WorldEvent w;
+    w.value = "simulated human: cannot decide " + c.task + ": " + value.error().message;
+    loop_->post(exec::world_event(std::move(w)));
+    return nullptr;
+  }
+  outcomes_[i] = *value;
+  return &*outcomes_[i];
+}
+
+// When the first operator of a choice starts and the plan follows another outcome than the
+// person's, they say so (preference feedback).
 void SimBackend::decide(std::size_t i) {
   if (decided_[i]) return;
   decided_[i] = true;
   const HumanChoice& c = human_.choices[i];
-  const bn::Network* net = person_network(c.network);
-  if (!net) return;
-  auto node = net->node_id(c.node);
-  auto evidence = bn::make_evidence(*net, c.given);
-  bn::Result<std::vector<double>> post = bn::make_error("unknown node");
-  if (node && evidence) post = bn::Engine(*net).posterior(*node, *evidence);
-  if (!node || !evidence || !post) {
-    exec::WorldEvent w;
-    w.value = "simulated human: cannot decide " + c.task + ": " +
-              (!node       ? node.error().message
-               : !evidence ? evidence.error().message
-                           : post.error().message);
-    loop_->post(exec::world_event(std::move(w)));
-    return;
-  }
-  double u = human_uniform(), sum = 0;
-  std::size_t pick = post->size() - 1;
-  for (std::size_t v = 0; v < post->size(); ++v) {
-    sum += (*post)[v];
-    if (u < sum) {
-      pick = v;
-      break;
-    }
-  }
-  const std::string& value = net->node(*node).values[pick];
-  if (value == c.planned) return;
+  const std::string* value = outcome(i);
+  if (!value || *value == c.planned) return;
   exec::WorldEvent w;
   w.kind = exec::WorldKind::preference;
   w.network = c.network;
   w.node = c.node;
   w.given = c.given;
-  w.value = value;
+  w.value = *value;
   loop_->post(exec::world_event(std::move(w)));
 }
 
@@ -485,8 +482,17 @@ void SimBackend::ask(const exec::AskPoint& ask) {
   exec::WorldEvent w;
   w.kind = exec::WorldKind::answer;
   w.task = ask.task;
+  // A scripted answer is the person's outcome; otherwise they answer with their own draw.
   auto it = faults_.script.answers.find(ask.task);
   w.value = it != faults_.script.answers.end() ? it->second : ask.chosen;
+  for (std::size_t i = 0; i < human_.choices.size(); ++i) {
+    if (human_.choices[i].task != ask.task || human_.choices[i].node != ask.node) continue;
+    if (it != faults_.script.answers.end()) {
+      if (!outcomes_[i]) outcomes_[i] = it->second;
+    } else if (const std::string* value = outcome(i)) {
+      w.value = *value;
+    }
+  }
   loop_->post_after(to_micros(faults_.script.answer_delay), exec::world_event(std::move(w)));
 }
 

@@ -110,6 +110,7 @@ class SimBackend : public exec::Backend {
   void stop_arms(const exec::Operator& op);
   void undo_uncommitted(const Running& r, double t);
   void decide(std::size_t choice);
+  const std::string* outcome(std::size_t choice);
   std::string load_person_networks();
   double human_time(double nominal);
   double after(const Outcome& out) const { return now_s() + out.duration; }
@@ -144,6 +145,7 @@ class SimBackend : public exec::Backend {
   std::map<std::string, bn::Network> person_;  // by network name
   std::map<int, std::vector<std::size_t>> choices_of_op_;
   std::vector<bool> decided_;
+  std::vector<std::optional<std::string>> outcomes_;  // the person's draw per choice
 };
 
 // The backend for `coplan run --backend sim`: the scene is named by the fault script's

@@ -1,9 +1,11 @@
 // The simulated person's preferences: the plan's choice points read from the lowered domain,
 // the sim.human section of the fault script, sampling at the first operator of a choice and
-// preference feedback when the sample is not the plan's outcome.
+// preference feedback when the sample is not the plan's outcome; an answer at an ask point and
+// the feedback that follows come from the same draw.
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -116,7 +118,7 @@ TEST(SimHumanModel, BadChoicesAreReportedWithTheirLocation) {
       R"({"sim": {"human": {"choices": [{"task": "t", "network": "Human", "node": "Action",
           "planned": "Act", "ops": ["x"]}]}}})",
       error));
-  EXPECT_EQ(error, "fault script: sim.human.choices[0].ops: expected a list of operator ids");
+  EXPECT_EQ(error, "sim.human.choices[0].ops: expected a list of operator ids");
 }
 
 // A person who would rather take the legs themselves (Act), whatever the position.
@@ -210,6 +212,120 @@ TEST(SimHumanModel, UnreadableModelFileIsAnError) {
   SimBackend sim(*scene, f, 1);
   exec::EventLoop loop(exec::ClockMode::virtual_time);
   EXPECT_NE(sim.open(loop, p.plan).find("not a readable model file"), std::string::npos);
+}
+
+// Asks the person at every choice point of the plan (as the executor does before the choice's
+// first operator), then starts every operator: their answers and their feedback, by task.
+struct Said {
+  std::map<std::string, std::string> answers, preferred;
+};
+
+Said ask_then_run(const Planned& p, const std::string& model, std::uint64_t seed) {
+  std::string error;
+  auto scene = load_scene(resolve_scene("stool"), error);
+  EXPECT_TRUE(scene) << error;
+  SimFaults f;
+  f.human = p.human;
+  std::string path = testing::TempDir() + "/ask_model_" + std::to_string(seed) + ".json";
+  if (!model.empty()) std::ofstream(path) << model;
+  f.human.model = model.empty() ? "" : path;
+  SimBackend sim(*scene, f, seed);
+  exec::EventLoop loop(exec::ClockMode::virtual_time);
+  EXPECT_EQ(sim.open(loop, p.plan), "");
+  for (const HumanChoice& c : p.human.choices) {
+    exec::AskPoint ask;
+    ask.task = c.task;
+    ask.network = c.network;
+    ask.node = c.node;
+    ask.chosen = c.planned;
+    sim.ask(ask);
+  }
+  for (const exec::Operator& op : p.plan.ops) sim.start(op, 1);
+  Said said;
+  while (auto e = loop.next()) {
+    if (e->kind != exec::EventKind::world) continue;
+    if (e->world.kind == exec::WorldKind::answer) said.answers[e->world.task] = e->world.value;
+    if (e->world.kind == exec::WorldKind::preference) {
+      for (const HumanChoice& c : p.human.choices) {
+        if (c.given == e->world.given) said.preferred[c.task] = e->world.value;
+      }
+    }
+  }
+  return said;
+}
+
+TEST(SimHumanModel, TheAnswerAtAnAskPointIsThePersonsOwnOutcome) {
+  Planned p = plan_case("test1_case1.task");
+  // A person who would rather take the legs: asked about bringing a leg, they say Act, and the
+  // feedback they give when the plan brings it anyway says Act as well.
+  Said said = ask_then_run(p, legs_by_hand(p.human.networks[0]), 1);
+  ASSERT_TRUE(said.answers.count("bring(LL)"));
+  EXPECT_EQ(said.answers.at("bring(LL)"), "Act");
+  EXPECT_EQ(said.preferred.at("bring(LL)"), "Act");
+}
+
+TEST(SimHumanModel, AnswersAndFeedbackAgreeOverManySeeds) {
+  Planned p = plan_case("test1_case1.task");
+  ASSERT_FALSE(p.human.choices.empty());
+  int disagreements = 0;
+  for (std::uint64_t seed = 1; seed <= 120; ++seed) {
+    Said said = ask_then_run(p, "", seed);
+    for (const HumanChoice& c : p.human.choices) {
+      ASSERT_TRUE(said.answers.count(c.task)) << c.task;
+      const std::string& answer = said.answers.at(c.task);
+      // Feedback exactly when the answer was not the plan's outcome, and then the same value.
+      auto fb = said.preferred.find(c.task);
+      if (answer == c.planned) {
+        EXPECT_EQ(fb, said.preferred.end()) << "seed " << seed << " " << c.task;
+      } else {
+        ++disagreements;
+        ASSERT_NE(fb, said.preferred.end()) << "seed " << seed << " " << c.task;
+        EXPECT_EQ(fb->second, answer) << "seed " << seed << " " << c.task;
+      }
+    }
+  }
+  EXPECT_GT(disagreements, 0);  // the person does disagree now and then
+}
+
+TEST(SimHumanModel, AScriptedAnswerIsWhatThePersonKeepsTo) {
+  Planned p = plan_case("test1_case1.task");
+  std::string error;
+  auto scene = load_scene(resolve_scene("stool"), error);
+  ASSERT_TRUE(scene) << error;
+  const HumanChoice* c = choice(p.human, "bring(LL)");
+  ASSERT_TRUE(c);
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    SimFaults f;
+    f.human = p.human;
+    f.script.answers["bring(LL)"] = c->planned;
+    SimBackend sim(*scene, f, seed);
+    exec::EventLoop loop(exec::ClockMode::virtual_time);
+    ASSERT_EQ(sim.open(loop, p.plan), "");
+    exec::AskPoint ask;
+    ask.task = c->task;
+    ask.network = c->network;
+    ask.node = c->node;
+    ask.chosen = c->planned;
+    sim.ask(ask);
+    for (const exec::Operator& op : p.plan.ops) sim.start(op, 1);
+    while (auto e = loop.next()) {
+      if (e->kind == exec::EventKind::world && e->world.kind == exec::WorldKind::preference) {
+        EXPECT_NE(e->world.given, c->given) << "seed " << seed;
+      }
+    }
+  }
+}
+
+TEST(SimHumanModel, ModelFilesAreCheckedInput) {
+  Planned p = plan_case("test1_case1.task");
+  std::string path = testing::TempDir() + "/typo_model.json";
+  std::ofstream(path) << "{\"format\": \"coplan-bn-model\", \"version\": 1, \"network\": "
+                         "\"Human\",\n \"nodes\": [{\"name\": \"Action\", \"probabilites\": []}]}";
+  std::string error;
+  EXPECT_FALSE(check_model_file(path, error));
+  EXPECT_EQ(error, path +
+                       ":2:31: error: nodes[0].probabilites: unknown key 'probabilites'; did "
+                       "you mean 'probabilities'?");
 }
 
 }  // namespace human_test
