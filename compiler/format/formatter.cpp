@@ -584,8 +584,9 @@ class Printer {
 
   bool has_comment_in(const SourceRange& r) const {
     uint32_t end = significant_end(r);
-    return std::any_of(comments_.begin(), comments_.end(),
-                       [&](const Comment& c) { return c.begin > r.begin && c.begin < end; });
+    auto c = std::upper_bound(comments_.begin(), comments_.end(), r.begin,
+                              [](uint32_t x, const Comment& k) { return x < k.begin; });
+    return c != comments_.end() && c->begin < end;
   }
 
   void bn(const ast::BnDecl& b, const SourceRange& r) {
