@@ -173,6 +173,7 @@ void Executor::start(int id) {
   s.tainted = false;
   s.supporters.clear();
   s.pre_writers.clear();
+  s.after.clear();
   for (const Atom& a : o.pre) {
     int w = writer_[static_cast<std::size_t>(a.fact)];
     s.pre_writers.push_back(w);
@@ -230,10 +231,14 @@ void Executor::on_completed(const Event& e) {
   if (e.op < 0 || e.op >= static_cast<int>(ops_.size())) return;
   const OpState& s = st(e.op);
   if (s.phase != Phase::running || s.attempt != e.attempt) return;
+  bool tainted = s.tainted;
   end_running(e.op);
   if (e.ok) {
     succeeded(e.op);
   } else {
+    // The backend left alone what this operator was changing when the retraction came; now
+    // that it has ended, those parts are brought into agreement too.
+    if (tainted) tell_backend({e.op});
     failed(e.op, e.reason.empty() ? "failed" : e.reason);
   }
 }
@@ -320,7 +325,8 @@ void Executor::put_back(int id) {
   const Operator& o = op(id);
   auto before = [&](int p) {
     return std::find(o.deps.begin(), o.deps.end(), p) != o.deps.end() ||
-           std::find(s.supporters.begin(), s.supporters.end(), p) != s.supporters.end();
+           std::find(s.supporters.begin(), s.supporters.end(), p) != s.supporters.end() ||
+           std::find(s.after.begin(), s.after.end(), p) != s.after.end();
   };
   auto pos = pending_.begin();
   for (auto it = pending_.begin(); it != pending_.end(); ++it) {
@@ -567,13 +573,28 @@ int Executor::last_done_by(int agent) const {
   return -1;
 }
 
+// Whether operator `x` (done after the group's members, or running) depends on the retracted
+// `group`: one of its preconditions was written by a member, or one of its effects undoes a
+// precondition of a member (a release that lets go of the frame the redone mounts need held).
+bool Executor::relies_on(int x, const std::vector<int>& group) const {
+  auto in_group = [&](int g) { return std::find(group.begin(), group.end(), g) != group.end(); };
+  const auto& sup = st(x).supporters;
+  if (std::any_of(sup.begin(), sup.end(), in_group)) return true;
+  for (const Atom& e : op(x).effects) {
+    for (int g : group) {
+      for (const Atom& p : op(g).pre) {
+        if (p.fact == e.fact && p.value != e.value) return true;
+      }
+    }
+  }
+  return false;
+}
+
 std::vector<int> Executor::dependents_of(int id) const {
   std::vector<int> group{id};
-  auto in_group = [&](int x) { return std::find(group.begin(), group.end(), x) != group.end(); };
   auto it = std::find(done_order_.begin(), done_order_.end(), id);
   for (++it; it < done_order_.end(); ++it) {
-    const auto& sup = st(*it).supporters;
-    if (std::any_of(sup.begin(), sup.end(), in_group)) group.push_back(*it);
+    if (relies_on(*it, group)) group.push_back(*it);
   }
   return group;
 }
@@ -593,10 +614,10 @@ void Executor::late_failure(int id) {
   }
   for (std::size_t i = 0; i < ops_.size(); ++i) {
     OpState& s = ops_[i];
-    if (s.phase == Phase::running &&
-        std::any_of(s.supporters.begin(), s.supporters.end(), in_group)) {
+    if (s.phase == Phase::running && relies_on(static_cast<int>(i), group)) {
       s.tainted = true;
       s.cause = id;
+      s.after.insert(s.after.end(), group.begin(), group.end());
     }
   }
   done_order_.erase(std::remove_if(done_order_.begin(), done_order_.end(), in_group),

@@ -122,6 +122,7 @@ class Executor {
     TimerId timeout;
     std::vector<int> supporters;   // writers of its preconditions when it started
     std::vector<int> pre_writers;  // the writer of each precondition (-1: initial state)
+    std::vector<int> after;        // retracted operators it must follow back into the list
     std::vector<std::string> reasons;
   };
   enum class AskPhase { open, waiting, answered };
@@ -153,6 +154,7 @@ class Executor {
   std::vector<int> assumed_state() const;
   void late_failure(int id);
   std::vector<int> dependents_of(int id) const;
+  bool relies_on(int id, const std::vector<int>& group) const;
   void rebuild_world(int cause);
   void apply_effects(int id);
   void set_fact(int fact, int value, int writer, int cause);
