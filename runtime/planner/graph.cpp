@@ -1,6 +1,9 @@
-// From a linear plan with its decomposition tree to the plan graph: sequence edges from the
-// method bodies' blocks, causal and interference edges from the facts each action read and wrote,
-// resource edges from each agent's order of work; then transitive reduction and derived figures.
+// From a linear plan with its decomposition tree to the plan graph. The planned order is
+// deordered: an edge is kept only where the plan needs it, i.e. causal and interference edges from
+// the facts each action read and wrote and resource edges from each agent's order of work; the
+// order in which method bodies are written is no wait (it remains the dispatch order, the node
+// ids). Then transitive reduction and derived figures. Every topological order of the result
+// reads the same value of every fact as the planned order and ends in the same state.
 #include <algorithm>
 #include <tuple>
 
@@ -14,49 +17,6 @@ using Edges = std::vector<ir::PlanEdge>;
 
 void add_edge(Edges& edges, int from, int to, ir::EdgeKind kind) {
   if (from != to) edges.push_back({from, to, static_cast<unsigned>(kind)});
-}
-
-// Sources and sinks of every subtree; a sequence block orders the sinks of each non-empty child
-// before the sources of the next one; a parallel block adds no order between its children.
-void sequence_edges(const SearchResult& r, Edges& edges) {
-  const std::size_t n = r.tree.size();
-  std::vector<std::vector<int>> children(n), sources(n), sinks(n);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (r.tree[v].parent >= 0)
-      children[static_cast<std::size_t>(r.tree[v].parent)].push_back(static_cast<int>(v));
-  }
-  std::vector<int> action_of(n, -1);
-  for (std::size_t a = 0; a < r.actions.size(); ++a) {
-    action_of[static_cast<std::size_t>(r.actions[a].tree)] = static_cast<int>(a);
-  }
-  for (std::size_t v = n; v-- > 0;) {
-    if (action_of[v] >= 0) {
-      sources[v] = sinks[v] = {action_of[v]};
-      continue;
-    }
-    const bool seq = r.tree[v].kind != Step::Kind::Parallel;
-    int prev = -1;
-    for (int c : children[v]) {
-      auto cu = static_cast<std::size_t>(c);
-      if (sources[cu].empty()) continue;
-      if (seq && prev >= 0) {
-        for (int a : sinks[static_cast<std::size_t>(prev)]) {
-          for (int b : sources[cu]) add_edge(edges, a, b, ir::EdgeKind::sequence);
-        }
-      }
-      if (!seq || prev < 0)
-        sources[v].insert(sources[v].end(), sources[cu].begin(), sources[cu].end());
-      if (!seq) sinks[v].insert(sinks[v].end(), sinks[cu].begin(), sinks[cu].end());
-      prev = c;
-    }
-    if (seq && prev >= 0) sinks[v] = sinks[static_cast<std::size_t>(prev)];
-    for (int c : children[v]) {
-      sources[static_cast<std::size_t>(c)].clear();
-      sources[static_cast<std::size_t>(c)].shrink_to_fit();
-      sinks[static_cast<std::size_t>(c)].clear();
-      sinks[static_cast<std::size_t>(c)].shrink_to_fit();
-    }
-  }
 }
 
 // One read or write of a fact by an action, in plan order.
@@ -141,15 +101,21 @@ std::string ground_key(const Domain& d, int pred, std::uint64_t key) {
   return s;
 }
 
-std::vector<ir::FactValue> fact_values(const Domain& d, const std::vector<FactRef>& facts) {
+// Each fact once. Reads keep the first value read (every read sees the state before the action);
+// writes keep the last one, the value the action leaves (`p; when c { not p; }` with c true sets
+// p, as deletes go first).
+std::vector<ir::FactValue> fact_values(const Domain& d, const std::vector<FactRef>& facts,
+                                       bool last_wins) {
   std::vector<ir::FactValue> out;
   out.reserve(facts.size());
   for (std::size_t i = 0; i < facts.size(); ++i) {
     const FactRef& f = facts[i];
-    bool seen = false;
-    for (std::size_t j = 0; j < i && !seen; ++j)
-      seen = facts[j].pred == f.pred && facts[j].key == f.key;
-    if (seen) continue;
+    auto same = [&](const FactRef& g) { return g.pred == f.pred && g.key == f.key; };
+    bool other =
+        last_wins
+            ? std::any_of(facts.begin() + static_cast<std::ptrdiff_t>(i) + 1, facts.end(), same)
+            : std::any_of(facts.begin(), facts.begin() + static_cast<std::ptrdiff_t>(i), same);
+    if (other) continue;
     out.push_back({ground_key(d, f.pred, f.key), value_text(d, f.pred, f.value)});
   }
   return out;
@@ -222,8 +188,8 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, Tr
     n.params.emplace_back(op.param_names[p], arg(p));
   n.duration = op.duration;
   n.attempts = op.attempts;
-  n.pre = fact_values(d, a.reads);
-  n.effects = fact_values(d, a.writes);
+  n.pre = fact_values(d, a.reads, false);
+  n.effects = fact_values(d, a.writes, true);
   n.parent = tree.above(a.tree);
   if (op.variant) {
     const bn::Network& net = d.networks[static_cast<std::size_t>(op.variant->network)];
@@ -284,7 +250,6 @@ ir::PlanGraph build_graph(const Domain& d, const SearchResult& r) {
   TreeEntries tree(d, r, g.tree);
   g.nodes.reserve(r.actions.size());
   for (std::size_t i = 0; i < r.actions.size(); ++i) g.nodes.push_back(plan_node(d, r, i, tree));
-  sequence_edges(r, g.edges);
   data_edges(r, g.edges);
   resource_edges(d, r, g.edges);
   ir::reduce_edges(g);

@@ -91,16 +91,18 @@ class Search {
 
  private:
   // ---- evaluation ----
-  int value(const Term& t, const std::vector<int>& env) const;
+  int value(const Term& t, const std::vector<int>& env,
+            std::vector<FactRef>* reads = nullptr) const;
   bool holds(const Formula& f, std::vector<int>& env, std::vector<FactRef>* reads) const;
   bool quantified(const Formula& f, std::size_t i, std::vector<int>& env,
                   std::vector<FactRef>* reads) const;
   bool atom_key(int pred, const std::vector<Term>& args, const std::vector<int>& env,
-                std::uint64_t& key) const;
+                std::uint64_t& key, std::vector<FactRef>* reads = nullptr) const;
   int read(int pred, std::uint64_t key, std::vector<FactRef>* reads) const;
-  void collect(const Effect& e, std::vector<int>& env, std::vector<FactRef>& out) const;
+  void collect(const Effect& e, std::vector<int>& env, std::vector<FactRef>& out,
+               std::vector<FactRef>& reads) const;
   void collect_forall(const Effect& e, std::size_t i, std::vector<int>& env,
-                      std::vector<FactRef>& out) const;
+                      std::vector<FactRef>& out, std::vector<FactRef>& reads) const;
   std::vector<double> posterior(const Query& q, const std::vector<int>& env, SourceRange site);
 
   // ---- agenda and tree ----
@@ -150,24 +152,26 @@ class Search {
 
 // ---- evaluation -------------------------------------------------------------------------------
 
-int Search::value(const Term& t, const std::vector<int>& env) const {
+// A state variable read inside a term (`clear(pos(b))`) is recorded like any other read, so that
+// the plan graph orders the action after the writer of the value it used.
+int Search::value(const Term& t, const std::vector<int>& env, std::vector<FactRef>* reads) const {
   if (t.kind == Term::Kind::Const) return t.index;
   if (t.kind == Term::Kind::Var) return env[static_cast<std::size_t>(t.index)];
   int args[8];
   if (t.args.size() > 8) return kAbsent;
   for (std::size_t i = 0; i < t.args.size(); ++i) {
-    args[i] = value(t.args[i], env);
+    args[i] = value(t.args[i], env, reads);
     if (args[i] == kAbsent) return kAbsent;
   }
-  return state_.get(t.index, state_.key({args, t.args.size()}));
+  return read(t.index, state_.key({args, t.args.size()}), reads);
 }
 
 bool Search::atom_key(int pred, const std::vector<Term>& args, const std::vector<int>& env,
-                      std::uint64_t& key) const {
+                      std::uint64_t& key, std::vector<FactRef>* reads) const {
   int vals[8];
   if (args.size() > 8) return false;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    vals[i] = value(args[i], env);
+    vals[i] = value(args[i], env, reads);
     if (vals[i] == kAbsent) return false;
   }
   (void)pred;
@@ -191,7 +195,7 @@ bool Search::holds(const Formula& f, std::vector<int>& env, std::vector<FactRef>
       return false;
     case K::Atom: {
       std::uint64_t key;
-      if (!atom_key(f.pred, f.args, env, key)) return false;
+      if (!atom_key(f.pred, f.args, env, key, reads)) return false;
       return read(f.pred, key, reads) != kAbsent;
     }
     case K::Equal:
@@ -199,7 +203,7 @@ bool Search::holds(const Formula& f, std::vector<int>& env, std::vector<FactRef>
       auto side = [&](const Term& t) {
         if (t.kind != Term::Kind::Apply) return value(t, env);
         std::uint64_t key;
-        if (!atom_key(t.index, t.args, env, key)) return kAbsent;
+        if (!atom_key(t.index, t.args, env, key, reads)) return kAbsent;
         return read(t.index, key, reads);
       };
       int a = side(f.lhs), b = side(f.rhs);
@@ -241,38 +245,42 @@ bool Search::quantified(const Formula& f, std::size_t i, std::vector<int>& env,
   return result;
 }
 
-void Search::collect(const Effect& e, std::vector<int>& env, std::vector<FactRef>& out) const {
+// The facts an effect sets; every fact it reads to decide that (a `when` condition, a state
+// variable inside a term) goes to `reads`, since another order of the plan could set other facts.
+void Search::collect(const Effect& e, std::vector<int>& env, std::vector<FactRef>& out,
+                     std::vector<FactRef>& reads) const {
   using K = Effect::Kind;
   std::uint64_t key;
   switch (e.kind) {
     case K::Add:
     case K::Delete:
-      if (atom_key(e.pred, e.args, env, key))
+      if (atom_key(e.pred, e.args, env, key, &reads))
         out.push_back({e.pred, key, e.kind == K::Add ? 1 : kAbsent});
       return;
     case K::Assign:
-      if (atom_key(e.pred, e.args, env, key)) out.push_back({e.pred, key, value(e.value, env)});
+      if (atom_key(e.pred, e.args, env, key, &reads))
+        out.push_back({e.pred, key, value(e.value, env, &reads)});
       return;
     case K::When:
-      if (!holds(e.condition, env, nullptr)) return;
-      for (const auto& b : e.body) collect(b, env, out);
+      if (!holds(e.condition, env, &reads)) return;
+      for (const auto& b : e.body) collect(b, env, out, reads);
       return;
     case K::Forall:
-      collect_forall(e, 0, env, out);
+      collect_forall(e, 0, env, out, reads);
       return;
   }
 }
 
 void Search::collect_forall(const Effect& e, std::size_t i, std::vector<int>& env,
-                            std::vector<FactRef>& out) const {
+                            std::vector<FactRef>& out, std::vector<FactRef>& reads) const {
   if (i == e.slots.size()) {
-    for (const auto& b : e.body) collect(b, env, out);
+    for (const auto& b : e.body) collect(b, env, out, reads);
     return;
   }
   int& slot = env[static_cast<std::size_t>(e.slots[i])];
   for (int o : d_.types[static_cast<std::size_t>(e.types[i])].objects) {
     slot = o;
-    collect_forall(e, i + 1, env, out);
+    collect_forall(e, i + 1, env, out, reads);
   }
   slot = kAbsent;
 }
@@ -457,7 +465,7 @@ bool Search::apply_operator(const Item& item) {
   } else if (op.variant) {
     choose_variant(op, env, a, item.step->range, {});
   }
-  for (const auto& e : op.effects) collect(e, env, a.writes);
+  for (const auto& e : op.effects) collect(e, env, a.writes, a.reads);
   std::stable_partition(a.writes.begin(), a.writes.end(),
                         [](const FactRef& w) { return w.value == kAbsent; });
   for (const auto& w : a.writes) state_.set(w.pred, w.key, w.value);

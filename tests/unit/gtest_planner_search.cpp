@@ -143,7 +143,8 @@ TEST(PlannerSearch, SequenceWithResourceAndCausalEdgesIsReduced) {
   EXPECT_FALSE(has_edge(g, 0, 2));
   unsigned kinds = g.edges[0].kinds;
   EXPECT_TRUE(kinds & static_cast<unsigned>(ir::EdgeKind::causal));  // pack reads at(b1)
-  EXPECT_TRUE(kinds & static_cast<unsigned>(ir::EdgeKind::sequence));
+  EXPECT_TRUE(kinds & static_cast<unsigned>(ir::EdgeKind::resource));  // the same robot
+  EXPECT_FALSE(kinds & static_cast<unsigned>(ir::EdgeKind::sequence));  // written order: no wait
   EXPECT_EQ(g.critical_path, (std::vector<int>{0, 1, 2, 3}));
   EXPECT_DOUBLE_EQ(g.makespan, 14);
 }
