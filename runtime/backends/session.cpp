@@ -1,5 +1,7 @@
 #include "runtime/backends/session.hpp"
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -126,6 +128,33 @@ std::string load_models(exec::PreferenceLearner& prefs, const RunConfig& config,
   return "";
 }
 
+// A copy of a models directory's model files in a fresh directory, removed with it.
+class ScratchModels {
+ public:
+  ~ScratchModels() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  // "" or why the copy could not be made.
+  std::string copy_from(const std::string& dir) {
+    namespace fs = std::filesystem;
+    std::string tmpl = (fs::temp_directory_path() / "coplan-models-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) return "cannot make a scratch copy of --models " + dir;
+    path_ = tmpl;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.path().extension() != ".json" || !e.is_regular_file(ec)) continue;
+      fs::copy_file(e.path(), path_ / e.path().filename(), ec);
+      if (ec) return "cannot copy " + e.path().string() + ": " + ec.message();
+    }
+    return ec ? "cannot list " + dir + ": " + ec.message() : "";
+  }
+  std::string path() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
 }  // namespace
 
 std::string config_line(const RunConfig& c) {
@@ -166,6 +195,7 @@ std::optional<RunConfig> config_from_line(const std::string& line, std::string& 
     c.options.on_exhausted =
         o.at("on_exhausted") == "replan" ? exec::OnExhausted::replan : exec::OnExhausted::fail;
     c.models_dir = j.value("models", "");
+    c.save_models = false;
     c.plan_text = j.at("plan").dump();
     c.faults_text = j.at("faults").is_null() ? "" : j.at("faults").dump();
     if (j.contains("tasks")) c.task_files = j.at("tasks").get<std::vector<std::string>>();
@@ -209,11 +239,19 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
     out.error = "plan: " + out.error;
     return out;
   }
+  // The models the run reads and writes: models_dir, or for a replay a scratch copy of it.
+  RunConfig effective = config;
+  ScratchModels scratch;
+  if (!config.save_models && !config.models_dir.empty()) {
+    out.error = scratch.copy_from(config.models_dir);
+    if (!out.error.empty()) return out;
+    effective.models_dir = scratch.path();
+  }
   std::unique_ptr<PlannerReplanner> planner_replanner;
   std::vector<bn::Network> networks;  // the domain's, when the run has its task files
   if (!config.task_files.empty()) {
     planner::PlanOptions options;
-    auto files = lower_task_files(config, options, out.error);
+    auto files = lower_task_files(effective, options, out.error);
     if (!files) return out;
     networks = files->domain->networks;
     if (!replanner) {
@@ -230,7 +268,7 @@ SessionResult run_session(const RunConfig& config, exec::Replanner* replanner,
   }
   exec::PreferenceLearner prefs;
   for (bn::Network& net : backend->preference_models()) networks.push_back(std::move(net));
-  out.error = load_models(prefs, config, std::move(networks));
+  out.error = load_models(prefs, effective, std::move(networks));
   if (!out.error.empty()) return out;
   exec::EventLoop loop(config.clock);
   out.error = backend->open(loop, *plan);

@@ -26,7 +26,10 @@ struct RunConfig {
   ProcessOptions process_options;  // process backend: ready timeout, kill grace, limits
   exec::ClockMode clock = exec::ClockMode::virtual_time;
   exec::ExecutorOptions options;
-  std::string models_dir;  // preference models: DIR/human.json, DIR/robot.json ("" = in memory)
+  std::string models_dir;  // preference models: DIR/<network>.json ("" = in memory)
+  // false for a replay (config_from_line): the run learns into a scratch copy of models_dir and
+  // the models there are left as they are, so replaying a trace never learns twice.
+  bool save_models = true;
   // Task files the plan was compiled from (absolute paths). When given, the run re-plans with
   // the planner (PlannerReplanner): exhausted operators under OnExhausted::replan, and ask
   // points answered differently from the plan. Replay reads them again from disk.

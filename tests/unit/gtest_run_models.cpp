@@ -224,6 +224,25 @@ TEST_F(RunModels, AnUnreadableModelStopsTheTaskFileRunAndIsKept) {
   }
 }
 
+// A replay re-runs a recorded run, feedback included: it learns into a scratch copy of the models
+// directory, so the models are not learned into twice, and the trace still agrees. (The replay
+// starts, as the run did, from the models as they were before the run.)
+TEST_F(RunModels, ReplayingALearningRunLeavesTheModelsAsTheyAre) {
+  Result seed =
+      coplan("run " + kTask + " --quiet --faults " + faults + " --models " + models.string());
+  ASSERT_EQ(seed.status, 0) << seed.err << seed.out;
+  const std::string before = slurp(robot);
+  Result r = coplan("run " + kTask + " --quiet --faults " + faults + " --models " +
+                    models.string() + " --trace " + (dir_ / "t.jsonl").string());
+  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  ASSERT_NE(slurp(robot), before);
+  spit(robot, before);  // the models as the run found them
+  Result replay = coplan("replay " + (dir_ / "t.jsonl").string());
+  EXPECT_EQ(replay.status, 0) << replay.err << replay.out;
+  EXPECT_EQ(slurp(robot), before);
+  EXPECT_TRUE(temporaries(models).empty());
+}
+
 TEST_F(RunModels, ModelsMustBeADirectory) {
   Result r = coplan("run " + kTask + " --quiet --models " + (dir_ / "nowhere").string());
   EXPECT_EQ(r.status, 2);
