@@ -215,7 +215,8 @@ int run_run(Args args) {
         return f.size() > 5 && f.compare(f.size() - 5, 5, ".task") == 0;
       });
   std::string human;  // the simulated human's model (sim backend only)
-  std::optional<backends::ReplanDomain> replan;  // what a re-plan could add to the plan
+  // What a re-plan could add to the plan (task files, when the run can re-plan).
+  std::optional<backends::ReplanDomain> replan;
   if (task_files) {
     // Plan on the fly: the same compile as `coplan compile`, then run its plan graph.
     // Plans with what earlier runs learned (--models DIR), as the executor's feedback saves it.
