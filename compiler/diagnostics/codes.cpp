@@ -33,6 +33,7 @@ constexpr std::array kCodes{
     DiagnosticCode{"E0405", "wrong number of values in a CPT row"},
     DiagnosticCode{"E0406", "node without a table, or with two"},
     DiagnosticCode{"E0407", "invalid BN query"},
+    DiagnosticCode{"E0408", "Bayesian network without nodes"},
     DiagnosticCode{"E0501", "invalid method"},
     DiagnosticCode{"E0502", "invalid operator clause"},
     DiagnosticCode{"E0503", "invalid problem"},

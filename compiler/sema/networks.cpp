@@ -5,6 +5,7 @@
 #include <functional>
 #include <unordered_map>
 
+#include "compiler/support/sizes.hpp"
 #include "compiler/ir/limits.hpp"
 #include "compiler/sema/analyzer.hpp"
 #include "compiler/sema/numbers.hpp"
@@ -43,6 +44,13 @@ void suggest_node(Diagnostic& d, const Network& net, const ast::Name& name) {
 }  // namespace
 
 void Analyzer::check_network(Network& net) {
+  if (net.decl->nodes.empty()) {
+    sink_
+        .report("E0408", net.decl->name.range,
+                "network '" + net.name + "' has no nodes, so nothing can be queried")
+        .note("declare its nodes inside the braces, e.g. `node Effect { Got, Mounted };`");
+    return;
+  }
   for (const auto& n : net.decl->nodes) {
     BnNode node;
     node.name = n.name.text;
@@ -165,15 +173,13 @@ void Analyzer::check_cpt(const Network& net, const BnNode& node) {
   for (int p : node.parents) {
     if (net.nodes[p].values.empty()) return;
   }
-  std::size_t rows = 1;
-  for (int p : node.parents) {
-    rows *= std::max<std::size_t>(1, net.nodes[p].values.size());
-    if (rows > 10'000'000) {
-      sink_.report("E0402", cpt.range,
-                   "table of '" + node.name + "' would need more than 10 million rows");
-      return;
-    }
+  std::uint64_t rows64 = 1;
+  for (int p : node.parents) rows64 = saturating_multiply(rows64, net.nodes[p].values.size());
+  if (std::string error = table_size_error(node.name, rows64, node.values.size()); !error.empty()) {
+    sink_.report("E0402", cpt.range, error);
+    return;
   }
+  const auto rows = static_cast<std::size_t>(rows64);
   std::vector<const ast::CptRow*> seen(rows, nullptr);
   std::size_t size = node.values.size();
   for (const auto& row : cpt.rows) {

@@ -45,29 +45,10 @@ std::string name_list(const Names& names, std::size_t limit = 12) {
 
 }  // namespace
 
-std::uint64_t saturating_multiply(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t out = 0;
-  if (__builtin_mul_overflow(a, b, &out)) return UINT64_MAX;
-  return out;
-}
-
-std::string describe_size(std::uint64_t entries) {
-  if (entries == UINT64_MAX) return "more than 2^64";
-  std::string out = std::to_string(entries);
-  if (entries > 1 && (entries & (entries - 1)) == 0)
-    out += " (2^" + std::to_string(__builtin_ctzll(entries)) + ")";
-  return out;
-}
-
 Status check_table_size(std::string_view node, std::uint64_t rows, std::uint64_t values) {
-  const std::uint64_t entries = saturating_multiply(rows, values);
-  if (entries <= kMaxTableEntries) return ok_status();
-  return make_error("the table of " + in_quotes(node) + " would have " + describe_size(entries) +
-                        " entries (" + describe_size(rows) + " parent configurations × " +
-                        std::to_string(values) + " values), over the limit of " +
-                        describe_size(kMaxTableEntries) +
-                        "; give the node fewer parents or fewer values",
-                    std::string(node));
+  std::string error = table_size_error(node, rows, values);
+  if (error.empty()) return ok_status();
+  return make_error(std::move(error), std::string(node));
 }
 
 Status Network::check_id(NodeId id) const {

@@ -20,6 +20,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "compiler/support/sizes.hpp"
 #include "runtime/bn/result.hpp"
 
 namespace coplan::bn {
@@ -31,22 +32,21 @@ using NodeId = int;
 // anything is allocated, so a table or factor that is too large is an error, never an overflow
 // or an allocation failure.
 //
-// Entries (rows × values) of one conditional probability table, and values of one node.
-inline constexpr std::uint64_t kMaxTableEntries = std::uint64_t{1} << 24;
+// Entries (rows × values) of one conditional probability table, and values of one node: the
+// limit task files share (compiler/support/sizes.hpp), with saturating_multiply and describe_size.
+using coplan::kMaxTableEntries;
 // Entries of any factor that inference builds, including the product formed while one variable
 // is summed out (variable elimination and compiled queries).
 inline constexpr std::uint64_t kMaxFactorEntries = std::uint64_t{1} << 24;
 // Entries of one inference plan: factor values plus the index maps of every step.
 inline constexpr std::uint64_t kMaxPlanEntries = std::uint64_t{1} << 26;
 
-// a × b, or UINT64_MAX when the product does not fit.
-std::uint64_t saturating_multiply(std::uint64_t a, std::uint64_t b);
+using coplan::saturating_multiply;
 // Error (naming `node`, the rows, the values and the limit) when a table of `rows` rows of
 // `values` values exceeds kMaxTableEntries. Compute `rows` with saturating_multiply. Shared by
 // every reader that builds tables (BIF, task files, model files).
 Status check_table_size(std::string_view node, std::uint64_t rows, std::uint64_t values);
-// "16777216 (2^24)" for powers of two, else the number.
-std::string describe_size(std::uint64_t entries);
+using coplan::describe_size;
 
 enum class TableKind { probabilities, counts };
 
