@@ -855,6 +855,15 @@ struct Stretch {
   DiagnosticSink sink;
 };
 
+// A method has one body. The AST keeps one, so a second `do` clause is reported here, where it
+// is still in view: `fmt` then refuses the file instead of printing one body for both.
+void report_repeated_body(const ast::Decl& d, DiagnosticSink& sink) {
+  const auto* m = std::get_if<ast::MethodDecl>(&d.node);
+  if (m == nullptr || std::count(m->clause_order.begin(), m->clause_order.end(), 'd') < 2) return;
+  sink.report("E0501", m->name.range, "method '" + m->name.text + "' has more than one 'do' clause")
+      .note("a method has one body: put every step in one `do { ... }`");
+}
+
 void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comment>& comments,
                    Stretch& part) {
   part.module.file = file;
@@ -890,6 +899,7 @@ void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comme
       const Node& decl = tree.nodes.back();
       ast::Decl d{builder.decl_node(decl), builder.range(decl), {}};
       d.doc = doc_before(text, comments, next_comment, static_cast<uint32_t>(decl_begin));
+      report_repeated_body(d, part.sink);
       part.module.decls.push_back(std::move(d));
       offset = static_cast<std::size_t>(in.current() - text.data());
     } catch (const pegtl::parse_error& e) {
