@@ -164,14 +164,17 @@ TEST(Test1, CaseOneTheRobotBringsEveryPartAndHoldsTheFrame) {
   EXPECT_TRUE(r.succeeded("release(right_arm, CF)"));
   EXPECT_TRUE(r.events("operator_failed").empty());
   // The right arm holds the frame up from its hold to its release, the whole time the left arm
-  // gets and passes the other parts.
+  // passes the other parts. Getting the left leg needs nothing of the frame, so the left arm
+  // starts it as soon as it is free, while the right arm is still lifting the frame (Fig. 3,
+  // steps 2-5: an operator starts when its preconditions hold).
   const Interval* hold = r.of("hold(right_arm, CF)").front();
   const Interval* release = r.of("release(right_arm, CF)").front();
   for (const Interval& i : r.intervals) {
     if (i.agent != "left_arm" || i.start < hold->start) continue;
-    EXPECT_GE(i.start, hold->end) << i.label;
+    if (i.label.starts_with("pass(")) EXPECT_GE(i.start, hold->end) << i.label;
     EXPECT_LE(i.end, release->start) << i.label;
   }
+  EXPECT_LT(r.of("get(left_arm, LL)").front()->start, hold->end) << r.trace_text;
   // True concurrency: the left arm brings the right leg while the person mounts the left one.
   EXPECT_GT(overlap(*r.of("get(left_arm, RL)").front(), *r.of("mount(human, LL, CF)").front()), 1.0)
       << r.trace_text;
