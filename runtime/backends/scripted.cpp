@@ -112,15 +112,23 @@ void ScriptedBackend::apply(const std::vector<exec::Atom>& effects) {
 
 // A reported success whose operator the executor no longer counts as running was delivered (a
 // completion the executor rejects is always cancelled first): its effects are in the world now.
-void ScriptedBackend::settle(const std::vector<int>& running) {
-  for (auto it = reported_.begin(); it != reported_.end();) {
-    if (std::find(running.begin(), running.end(), it->first) != running.end()) {
-      ++it;
-      continue;
-    }
-    apply(it->second.effects);
-    it = reported_.erase(it);
+template <class Take>
+void ScriptedBackend::apply_reported(Take take) {
+  std::vector<std::pair<Micros, int>> order;  // (end, operator): the order they ended
+  for (const auto& [id, rep] : reported_) {
+    if (take(id, rep)) order.emplace_back(rep.end, id);
   }
+  std::sort(order.begin(), order.end());
+  for (const auto& [end, id] : order) {
+    apply(reported_[id].effects);
+    reported_.erase(id);
+  }
+}
+
+void ScriptedBackend::settle(const std::vector<int>& running) {
+  apply_reported([&](int id, const Reported&) {
+    return std::find(running.begin(), running.end(), id) == running.end();
+  });
 }
 
 // The executor's state wins, except for facts that an operator still under way will write.
@@ -141,14 +149,7 @@ void ScriptedBackend::retract(const exec::Retraction& r) {
 
 const std::vector<int>& ScriptedBackend::world() {
   Micros now = loop_ ? loop_->now() : 0;
-  for (auto it = reported_.begin(); it != reported_.end();) {
-    if (it->second.end > now) {
-      ++it;
-      continue;
-    }
-    apply(it->second.effects);
-    it = reported_.erase(it);
-  }
+  apply_reported([&](int, const Reported& rep) { return rep.end <= now; });
   return world_;
 }
 

@@ -43,6 +43,9 @@ class ScriptedBackend : public exec::Backend {
     std::vector<exec::Atom> effects;
   };
   void apply(const std::vector<exec::Atom>& effects);
+  // Applies, in the order they ended, the reported successes `take` selects.
+  template <class Take>
+  void apply_reported(Take take);
   void settle(const std::vector<int>& running);
 
   FaultScript script_;
