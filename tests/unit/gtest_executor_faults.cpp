@@ -196,7 +196,9 @@ std::string check(const FaultRun& run, const Injected& injected, const std::stri
   }
   for (const auto& [fact, v] : world) {
     if ((fact.starts_with("holding(") || fact.starts_with("has(")) && v == "true") {
-      return "completed but " + fact + " in the " + backend + " world";
+      auto it = run.executor_world.find(fact);
+      return "completed but " + fact + " in the " + backend +
+             " world (executor: " + (it == run.executor_world.end() ? "-" : it->second) + ")";
     }
   }
   for (const auto& [fact, v] : world) {
@@ -550,7 +552,9 @@ TEST(FaultInvariants, GeneratedFaultScriptsKeepTheInvariants) {
   std::map<std::string, int> outcomes;
   auto t0 = std::chrono::steady_clock::now();
   int bad = 0;
-  for (int i = 0; i < cases; ++i) {
+  int first = 0;
+  if (const char* n = std::getenv("COPLAN_FAULT_FIRST")) first = std::atoi(n);
+  for (int i = first; i < first + cases; ++i) {
     Case c = generate(static_cast<std::uint64_t>(i) + 1);
     std::string outcome;
     std::string why = run_and_check(c, i % 8 == 0, &outcome);
