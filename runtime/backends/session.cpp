@@ -8,10 +8,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "compiler/ir/plan_graph.hpp"
 #include "runtime/backends/process.hpp"
 #include "runtime/backends/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
-#include "compiler/ir/plan_graph.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "runtime/executor/live_log.hpp"
 

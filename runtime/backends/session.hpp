@@ -22,8 +22,8 @@ struct RunConfig {
   std::string faults_text;  // fault script JSON ("" = none)
   std::string backend = "scripted";
   std::string process_command;  // process backend: shell command
-  std::uint64_t seed = 1;
   ProcessOptions process_options;  // process backend: ready timeout, kill grace, limits
+  std::uint64_t seed = 1;
   exec::ClockMode clock = exec::ClockMode::virtual_time;
   exec::ExecutorOptions options;
   std::string models_dir;  // preference models: DIR/<network>.json ("" = in memory)

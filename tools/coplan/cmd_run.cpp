@@ -63,8 +63,8 @@ class InterruptGuard {
   void attach(exec::Executor* executor) {
     std::lock_guard lock(mutex_);
     executor_ = executor;
-  }
     if (executor_ && interrupted_) executor_->stop();
+  }
 
  private:
   void wait() {
@@ -85,8 +85,8 @@ class InterruptGuard {
   std::thread thread_;
   std::mutex mutex_;
   exec::Executor* executor_ = nullptr;
-  bool done_ = false;
   bool interrupted_ = false;
+  bool done_ = false;
 };
 
 void print_summary(const backends::SessionResult& r) {
@@ -123,7 +123,6 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, s
     error = "bad number in --seed or --max-attempts";
     return false;
   }
-  if (clock != "virtual" && clock != "real") error = "unknown --clock '" + clock + "'";
   // Times are checked here, so that the executor's arithmetic never sees a value it cannot hold.
   double factor = 3, min_timeout = 2;
   double ready = static_cast<double>(c.process_options.ready_timeout) / 1e6;
@@ -143,6 +142,7 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, s
   c.options.min_timeout = static_cast<exec::Micros>(std::llround(min_timeout * 1e6));
   c.process_options.ready_timeout = static_cast<exec::Micros>(std::llround(ready * 1e6));
   c.process_options.kill_grace = static_cast<exec::Micros>(std::llround(grace * 1e6));
+  if (clock != "virtual" && clock != "real") error = "unknown --clock '" + clock + "'";
   if (exhausted != "fail" && exhausted != "replan")
     error = "unknown --on-exhausted '" + exhausted + "'";
   c.clock = clock == "real" ? exec::ClockMode::real_time : exec::ClockMode::virtual_time;
