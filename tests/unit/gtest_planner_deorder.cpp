@@ -239,6 +239,89 @@ TEST(PlannerDeorder, RandomProblemsOfTheDomainsEveryLinearisationExecutes) {
   }
 }
 
+// Regressions met by the generated domains, shrunk.
+const std::string kSmall = R"task(domain small;
+import "std/agents";
+type Thing;
+kind Bot : Agent;
+agent r0 : Bot;
+agent r1 : Bot;
+object o0, o1, o2 : Thing;
+predicate p(x: Thing);
+state s(x: Thing) : Thing;
+operator look(r: Bot) by r {
+  effect {
+    when p(o0) {
+      p(o1);
+    }
+  }
+}
+operator mark(r: Bot) by r {
+  effect {
+    p(o0);
+  }
+}
+operator flip(r: Bot) by r {
+  effect {
+    p(o1);
+    when p(o2) {
+      not p(o1);
+    }
+  }
+}
+operator point(r: Bot) by r {
+  effect {
+    s(o0) = o2;
+  }
+}
+operator tag(r: Bot) by r {
+  effect {
+    p(s(o0));
+  }
+}
+)task";
+
+ir::PlanGraph small(const std::string& init, const std::string& steps) {
+  auto r = compile_texts({{"small.task", kSmall + "task run();\nmethod all for run() {\n  do {\n" +
+                                             steps + "  }\n}\nproblem pr for small {\n  init {\n" +
+                                             init + "  }\n  tasks {\n    run();\n  }\n}\n"}});
+  for (const auto& d : r.front.diagnostics.diagnostics())
+    if (d.severity == Severity::Error) ADD_FAILURE() << d.message;
+  EXPECT_TRUE(r.graph);
+  return r.graph ? *r.graph : ir::PlanGraph{};
+}
+
+// A `when` condition is read by the action: another order could make the effect happen.
+TEST(PlannerDeorder, WhenConditionOrdersTheActionBeforeItsWriter) {
+  ir::PlanGraph g = small("", "    look(r0);\n    mark(r1);\n");
+  ASSERT_EQ(g.nodes.size(), 2u);
+  EXPECT_TRUE(g.nodes[0].effects.empty());
+  ASSERT_EQ(g.nodes[0].pre.size(), 1u);
+  EXPECT_EQ(g.nodes[0].pre[0].fact, "p(o0)");
+  EXPECT_EQ(g.nodes[0].pre[0].value, "false");
+  EXPECT_TRUE(reaches(g, 0, 1));
+  expect_sound(g, 1, 20);
+}
+
+// A state variable inside a term is read: tag(p(s(o0))) waits for point(s(o0) = o2).
+TEST(PlannerDeorder, StateVariableInsideATermOrdersTheActionAfterItsWriter) {
+  ir::PlanGraph g = small("    s(o0) = o1;\n", "    point(r0);\n    tag(r1);\n");
+  ASSERT_EQ(g.nodes.size(), 2u);
+  ASSERT_EQ(g.nodes[1].effects.size(), 1u);
+  EXPECT_EQ(g.nodes[1].effects[0].fact, "p(o2)");
+  EXPECT_TRUE(reaches(g, 0, 1));
+  expect_sound(g, 2, 20);
+}
+
+// An action that writes a fact twice reports the value it leaves (deletes go first).
+TEST(PlannerDeorder, FactWrittenTwiceKeepsTheValueTheActionLeaves) {
+  ir::PlanGraph g = small("    p(o2);\n", "    flip(r0);\n");
+  ASSERT_EQ(g.nodes.size(), 1u);
+  ASSERT_EQ(g.nodes[0].effects.size(), 1u);
+  EXPECT_EQ(g.nodes[0].effects[0].fact, "p(o1)");
+  EXPECT_EQ(g.nodes[0].effects[0].value, "true");
+}
+
 // ---- generated domains: operators with conditional effects, state variables, nested terms ------
 //
 // Each step of a method body is an operator of its own, generated with preconditions that hold
