@@ -127,7 +127,8 @@ bool Executor::ready(const Operator& o) {
 bool Executor::waits_for_held_back(const Operator& o) const {
   for (int r : agent_op_) {
     if (r < 0 || !st(r).tainted) continue;
-    for (const auto& [name, object] : op(r).params) {
+    for (const auto& param : op(r).params) {
+      const std::string& object = param.second;  // a named reference: clang 14 cannot capture a binding
       auto same = [&](const auto& p) { return p.second == object; };
       if (std::any_of(o.params.begin(), o.params.end(), same)) return true;
     }
