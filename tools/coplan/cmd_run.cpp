@@ -10,6 +10,7 @@
 #include <iostream>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "compiler/diagnostics/render.hpp"
 #include "runtime/backends/session.hpp"
@@ -36,6 +37,9 @@ constexpr std::string_view kUsage =
 constexpr double kMaxTimeoutFactor = 1000;
 constexpr double kMaxSeconds = 1e7;
 constexpr double kMaxProcessSeconds = 3600;
+// --max-attempts overrides every operator's own limit (1 to 1000 in a task file); the larger
+// bound lets a run retry far more often, which the executor's saturating clock can hold.
+constexpr std::uint64_t kMaxAttemptsOverride = 1'000'000;
 
 const Command kRun{"run", "", kUsage, nullptr};
 
@@ -116,13 +120,17 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, s
       opts.value("--clock").value_or(c.backend == "process" || terminal ? "real" : "virtual");
   if (terminal && clock == "virtual") error = "--human terminal needs the real clock";
   std::string exhausted = opts.value("--on-exhausted").value_or("fail");
-  try {
-    c.seed = std::stoull(opts.value("--seed").value_or("1"));
-    c.options.max_attempts = std::stoi(opts.value("--max-attempts").value_or("0"));
-  } catch (const std::exception&) {
-    error = "bad number in --seed or --max-attempts";
-    return false;
+  std::uint64_t seed = 1, max_attempts = 0;  // 0: each operator's own attempts
+  for (auto [option, max, out] :
+       {std::tuple{"--seed", UINT64_MAX, &seed},
+        std::tuple{"--max-attempts", kMaxAttemptsOverride, &max_attempts}}) {
+    std::string bad;
+    auto text = opts.value(option);
+    if (text && !parse_whole_in_range(option, *text, 0, max, *out, bad) && error.empty())
+      error = bad;
   }
+  c.seed = seed;
+  c.options.max_attempts = static_cast<int>(max_attempts);
   // Times are checked here, so that the executor's arithmetic never sees a value it cannot hold.
   double factor = 3, min_timeout = 2;
   double ready = static_cast<double>(c.process_options.ready_timeout) / 1e6;

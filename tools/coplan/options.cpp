@@ -81,4 +81,23 @@ bool parse_number_in_range(const std::string& option, const std::string& text, d
   return true;
 }
 
+bool parse_whole_in_range(const std::string& option, const std::string& text, std::uint64_t lo,
+                          std::uint64_t hi, std::uint64_t& out, std::string& error) {
+  std::uint64_t v = 0;
+  bool ok = !text.empty() && text.size() <= 20 &&
+            text.find_first_not_of("0123456789") == std::string::npos;
+  for (char c : ok ? text : std::string()) {
+    ok = !__builtin_mul_overflow(v, 10, &v) &&
+         !__builtin_add_overflow(v, std::uint64_t(c - '0'), &v);
+    if (!ok) break;
+  }
+  if (!ok || v < lo || v > hi) {
+    error = option + " takes a whole number from " + std::to_string(lo) + " to " +
+            std::to_string(hi) + ", got '" + text + "'";
+    return false;
+  }
+  out = v;
+  return true;
+}
+
 }  // namespace coplan::cli

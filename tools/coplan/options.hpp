@@ -1,6 +1,7 @@
 // Small helpers for parsing subcommand options: `--name=value` and `--name value` forms.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,5 +31,10 @@ class OptionParser {
 // trailing characters) from `lo` to `hi`. Otherwise sets `error` naming the option and the range.
 bool parse_number_in_range(const std::string& option, const std::string& text, double lo, double hi,
                            const std::string& unit, double& out, std::string& error);
+
+// A whole-number option: `text` must be decimal digits only, from `lo` to `hi`. Otherwise sets
+// `error` naming the option and the range.
+bool parse_whole_in_range(const std::string& option, const std::string& text, std::uint64_t lo,
+                          std::uint64_t hi, std::uint64_t& out, std::string& error);
 
 }  // namespace coplan::cli
