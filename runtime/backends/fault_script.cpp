@@ -357,8 +357,9 @@ std::vector<ScriptIssue> check_operator(const std::string& pattern, const std::s
   if (replan) {
     obstacle = is_label ? replan_obstacle(name, args, *replan) : "";
     if (!is_label) {
+      const std::string& op_name = name;  // clang 14 cannot capture a structured binding
       bool known = std::any_of(replan->ops.begin(), replan->ops.end(),
-                               [&](const ReplanDomain::Op& o) { return o.name == name; });
+                               [&](const ReplanDomain::Op& o) { return o.name == op_name; });
       if (!known) obstacle = "the domain has no operator '" + name + "'";
     }
     if (obstacle.empty()) {
@@ -502,8 +503,8 @@ std::vector<Unfired> unfired_entries(const FaultScript& s, const RunRecord& run,
   std::vector<Unfired> out;
   entries =
       static_cast<int>(s.durations.size() + s.failures.size() + s.events.size() + s.answers.size());
-  for (const auto& [key, seconds] : s.durations) {
-    (void)seconds;
+  for (const auto& entry : s.durations) {
+    const std::string& key = entry.first;
     bool used = std::any_of(run.starts.begin(), run.starts.end(), [&](const RunRecord::Start& st) {
       return st.op.label == key || (st.op.name == key && !s.durations.count(st.op.label));
     });
