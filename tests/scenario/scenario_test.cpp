@@ -171,7 +171,9 @@ TEST(Test1, CaseOneTheRobotBringsEveryPartAndHoldsTheFrame) {
   const Interval* release = r.of("release(right_arm, CF)").front();
   for (const Interval& i : r.intervals) {
     if (i.agent != "left_arm" || i.start < hold->start) continue;
-    if (i.label.starts_with("pass(")) EXPECT_GE(i.start, hold->end) << i.label;
+    if (i.label.starts_with("pass(")) {
+      EXPECT_GE(i.start, hold->end) << i.label;
+    }
     EXPECT_LE(i.end, release->start) << i.label;
   }
   EXPECT_LT(r.of("get(left_arm, LL)").front()->start, hold->end) << r.trace_text;

@@ -265,7 +265,9 @@ TEST_F(BnModelFile, RandomlyCorruptedFilesAreLoadedWhollyOrNotAtAll) {
       EXPECT_TRUE(net.validated());
     }
     auto whole = network_from_model(text, "robot.json");
-    if (whole) EXPECT_TRUE(whole->validated());
+    if (whole) {
+      EXPECT_TRUE(whole->validated());
+    }
   }
   EXPECT_GT(rejected, 200);
 }
