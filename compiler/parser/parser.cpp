@@ -855,13 +855,22 @@ struct Stretch {
   DiagnosticSink sink;
 };
 
-// A method has one body. The AST keeps one, so a second `do` clause is reported here, where it
-// is still in view: `fmt` then refuses the file instead of printing one body for both.
+// A method has one body and a problem one tasks block. The AST keeps one, so a second is
+// reported here, where it is still in view: `fmt` then refuses the file instead of printing one
+// body for both.
 void report_repeated_body(const ast::Decl& d, DiagnosticSink& sink) {
-  const auto* m = std::get_if<ast::MethodDecl>(&d.node);
-  if (m == nullptr || std::count(m->clause_order.begin(), m->clause_order.end(), 'd') < 2) return;
-  sink.report("E0501", m->name.range, "method '" + m->name.text + "' has more than one 'do' clause")
-      .note("a method has one body: put every step in one `do { ... }`");
+  if (const auto* m = std::get_if<ast::MethodDecl>(&d.node);
+      m != nullptr && std::count(m->clause_order.begin(), m->clause_order.end(), 'd') > 1) {
+    sink.report("E0501", m->name.range,
+                "method '" + m->name.text + "' has more than one 'do' clause")
+        .note("a method has one body: put every step in one `do { ... }`");
+  }
+  if (const auto* p = std::get_if<ast::ProblemDecl>(&d.node);
+      p != nullptr && std::count(p->item_order.begin(), p->item_order.end(), 't') > 1) {
+    sink.report("E0503", p->name.range,
+                "problem '" + p->name.text + "' has more than one tasks block")
+        .note("a problem has one tasks block: list every task in one `tasks { ... }`");
+  }
 }
 
 void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comment>& comments,

@@ -452,10 +452,7 @@ void Analyzer::check_problem(int index) {
   if (tasks_blocks == 0) {
     sink_.report("E0503", d.name.range, "problem '" + d.name.text + "' has no tasks block")
         .note("say what to achieve, as in tasks { assemble_stool(CF, LL, RL, TO); }");
-  } else if (tasks_blocks > 1) {
-    sink_.report("E0503", d.name.range,
-                 "problem '" + d.name.text + "' has more than one tasks block");
-  }
+  }  // more than one is reported by the parser, which sees the blocks the AST does not keep
   if (d.tasks) check_step(*d.tasks, scope, kNone);
 }
 
