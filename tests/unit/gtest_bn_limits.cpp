@@ -13,6 +13,9 @@
 namespace coplan::bn::limits_test {
 namespace {
 
+// Exact 128-bit products, to check the saturating 64-bit ones against.
+__extension__ typedef unsigned __int128 u128;
+
 const std::string kBifData = COPLAN_SOURCE_DIR "/tests/data/bn/";
 
 Error bif_error(std::string_view text) {
@@ -53,7 +56,7 @@ TEST(BnLimits, SizeChecksAgreeWithWideArithmetic) {
     const int parents = std::uniform_int_distribution<int>(0, 12)(rng);
     const int bits = std::uniform_int_distribution<int>(1, 31)(rng);
     std::uniform_int_distribution<std::uint64_t> card(1, (std::uint64_t{1} << bits) - 1);
-    unsigned __int128 exact = 1;
+    u128 exact = 1;
     std::uint64_t rows = 1;
     bool overflowed = false;
     for (int p = 0; p < parents; ++p) {
@@ -62,12 +65,12 @@ TEST(BnLimits, SizeChecksAgreeWithWideArithmetic) {
       exact *= c;
       if (exact > UINT64_MAX) {
         overflowed = true;
-        exact = static_cast<unsigned __int128>(UINT64_MAX) + 1;  // stays above 2^64 from here
+        exact = static_cast<u128>(UINT64_MAX) + 1;  // stays above 2^64 from here
       }
     }
     EXPECT_EQ(rows, overflowed ? UINT64_MAX : static_cast<std::uint64_t>(exact)) << k;
     const std::uint64_t values = card(rng);
-    const unsigned __int128 entries = exact * values;
+    const u128 entries = exact * values;
     EXPECT_EQ(check_table_size("X", rows, values).ok(), entries <= kMaxTableEntries) << k;
   }
 }

@@ -71,7 +71,7 @@ TEST(KinematicsInput, NonUnitQuaternionIsRefused) {
 }
 
 TEST(KinematicsInput, NonFiniteAndMiscountedNumbersAreRefused) {
-  for (const std::string& args :
+  for (const char* args :
        {"fk --arm left --joints 0,0,0,0,0,0,inf", "fk --arm left --joints 0,0,0,0,0,0,nan",
         "fk --arm left --joints 0,0,0,0,0,0,1e999", "ik --arm left --pose 0.6,0.3,0.1,0,1,0",
         "ik --arm left --pose 0.6,0.3,nan,0,1,0,0", "fk --arm left --joints 0,0,0,0,0,0,0,0",

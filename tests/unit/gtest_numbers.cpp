@@ -36,7 +36,7 @@ TEST(NumbersMicros, ConvertsRoundingToTheNearestMicrosecond) {
   EXPECT_EQ(ir::seconds_to_micros(2.5), 2'500'000);
   EXPECT_EQ(ir::seconds_to_micros(0.0000005), 1);  // halves away from zero, as llround did
   EXPECT_EQ(ir::seconds_to_micros(0.0000004), 0);
-  EXPECT_EQ(ir::seconds_to_micros(1e-400), 0);
+  EXPECT_EQ(ir::seconds_to_micros(std::strtod("1e-400", nullptr)), 0);  // underflows to 0
   EXPECT_EQ(ir::seconds_to_micros(ir::kMaxDurationSeconds), 10'000'000'000'000);
   EXPECT_EQ(ir::seconds_to_micros(ir::kMaxPlanWorkSeconds), 1'000'000'000'000'000'000);
 }
