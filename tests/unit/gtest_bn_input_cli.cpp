@@ -2,6 +2,8 @@
 // query without nodes, unknown evidence, oversized tables and oversized eliminations.
 #include <gtest/gtest.h>
 
+#include "tests/support/piped_run.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include <array>
@@ -16,20 +18,10 @@ namespace fs = std::filesystem;
 
 const std::string kData = COPLAN_SOURCE_DIR "/tests/data/bn/";
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr
-};
+using CliRun = coplan::testing_cli::PipedRun;
 
 CliRun coplan(const std::string& args) {
-  CliRun r;
-  FILE* p = ::popen((std::string(COPLAN_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return coplan::testing_cli::run_piped(args);
 }
 
 bool has(const CliRun& r, const std::string& text) {
@@ -49,47 +41,47 @@ struct BnInputCli : ::testing::Test {
 TEST_F(BnInputCli, EmptyFileAndEmptyNetworkAreErrors) {
   const std::string empty = write("empty.bif", "");
   CliRun r = coplan("bn query " + empty + " --all");
-  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_TRUE(has(r, "empty.bif:1:1: the file declares no variables")) << r.out;
   EXPECT_FALSE(has(r, "{}")) << r.out;
   const std::string braces = write("braces.bif", "network x {}\n");
   r = coplan("bn query " + braces + " --all --format json");
-  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_TRUE(has(r, "braces.bif:1:1: network 'x' declares no variables")) << r.out;
 }
 
 TEST_F(BnInputCli, AQueryNamesItsNodesOrAll) {
   CliRun none = coplan("bn query " + kData + "sprinkler.bif");
-  EXPECT_EQ(none.exit_code, 2) << none.out;
+  EXPECT_EQ(none.code, 2) << none.out;
   EXPECT_TRUE(has(none, "missing NODE")) << none.out;
   EXPECT_TRUE(has(none, "--all")) << none.out;
   CliRun all = coplan("bn query " + kData + "sprinkler.bif --all --format json");
-  EXPECT_EQ(all.exit_code, 0) << all.out;
+  EXPECT_EQ(all.code, 0) << all.out;
   EXPECT_TRUE(has(all, "\"Grass\"")) << all.out;
   EXPECT_TRUE(has(all, "\"Rain\"")) << all.out;
-  EXPECT_EQ(coplan("bn query " + kData + "sprinkler.bif --all Rain").exit_code, 2);
-  EXPECT_EQ(coplan("bn query " + kData + "sprinkler.bif ''").exit_code, 2);
+  EXPECT_EQ(coplan("bn query " + kData + "sprinkler.bif --all Rain").code, 2);
+  EXPECT_EQ(coplan("bn query " + kData + "sprinkler.bif ''").code, 2);
   CliRun empty_evidence = coplan("bn query " + kData + "sprinkler.bif --evidence '' Rain");
-  EXPECT_EQ(empty_evidence.exit_code, 2) << empty_evidence.out;
+  EXPECT_EQ(empty_evidence.code, 2) << empty_evidence.out;
   EXPECT_TRUE(has(empty_evidence, "--evidence needs NODE=VALUE")) << empty_evidence.out;
 }
 
 TEST_F(BnInputCli, UnknownEvidenceAndQueryNodesListWhatExists) {
   CliRun node = coplan("bn query " + kData + "sprinkler.bif --evidence a=x Rain");
-  EXPECT_EQ(node.exit_code, 1) << node.out;
+  EXPECT_EQ(node.code, 1) << node.out;
   EXPECT_TRUE(has(node, "unknown node 'a' (the network's nodes: Rain, Sprinkler, Grass)"))
       << node.out;
   CliRun value = coplan("bn query " + kData + "sprinkler.bif --evidence Rain=x Grass");
-  EXPECT_EQ(value.exit_code, 1) << value.out;
+  EXPECT_EQ(value.code, 1) << value.out;
   EXPECT_TRUE(has(value, "node 'Rain' has no value 'x' (its values: yes, no)")) << value.out;
   CliRun query = coplan("bn query " + kData + "sprinkler.bif Wind");
-  EXPECT_EQ(query.exit_code, 1) << query.out;
+  EXPECT_EQ(query.code, 1) << query.out;
   EXPECT_TRUE(has(query, "query: unknown node 'Wind' (the network's nodes:")) << query.out;
 }
 
 TEST_F(BnInputCli, OversizedTablesAreLocatedErrors) {
   CliRun r = coplan("bn query " + kData + "thirty_parents.bif C");
-  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_TRUE(has(r, "thirty_parents.bif:65:1: the table of 'C' would have 2147483648 (2^31)"))
       << r.out;
 }
@@ -113,11 +105,11 @@ TEST_F(BnInputCli, OversizedEliminationIsAnErrorNamingTheFactor) {
   }
   const std::string file = write("pairs.bif", text);
   CliRun r = coplan("bn query " + file + " --evidence " + evidence + " R0");
-  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_TRUE(has(r, "intermediate factor of 67108864 (2^26) entries")) << r.out;
   EXPECT_TRUE(has(r, "over the limit of 16777216 (2^24)")) << r.out;
   CliRun prior = coplan("bn query " + file + " R0");
-  EXPECT_EQ(prior.exit_code, 0) << prior.out;
+  EXPECT_EQ(prior.code, 0) << prior.out;
 }
 
 }  // namespace

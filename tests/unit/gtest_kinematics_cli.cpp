@@ -1,6 +1,8 @@
 // `coplan robot`: output, exit codes and messages of the fk/ik/info/move subcommands.
 #include <gtest/gtest.h>
 
+#include "tests/support/piped_run.hpp"
+
 #include <sys/wait.h>
 #include <array>
 #include <cstdio>
@@ -11,22 +13,10 @@
 namespace coplan::kinematics::cli_test {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
+using CliRun = coplan::testing_cli::PipedRun;
 
 CliRun run_robot(const std::string& args) {
-  const std::string command = std::string(COPLAN_BINARY) + " robot " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return coplan::testing_cli::run_piped("robot " + args);
 }
 
 bool contains(const std::string& text, const std::string& part) {

@@ -3,6 +3,8 @@
 // seed outside the limits is clamped with a warning. The pose helper is checked directly too.
 #include <gtest/gtest.h>
 
+#include "tests/support/piped_run.hpp"
+
 #include <sys/wait.h>
 #include <array>
 #include <cstdio>
@@ -14,22 +16,10 @@
 namespace coplan::kinematics::input_cli_test {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
+using CliRun = coplan::testing_cli::PipedRun;
 
 CliRun robot(const std::string& args) {
-  const std::string command = std::string(COPLAN_BINARY) + " robot " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buffer{};
-  size_t n = 0;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return coplan::testing_cli::run_piped("robot " + args);
 }
 
 bool has(const CliRun& r, const std::string& part) {
