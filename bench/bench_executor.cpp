@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "compiler/ir/plan_graph.hpp"
-#include "runtime/backends/replanner.hpp"
+#include "runtime/session/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/plan_builder.hpp"
@@ -104,7 +104,7 @@ void BM_ReplanStoolTask(benchmark::State& state) {
   int failed = plan.find_op("get(left_arm, RL)");
   std::vector<int> live(plan.facts.size(), plan.false_value());
   for (const exec::Atom& a : plan.initial) live[static_cast<std::size_t>(a.fact)] = a.value;
-  backends::PlannerReplanner replanner(planner::lower_files({task}));
+  session::PlannerReplanner replanner(planner::lower_files({task}));
   for (auto _ : state) {
     exec::Plan copy = plan;
     std::vector<std::string> subtask = copy.ops[static_cast<std::size_t>(failed)].path;

@@ -1,5 +1,5 @@
-# Execution backends behind the executor's Backend interface: scripted (fault scripts) and
-# process (an external program speaking newline-delimited JSON).
+# Execution backends behind the executor's Backend interface: scripted (fault scripts),
+# process (an external program speaking newline-delimited JSON) and the terminal human.
 file(GLOB COPLAN_BACKENDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(coplan_backends STATIC ${COPLAN_BACKENDS_SOURCES})
 target_include_directories(coplan_backends PUBLIC ${PROJECT_SOURCE_DIR})

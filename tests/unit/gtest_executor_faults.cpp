@@ -24,7 +24,7 @@
 
 #include "compiler/ir/plan_graph.hpp"
 #include "runtime/backends/scripted.hpp"
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/plan_builder.hpp"
 #include "runtime/planner/planner.hpp"
@@ -38,7 +38,7 @@ using nlohmann::json;
 const std::string kSource = COPLAN_SOURCE_DIR;
 
 const bool kSimRegistered = [] {
-  backends::register_backend("sim", [](const backends::RunConfig& c, std::string& error) {
+  session::register_backend("sim", [](const session::RunConfig& c, std::string& error) {
     return sim::make_sim_backend(c.faults_text, c.seed, error);
   });
   return true;
@@ -118,7 +118,7 @@ const Problem& problem(const std::string& file) {
 
 FaultRun run_case(const std::string& file, const std::string& backend, bool replan,
                   const std::string& faults, std::uint64_t seed) {
-  backends::RunConfig config;
+  session::RunConfig config;
   config.plan_text = problem(file).plan_text;
   config.faults_text = faults;
   config.backend = backend;
@@ -152,7 +152,7 @@ FaultRun run_case(const std::string& file, const std::string& backend, bool repl
     }
     capture->set_names(plan);
   };
-  backends::SessionResult s = backends::run_session(config, nullptr, on_executor, wrap);
+  session::SessionResult s = session::run_session(config, nullptr, on_executor, wrap);
   out.error = s.error;
   out.result = s.run;
   out.trace = s.trace;

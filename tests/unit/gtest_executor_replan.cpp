@@ -13,7 +13,7 @@
 #include "runtime/planner/planner.hpp"
 
 #include "runtime/backends/scripted.hpp"
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/live_log.hpp"
 #include "runtime/executor/plan_builder.hpp"
@@ -140,8 +140,8 @@ std::string read(const std::string& path) {
   return b.str();
 }
 
-backends::RunConfig stool_config(bool replan) {
-  backends::RunConfig c;
+session::RunConfig stool_config(bool replan) {
+  session::RunConfig c;
   auto compiled = planner::compile_files({kStoolDir + "test2_case2.task"});
   EXPECT_TRUE(compiled.graph);
   if (compiled.graph) c.plan_text = ir::write_plan_graph(*compiled.graph);
@@ -160,7 +160,7 @@ std::vector<std::string> started_gets_of_rl(const std::string& trace) {
 }
 
 TEST(ExecutorReplan, StoolWithoutReplanningFailsAfterThreeAttempts) {
-  auto r = backends::run_session(stool_config(false));
+  auto r = session::run_session(stool_config(false));
   ASSERT_EQ(r.error, "");
   EXPECT_EQ(r.run.status, RunStatus::failed);
   EXPECT_NE(r.run.report.find("failed 3 of 3 attempts"), std::string::npos) << r.run.report;
@@ -169,7 +169,7 @@ TEST(ExecutorReplan, StoolWithoutReplanningFailsAfterThreeAttempts) {
 }
 
 TEST(ExecutorReplan, StoolReplansTheRightLegAndCompletes) {
-  auto r = backends::run_session(stool_config(true));
+  auto r = session::run_session(stool_config(true));
   ASSERT_EQ(r.error, "");
   ASSERT_EQ(r.run.status, RunStatus::completed) << r.run.report;
   EXPECT_EQ(r.run.summary.replans, 1);
@@ -195,12 +195,12 @@ TEST(ExecutorReplan, StoolReplansTheRightLegAndCompletes) {
 
 TEST(ExecutorReplan, AReplannedRunReplaysByteForByte) {
   auto config = stool_config(true);
-  auto first = backends::run_session(config);
+  auto first = session::run_session(config);
   std::string error;
-  auto again = backends::config_from_line(first.trace.substr(0, first.trace.find('\n')), error);
+  auto again = session::config_from_line(first.trace.substr(0, first.trace.find('\n')), error);
   ASSERT_TRUE(again) << error;
   EXPECT_EQ(again->task_files, config.task_files);
-  auto second = backends::run_session(*again);
+  auto second = session::run_session(*again);
   EXPECT_EQ(first.trace, second.trace);
 }
 
@@ -209,11 +209,11 @@ TEST(ExecutorReplan, APlannerReplansTheAskedTaskWithTheAnswer) {
   auto compiled = planner::compile_files({task});
   ASSERT_TRUE(compiled.graph);
   ASSERT_EQ(compiled.graph->ask_points.size(), 1u);
-  backends::RunConfig c;
+  session::RunConfig c;
   c.plan_text = ir::write_plan_graph(*compiled.graph);
   c.faults_text = R"J({"answers":{"bring(P)":"Support"}})J";
   c.task_files = {task};
-  auto r = backends::run_session(c);
+  auto r = session::run_session(c);
   ASSERT_EQ(r.error, "");
   ASSERT_EQ(r.run.status, RunStatus::completed) << r.run.report;
   EXPECT_EQ(r.run.summary.replans, 1);
@@ -229,7 +229,7 @@ TEST(ExecutorReplan, APlannerReplansTheAskedTaskWithTheAnswer) {
 TEST(ExecutorReplan, BrokenTaskFilesAreReportedBeforeTheRun) {
   auto config = stool_config(true);
   config.task_files = {kStoolDir + "no_such_file.task"};
-  auto r = backends::run_session(config);
+  auto r = session::run_session(config);
   EXPECT_NE(r.error.find("cannot load the task files for re-planning"), std::string::npos)
       << r.error;
 }
@@ -257,7 +257,7 @@ TEST(LiveLog, OneReadableLinePerEvent) {
 
 TEST(LiveLog, SessionPrintsTheRunAsItGoes) {
   std::ostringstream out;
-  auto r = backends::run_session(stool_config(true), nullptr, {}, {}, &out);
+  auto r = session::run_session(stool_config(true), nullptr, {}, {}, &out);
   ASSERT_EQ(r.run.status, RunStatus::completed);
   std::string text = out.str();
   EXPECT_NE(text.find("get(left_arm, RL) [GrabRight]: FAILED (grasp-lost), 3 of 3 attempts"),

@@ -14,7 +14,7 @@
 
 #include "runtime/backends/fault_script.hpp"
 #include "runtime/backends/json_input.hpp"
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/executor/file_io.hpp"
 #include "runtime/sim/faults.hpp"
 #include "runtime/sim/scene.hpp"
@@ -248,10 +248,10 @@ struct Ran {
 };
 
 Ran run_scripted(const std::string& plan_text, const std::string& faults_text) {
-  RunConfig c;
+  session::RunConfig c;
   c.plan_text = plan_text;
   c.faults_text = faults_text;
-  SessionResult r = run_session(c);
+  session::SessionResult r = session::run_session(c);
   EXPECT_EQ(r.error, "");
   Ran out;
   out.trace = r.trace;

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "compiler/support/file_reader.hpp"
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/executor/trace.hpp"
 #include "tools/coplan/options.hpp"
 
@@ -43,7 +43,7 @@ int run_replay(Args args) {
   std::vector<std::string> recorded = split_lines(buffer.str());
   if (recorded.empty()) return usage_error(kReplay, files[0] + ": empty trace");
   std::string error;
-  auto config = backends::config_from_line(recorded[0], error);
+  auto config = session::config_from_line(recorded[0], error);
   if (!config) return usage_error(kReplay, files[0] + ":1: " + error);
   if (config->clock != exec::ClockMode::virtual_time) {
     std::cerr << "coplan replay: warning: the trace was recorded on the real clock; times will "
@@ -69,7 +69,7 @@ int run_replay(Args args) {
       return kExitErrors;
     }
   }
-  backends::SessionResult result = backends::run_session(*config);
+  session::SessionResult result = session::run_session(*config);
   if (!result.error.empty()) {
     std::cerr << "coplan replay: " << result.error << "\n";
     return kExitUsage;

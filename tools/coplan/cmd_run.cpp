@@ -13,7 +13,7 @@
 #include <tuple>
 
 #include "compiler/diagnostics/render.hpp"
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/backends/terminal_human.hpp"
 #include "runtime/executor/file_io.hpp"
 #include "runtime/planner/planner.hpp"
@@ -93,7 +93,7 @@ class InterruptGuard {
   bool done_ = false;
 };
 
-void print_summary(const backends::SessionResult& r) {
+void print_summary(const session::SessionResult& r) {
   const exec::Summary& s = r.run.summary;
   std::cout << "status: " << exec::to_string(r.run.status) << "\n";
   if (!r.run.report.empty()) std::cout << "report: " << r.run.report << "\n";
@@ -108,7 +108,7 @@ void print_summary(const backends::SessionResult& r) {
   std::cout << "human idle: " << exec::format_seconds(s.human_idle) << " s\n";
 }
 
-bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, std::string& error) {
+bool parse_options(OptionParser& opts, session::RunConfig& c, bool& terminal, std::string& error) {
   c.backend = opts.value("--backend").value_or("scripted");
   c.process_command = opts.value("--process").value_or("");
   std::string human = opts.value("--human").value_or("scripted");
@@ -166,7 +166,7 @@ bool parse_options(OptionParser& opts, backends::RunConfig& c, bool& terminal, s
 
 // The Baxter simulator sits above the backends layer, so it is registered from here.
 const bool kSimRegistered = [] {
-  backends::register_backend("sim", [](const backends::RunConfig& c, std::string& error) {
+  session::register_backend("sim", [](const session::RunConfig& c, std::string& error) {
     return sim::make_sim_backend(c.faults_text, c.seed, error);
   });
   return true;
@@ -175,13 +175,13 @@ const bool kSimRegistered = [] {
 // Planned from task files, the simulated human gets the domain's networks and the plan's choice
 // points through the fault script, so the run header holds them for replay. Returns "" when the
 // backend is not the simulator.
-std::string sim_human(const planner::CompileResult& compiled, const backends::RunConfig& config,
+std::string sim_human(const planner::CompileResult& compiled, const session::RunConfig& config,
                       std::string& error) {
   if (config.backend != "sim") return "";
   return sim::human_model_text(compiled.front, *compiled.graph, error);
 }
 
-bool add_sim_human(const std::string& human, backends::RunConfig& config, std::string& error) {
+bool add_sim_human(const std::string& human, session::RunConfig& config, std::string& error) {
   if (human.empty()) return error.empty();
   config.faults_text = sim::add_human_model(config.faults_text, human, error);
   return error.empty();
@@ -207,7 +207,7 @@ std::string check_writable(const std::string& path) {
 int run_run(Args args) {
   OptionParser opts(args);
   bool quiet = opts.flag("--quiet");
-  backends::RunConfig config;
+  session::RunConfig config;
   std::string error;
   bool terminal = false;
   bool ok = parse_options(opts, config, terminal, error);
@@ -274,16 +274,16 @@ int run_run(Args args) {
   auto inputs = run_inputs(config, task_files ? "" : files[0], checked);
   config.inputs.insert(config.inputs.end(), inputs.begin(), inputs.end());
   if (!add_sim_human(human, config, error)) return usage_error(kRun, error);
-  backends::BackendWrapper wrap;
+  session::BackendWrapper wrap;
   if (terminal) {
     wrap = [](std::unique_ptr<exec::Backend> robot) -> std::unique_ptr<exec::Backend> {
       return std::make_unique<backends::TerminalHuman>(std::move(robot), 0, std::cout);
     };
   }
-  backends::SessionResult result;
+  session::SessionResult result;
   {
     InterruptGuard guard;
-    result = backends::run_session(
+    result = session::run_session(
         config, nullptr, [&](exec::Executor* e) { guard.attach(e); }, wrap,
         quiet ? nullptr : &std::cout);
   }

@@ -21,7 +21,7 @@ std::optional<backends::ReplanDomain> replan_domain_of(const planner::CompileRes
 }
 
 bool check_faults(const std::string& path, const std::string& text,
-                  const backends::RunConfig& config, const backends::ReplanDomain* replan,
+                  const session::RunConfig& config, const backends::ReplanDomain* replan,
                   CheckedFaults& out, std::ostream& err) {
   out.path = path;
   std::string error;
@@ -89,7 +89,7 @@ std::vector<exec::RunInput> source_inputs(const FrontEndResult& front) {
   return out;
 }
 
-std::vector<exec::RunInput> run_inputs(const backends::RunConfig& config,
+std::vector<exec::RunInput> run_inputs(const session::RunConfig& config,
                                        const std::string& plan_file, const CheckedFaults& f) {
   std::vector<exec::RunInput> out;
   if (!plan_file.empty()) out.push_back(exec::digest_input("plan", plan_file));

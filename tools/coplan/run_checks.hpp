@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "runtime/backends/fault_script.hpp"
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/executor/trace.hpp"
 #include "runtime/planner/planner.hpp"
 #include "runtime/sim/faults.hpp"
@@ -33,14 +33,14 @@ std::optional<backends::ReplanDomain> replan_domain_of(const planner::CompileRes
 // plan; `replan` is the domain when a re-plan may change the plan. Errors and warnings go to
 // `err` as FILE:LINE:COL lines. Returns false when there were errors.
 bool check_faults(const std::string& path, const std::string& text,
-                  const backends::RunConfig& config, const backends::ReplanDomain* replan,
+                  const session::RunConfig& config, const backends::ReplanDomain* replan,
                   CheckedFaults& out, std::ostream& err);
 
 // The files of a front end (the task files and every module they import).
 std::vector<exec::RunInput> source_inputs(const FrontEndResult& front);
 // Every file the run reads besides the task files: the plan file, the fault script, the scene
 // and the person's model files, and the learned models under --models.
-std::vector<exec::RunInput> run_inputs(const backends::RunConfig& config,
+std::vector<exec::RunInput> run_inputs(const session::RunConfig& config,
                                        const std::string& plan_file, const CheckedFaults& faults);
 
 // "fault script: N entries, all fired" or the entries that never fired, one per line with its

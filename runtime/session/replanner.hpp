@@ -9,7 +9,7 @@
 #include "runtime/executor/executor.hpp"
 #include "runtime/planner/replan.hpp"
 
-namespace coplan::backends {
+namespace coplan::session {
 
 class PlannerReplanner : public exec::Replanner {
  public:
@@ -31,4 +31,4 @@ class PlannerReplanner : public exec::Replanner {
   std::string last_error_;
 };
 
-}  // namespace coplan::backends
+}  // namespace coplan::session

@@ -1,8 +1,8 @@
-#include "runtime/backends/replanner.hpp"
+#include "runtime/session/replanner.hpp"
 
 #include <algorithm>
 
-namespace coplan::backends {
+namespace coplan::session {
 
 namespace {
 
@@ -90,4 +90,4 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
   return r;
 }
 
-}  // namespace coplan::backends
+}  // namespace coplan::session

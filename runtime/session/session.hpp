@@ -15,14 +15,14 @@
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/trace.hpp"
 
-namespace coplan::backends {
+namespace coplan::session {
 
 struct RunConfig {
   std::string plan_text;    // plan-graph JSON
   std::string faults_text;  // fault script JSON ("" = none)
   std::string backend = "scripted";
   std::string process_command;  // process backend: shell command
-  ProcessOptions process_options;  // process backend: ready timeout, kill grace, limits
+  backends::ProcessOptions process_options;  // process backend: ready timeout, kill grace, limits
   std::uint64_t seed = 1;
   exec::ClockMode clock = exec::ClockMode::virtual_time;
   exec::ExecutorOptions options;
@@ -65,4 +65,4 @@ using BackendFactory =
     std::function<std::unique_ptr<exec::Backend>(const RunConfig&, std::string& error)>;
 void register_backend(const std::string& name, BackendFactory factory);
 
-}  // namespace coplan::backends
+}  // namespace coplan::session

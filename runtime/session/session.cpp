@@ -1,4 +1,4 @@
-#include "runtime/backends/session.hpp"
+#include "runtime/session/session.hpp"
 
 #include <stdlib.h>
 
@@ -10,12 +10,12 @@
 
 #include "compiler/ir/plan_graph.hpp"
 #include "runtime/backends/process.hpp"
-#include "runtime/backends/replanner.hpp"
+#include "runtime/session/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "runtime/executor/live_log.hpp"
 
-namespace coplan::backends {
+namespace coplan::session {
 
 using nlohmann::json;
 
@@ -47,20 +47,20 @@ std::unique_ptr<exec::Backend> make_backend(const RunConfig& c, std::string& err
     return it->second(c, error);
   }
   if (c.backend == "scripted") {
-    FaultScript script;
+    backends::FaultScript script;
     if (!c.faults_text.empty()) {
-      auto parsed = parse_fault_script(c.faults_text, error);
+      auto parsed = backends::parse_fault_script(c.faults_text, error);
       if (!parsed) return nullptr;
       script = *parsed;
     }
-    return std::make_unique<ScriptedBackend>(script, c.seed);
+    return std::make_unique<backends::ScriptedBackend>(script, c.seed);
   }
   if (c.backend == "process") {
     if (c.process_command.empty()) {
       error = "the process backend needs a command (--process CMD)";
       return nullptr;
     }
-    return std::make_unique<ProcessBackend>(c.process_command, c.process_options);
+    return std::make_unique<backends::ProcessBackend>(c.process_command, c.process_options);
   }
   std::string known = "scripted, process";
   for (const auto& [name, factory] : backend_registry()) known += ", " + name;
@@ -296,4 +296,4 @@ void register_backend(const std::string& name, BackendFactory factory) {
   backend_registry()[name] = std::move(factory);
 }
 
-}  // namespace coplan::backends
+}  // namespace coplan::session
