@@ -123,11 +123,16 @@ void Analyzer::declare(std::string_view name, SymbolKind kind, int index, uint32
                        SourceRange range) {
   auto [it, inserted] = m_.symbols.try_emplace(name, Symbol{kind, index, module, range});
   if (inserted) return;
-  auto& d =
-      sink_.report("E0103", range,
-                   std::string(to_string(kind)) + " '" + std::string(name) +
-                       "' is already declared as a " + std::string(to_string(it->second.kind)));
-  d.note("previous declaration is here", it->second.range);
+  // Kinds are collected in passes (types, then objects, ...), so the symbol already in the table
+  // may be written later in the same file; the one written second is the duplicate.
+  const Symbol& first = it->second;
+  const bool later_in_file = first.range.file == range.file && first.range.begin > range.begin;
+  SymbolKind again_kind = later_in_file ? first.kind : kind;
+  SymbolKind earlier_kind = later_in_file ? kind : first.kind;
+  auto& d = sink_.report("E0103", later_in_file ? first.range : range,
+                         std::string(to_string(again_kind)) + " '" + std::string(name) +
+                             "' is already declared as " + with_article(to_string(earlier_kind)));
+  d.note("previous declaration is here", later_in_file ? range : first.range);
 }
 
 namespace {
