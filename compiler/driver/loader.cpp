@@ -1,6 +1,11 @@
 #include "compiler/driver/loader.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 #include "compiler/parser/parser.hpp"
 #include "compiler/support/file_reader.hpp"
@@ -9,17 +14,53 @@ namespace coplan {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+std::optional<fs::path> executable_dir() {
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.empty()) return std::nullopt;
+  return exe.parent_path();
+}
+
+bool is_stdlib(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(dir / "agents.task", ec);
+}
+
+}  // namespace
+
 std::string default_stdlib_dir() {
   if (const char* env = std::getenv("COPLAN_STDLIB"); env && *env) return env;
-  return std::string(COPLAN_SOURCE_DIR) + "/stdlib";
+  auto dir = executable_dir();
+  if (!dir) return "share/coplan/stdlib";
+  // Installed: PREFIX/bin/coplan and PREFIX/share/coplan/stdlib. In a build tree inside the
+  // source tree (build/tools/coplan/coplan): the source tree's stdlib above it.
+  for (fs::path d = *dir;; d = d.parent_path()) {
+    for (const fs::path& candidate : {d / "share" / "coplan" / "stdlib", d / "stdlib"}) {
+      if (is_stdlib(candidate)) return candidate.string();
+    }
+    if (d == d.parent_path() || d.empty()) break;
+  }
+  return (dir->parent_path() / "share" / "coplan" / "stdlib").string();
+}
+
+std::string module_identity(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    return "inode:" + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+  }
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  return "path:" + (ec ? path : p.string());
 }
 
 namespace {
 
-std::string canonical_key(const std::string& path) {
+std::string canonical_dir(const std::string& path) {
   std::error_code ec;
   fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
-  return ec ? path : p.string();
+  return (ec ? fs::path(path) : p).parent_path().string();
 }
 
 std::string display_path(const std::string& path) {
@@ -63,11 +104,13 @@ bool Loader::read(const std::string& path, SourceRange site, std::string& text) 
   return false;
 }
 
-uint32_t Loader::parse(const std::string& shown, const std::string& key, std::string text) {
+uint32_t Loader::parse(const std::string& shown, const std::string& key, const std::string& dir,
+                       std::string text) {
   uint32_t file = program_.sources.add(shown, std::move(text));
   const std::string& t = program_.sources.file(file).text;
   auto module_id = static_cast<uint32_t>(program_.modules.size());
   keys_.push_back(key);
+  dirs_.push_back(dir);
   state_.push_back(0);
   program_.imports.emplace_back();
   if (auto nul = t.find('\0'); nul != std::string::npos) {
@@ -102,7 +145,7 @@ int Loader::load(const std::string& path, const std::string& key, SourceRange si
   }
   std::string text;
   if (!read(path, site, text)) return -1;
-  uint32_t module = parse(display_path(path), key, std::move(text));
+  uint32_t module = parse(display_path(path), key, canonical_dir(path), std::move(text));
   walk_imports(module);
   return static_cast<int>(module);
 }
@@ -116,7 +159,7 @@ void Loader::walk_imports(uint32_t module) {
 
 void Loader::load_imports(uint32_t module) {
   if (!options_.follow_imports) return;
-  std::string dir = fs::path(keys_[module]).parent_path().string();
+  std::string dir = dirs_[module];
   // Copy what is needed: loading may grow program_.modules.
   std::vector<std::pair<std::string, SourceRange>> imports;
   for (const auto& d : program_.modules[module].decls) {
@@ -133,7 +176,7 @@ void Loader::load_imports(uint32_t module) {
       if (path.rfind("std/", 0) == 0) d.note("the standard library is " + options_.stdlib_dir);
       continue;
     }
-    int id = load(resolved, canonical_key(resolved), range);
+    int id = load(resolved, module_identity(resolved), range);
     if (id <= -2) {
       uint32_t target = static_cast<uint32_t>(-2 - id);
       auto& d =
@@ -149,7 +192,7 @@ void Loader::load_imports(uint32_t module) {
 }
 
 bool Loader::load_root(const std::string& path) {
-  std::string key = canonical_key(path);
+  std::string key = module_identity(path);
   for (std::size_t i = 0; i < keys_.size(); ++i) {
     if (keys_[i] == key) {
       program_.roots.push_back(static_cast<uint32_t>(i));
@@ -165,7 +208,7 @@ bool Loader::load_root(const std::string& path) {
     program_.failed_roots.push_back(true);
     return false;
   }
-  uint32_t module = parse(display_path(path), key, std::move(text));
+  uint32_t module = parse(display_path(path), key, canonical_dir(path), std::move(text));
   walk_imports(module);
   program_.roots.push_back(module);
   program_.failed_roots.push_back(false);
@@ -173,26 +216,35 @@ bool Loader::load_root(const std::string& path) {
 }
 
 uint32_t Loader::load_text(const std::string& path, std::string text) {
-  uint32_t module = parse(path, canonical_key(path), std::move(text));
+  // The text stands for the file at `path` when there is one: imports of that file reach it.
+  std::string key = module_identity(path);
+  for (std::size_t i = 0; i < keys_.size(); ++i) {
+    if (keys_[i] == key) key = "text:" + std::to_string(keys_.size()) + ":" + path;
+  }
+  uint32_t module = parse(path, key, canonical_dir(path), std::move(text));
   walk_imports(module);
   program_.roots.push_back(module);
   program_.failed_roots.push_back(false);
   return module;
 }
 
-void Loader::finish() {
-  std::size_t n = program_.modules.size();
-  program_.visible.assign(n, std::vector<bool>(n, false));
+void compute_visibility(Program& program) {
+  std::size_t n = program.modules.size();
+  program.visible.assign(n, std::vector<bool>(n, false));
   for (std::size_t m = 0; m < n; ++m) {
     std::vector<uint32_t> todo{static_cast<uint32_t>(m)};
     while (!todo.empty()) {
       uint32_t x = todo.back();
       todo.pop_back();
-      if (program_.visible[m][x]) continue;
-      program_.visible[m][x] = true;
-      for (uint32_t y : program_.imports[x]) todo.push_back(y);
+      if (program.visible[m][x]) continue;
+      program.visible[m][x] = true;
+      for (uint32_t y : program.imports[x]) todo.push_back(y);
     }
   }
+}
+
+void Loader::finish() {
+  compute_visibility(program_);
 }
 
 }  // namespace coplan

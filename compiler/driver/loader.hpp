@@ -2,6 +2,8 @@
 // safely (regular files only, read without blocking and within a size limit, binary and UTF-8
 // checks; see compiler/support/file_reader.hpp), resolves import paths (`std/...` from the
 // standard library, anything else relative to the importing file) and detects import cycles.
+// A module is its file, not the path it was named by: the same file reached by two paths (a
+// symbolic link, `std/x` and `stdlib/x.task`, a hard link) is loaded once.
 #pragma once
 
 #include <string>
@@ -31,7 +33,15 @@ struct Program {
   std::vector<std::vector<bool>> visible;
 };
 
+// $COPLAN_STDLIB when set; else, searching from the running executable's directory upwards,
+// the first `share/coplan/stdlib` (an installed prefix) or `stdlib` (the source tree above a
+// build tree) that holds agents.task; else PREFIX/share/coplan/stdlib next to the executable.
 std::string default_stdlib_dir();
+// What makes two paths the same module: the device and inode of an existing file, else the
+// absolute path with symbolic links resolved.
+std::string module_identity(const std::string& path);
+// Fills program.visible from program.imports.
+void compute_visibility(Program& program);
 
 class Loader {
  public:
@@ -45,7 +55,8 @@ class Loader {
  private:
   int load(const std::string& display_path, const std::string& key, SourceRange import_site);
   bool read(const std::string& path, SourceRange site, std::string& text);
-  uint32_t parse(const std::string& display_path, const std::string& key, std::string text);
+  uint32_t parse(const std::string& display_path, const std::string& key, const std::string& dir,
+                 std::string text);
   std::string resolve_import(const std::string& importer_dir, const std::string& path) const;
   // Loads a module's imports with the module on the cycle-detection stack, then marks it done.
   void walk_imports(uint32_t module);
@@ -54,7 +65,8 @@ class Loader {
   Program& program_;
   DiagnosticSink& sink_;
   LoadOptions options_;
-  std::vector<std::string> keys_;  // canonical path per module
+  std::vector<std::string> keys_;  // module_identity() per module
+  std::vector<std::string> dirs_;  // directory its relative imports are resolved from
   std::vector<int> state_;         // 0 loading, 1 done
   std::vector<uint32_t> stack_;    // modules being loaded, for cycle reports
 };
