@@ -1,6 +1,7 @@
 #include "compiler/diagnostics/codes.hpp"
 
 #include <array>
+#include <filesystem>
 #include <string>
 
 #include "compiler/diagnostics/error_docs.inc"
@@ -80,8 +81,30 @@ std::string_view diagnostic_explanation(std::string_view code) {
   return {};
 }
 
+namespace {
+
+// The error pages of this installation, found from the running executable: PREFIX/share/doc/
+// coplan/errors when installed, the source tree's docs/errors above a build tree. No path of
+// the machine that built coplan is compiled in.
+std::string error_docs_dir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.empty()) return "/usr/share/doc/coplan/errors";
+  for (fs::path d = exe.parent_path();; d = d.parent_path()) {
+    for (const fs::path& c : {d / "share" / "doc" / "coplan" / "errors", d / "docs" / "errors"}) {
+      if (fs::is_regular_file(c / "E0001.md", ec)) return c.string();
+    }
+    if (d == d.parent_path() || d.empty()) break;
+  }
+  return (exe.parent_path().parent_path() / "share" / "doc" / "coplan" / "errors").string();
+}
+
+}  // namespace
+
 std::string diagnostic_doc_url(std::string_view code) {
-  return std::string("file://") + COPLAN_SOURCE_DIR + "/docs/errors/" + std::string(code) + ".md";
+  static const std::string dir = error_docs_dir();
+  return "file://" + dir + "/" + std::string(code) + ".md";
 }
 
 }  // namespace coplan

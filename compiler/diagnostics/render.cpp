@@ -1,6 +1,10 @@
 #include "compiler/diagnostics/render.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -20,12 +24,18 @@ Span resolve(const SourceManager& sm, const SourceRange& r) {
   return {sm.location(r.file, r.begin), sm.location(r.file, end)};
 }
 
+// Colours as clang shows them: the location and the message bold, the severity in its colour
+// (errors red, warnings magenta, notes cyan), the caret line green.
+constexpr const char* kBold = "\033[1m";
+constexpr const char* kReset = "\033[0m";
+constexpr const char* kCaret = "\033[1;32m";
+
 const char* color_of(Severity s) {
   switch (s) {
     case Severity::Error:
       return "\033[1;31m";
     case Severity::Warning:
-      return "\033[1;33m";
+      return "\033[1;35m";
     case Severity::Note:
       return "\033[1;36m";
   }
@@ -72,7 +82,7 @@ std::string columns(std::string_view shown, std::size_t from, std::size_t to) {
 }
 
 void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream& out,
-                    std::string_view label) {
+                    std::string_view label, TextStyle style) {
   if (r.file >= sm.size() || sm.file(r.file).text.empty()) return;  // unreadable: no source line
   Span s = resolve(sm, r);
   std::string_view line = sm.line_text(r.file, s.begin.line);
@@ -94,9 +104,10 @@ void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream&
         std::max<std::size_t>(1, std::min(length, window_end > start ? window_end - start : 1));
   }
   out << pad << " |\n" << number << " | " << shown << "\n";
-  out << pad << " | " << std::string(start, ' ') << std::string(length, '^');
+  out << pad << " | " << std::string(start, ' ') << (style.color ? kCaret : "")
+      << std::string(length, '^');
   if (!label.empty()) out << " " << label;
-  out << "\n";
+  out << (style.color ? kReset : "") << "\n";
 }
 
 std::string location_prefix(const SourceManager& sm, const SourceRange& r) {
@@ -107,20 +118,28 @@ std::string location_prefix(const SourceManager& sm, const SourceRange& r) {
 }  // namespace
 
 void render_text(const SourceManager& sm, const Diagnostic& d, std::ostream& out, TextStyle style) {
-  const char* reset = style.color ? "\033[0m" : "";
-  out << location_prefix(sm, d.range) << ": " << (style.color ? color_of(d.severity) : "")
-      << to_string(d.severity) << "[" << d.code << "]" << reset << ": " << d.message << "\n";
-  render_snippet(sm, d.range, out, "");
+  const char* bold = style.color ? kBold : "";
+  const char* reset = style.color ? kReset : "";
+  auto heading = [&](const std::string& where, Severity severity, const std::string& label,
+                     const std::string& message) {
+    out << bold << where << ":" << reset << " " << (style.color ? color_of(severity) : "") << label
+        << ":" << reset << " " << bold << message << reset << "\n";
+  };
+  heading(location_prefix(sm, d.range), d.severity,
+          std::string(to_string(d.severity)) + "[" + d.code + "]", d.message);
+  render_snippet(sm, d.range, out, "", style);
   for (const auto& n : d.notes) {
     if (n.has_range) {
-      out << location_prefix(sm, n.range) << ": note: " << n.message << "\n";
-      render_snippet(sm, n.range, out, "");
+      heading(location_prefix(sm, n.range), Severity::Note, "note", n.message);
+      render_snippet(sm, n.range, out, "", style);
     } else {
-      out << "  = note: " << n.message << "\n";
+      out << "  = " << (style.color ? color_of(Severity::Note) : "") << "note" << reset << ": "
+          << n.message << "\n";
     }
   }
   for (const auto& f : d.fixits) {
-    out << "  = help: replace with `" << f.replacement << "`\n";
+    out << "  = " << (style.color ? kCaret : "") << "help" << reset << ": replace with `"
+        << f.replacement << "`\n";
   }
 }
 
@@ -171,12 +190,49 @@ nlohmann::json diagnostics_to_json(const SourceManager& sm, const DiagnosticSink
           {"diagnostics", list}};
 }
 
+std::string path_to_uri(const std::string& path) {
+  auto keep = [](unsigned char c) {
+    return std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/' ||
+           c == '!' || c == '$' || c == '&' || c == '\'' || c == '(' || c == ')' || c == '*' ||
+           c == '+' || c == ',' || c == ';' || c == '=' || c == '@';
+  };
+  std::string out = (!path.empty() && path[0] == '/') ? "file://" : "";
+  for (unsigned char c : path) {
+    if (keep(c)) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    }
+  }
+  // A relative path whose first segment has a colon would read as a scheme.
+  if (out.find(':') != std::string::npos && out.rfind("file://", 0) != 0) {
+    std::string fixed = "./" + out;
+    out = fixed;
+  }
+  return out;
+}
+
+std::string sarif_time_now() {
+  auto now = std::chrono::system_clock::now();
+  auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  std::time_t secs = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                static_cast<int>(ms % 1000));
+  return buf;
+}
+
 namespace {
 
 nlohmann::json sarif_location(const SourceManager& sm, const SourceRange& r) {
   Span s = resolve(sm, r);
   return {{"physicalLocation",
-           {{"artifactLocation", {{"uri", sm.file(r.file).path}}},
+           {{"artifactLocation", {{"uri", path_to_uri(sm.file(r.file).path)}}},
             {"region",
              {{"startLine", s.begin.line},
               {"startColumn", s.begin.column},
@@ -203,7 +259,7 @@ nlohmann::json sarif_result(const SourceManager& sm, const Diagnostic& d) {
       Span s = resolve(sm, f.range);
       fixes.push_back({{"description", {{"text", "replace with `" + f.replacement + "`"}}},
                        {"artifactChanges",
-                        {{{"artifactLocation", {{"uri", sm.file(f.range.file).path}}},
+                        {{{"artifactLocation", {{"uri", path_to_uri(sm.file(f.range.file).path)}}},
                           {"replacements",
                            {{{"deletedRegion",
                               {{"startLine", s.begin.line},
@@ -219,7 +275,8 @@ nlohmann::json sarif_result(const SourceManager& sm, const Diagnostic& d) {
 
 }  // namespace
 
-nlohmann::json diagnostics_to_sarif(const SourceManager& sm, const DiagnosticSink& sink) {
+nlohmann::json diagnostics_to_sarif(const SourceManager& sm, const DiagnosticSink& sink,
+                                    const SarifInvocation* invocation) {
   nlohmann::json rules = nlohmann::json::array();
   for (const auto& c : all_diagnostic_codes()) {
     rules.push_back({{"id", std::string(c.code)},
@@ -228,11 +285,38 @@ nlohmann::json diagnostics_to_sarif(const SourceManager& sm, const DiagnosticSin
   }
   nlohmann::json results = nlohmann::json::array();
   for (const auto& d : sink.diagnostics()) results.push_back(sarif_result(sm, d));
+  nlohmann::json run = {
+      {"tool", {{"driver", {{"name", "coplan"}, {"version", "0.1.0"}, {"rules", rules}}}}},
+      {"results", results}};
+  if (invocation) {
+    std::string line;
+    for (const auto& a : invocation->arguments) {
+      bool plain = !a.empty() && a.find_first_not_of(
+                                     "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRS"
+                                     "TUVWXYZ0123456789-_./=:,+@%") == std::string::npos;
+      std::string word = a;
+      if (!plain) {
+        word = "'";
+        for (char ch : a) word += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+        word += "'";
+      }
+      line += (line.empty() ? "" : " ") + word;
+    }
+    nlohmann::json inv = {
+        {"commandLine", line},
+        {"arguments", invocation->arguments},
+        {"exitCode", invocation->exit_code},
+        {"executionSuccessful", invocation->exit_code == 0 || invocation->exit_code == 1},
+        {"startTimeUtc", invocation->start_time_utc},
+        {"endTimeUtc", invocation->end_time_utc}};
+    if (!invocation->working_directory.empty()) {
+      inv["workingDirectory"] = {{"uri", path_to_uri(invocation->working_directory + "/")}};
+    }
+    run["invocations"] = nlohmann::json::array({inv});
+  }
   return {{"$schema", "https://json.schemastore.org/sarif-2.1.0.json"},
           {"version", "2.1.0"},
-          {"runs",
-           {{{"tool", {{"driver", {{"name", "coplan"}, {"version", "0.1.0"}, {"rules", rules}}}}},
-             {"results", results}}}}};
+          {"runs", nlohmann::json::array({run})}};
 }
 
 }  // namespace coplan
