@@ -7,6 +7,7 @@
 namespace coplan::cli {
 
 bool OptionParser::flag(const std::string& name) {
+  known_.push_back(name);
   for (auto it = args_.begin(); it != args_.end(); ++it) {
     if (*it == name) {
       args_.erase(it);
@@ -18,6 +19,7 @@ bool OptionParser::flag(const std::string& name) {
 }
 
 std::optional<std::string> OptionParser::value(const std::string& name) {
+  known_.push_back(name);
   for (auto it = args_.begin(); it != args_.end(); ++it) {
     if (*it == "--") break;
     if (it->rfind(name + "=", 0) == 0) {
@@ -46,7 +48,14 @@ std::vector<std::string> OptionParser::positional() {
     if (!rest && a == "--") {
       rest = true;
     } else if (!rest && a.size() > 1 && a[0] == '-') {
-      if (error_.empty()) error_ = "unknown option '" + a + "'";
+      if (error_.empty()) {
+        error_ = "unknown option '" + a + "'";
+        std::string typed = a.substr(0, a.find('='));
+        std::vector<std::string_view> names(known_.begin(), known_.end());
+        if (auto s = closest_match(typed, names); !s.empty()) {
+          error_ += "; did you mean `" + std::string(s) + "`?";
+        }
+      }
     } else {
       out.push_back(a);
     }

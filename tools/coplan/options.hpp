@@ -18,12 +18,14 @@ class OptionParser {
   bool flag(const std::string& name);
   // Returns the value of `--name=value` or `--name value`; sets error() when the value is missing.
   std::optional<std::string> value(const std::string& name);
-  // What is left: positional arguments. Fails (error()) on unknown options.
+  // What is left: positional arguments. Fails (error()) on unknown options, suggesting the
+  // closest of the options asked for with flag() and value() so far.
   std::vector<std::string> positional();
   const std::string& error() const { return error_; }
 
  private:
   std::vector<std::string> args_;
+  std::vector<std::string> known_;  // every option asked for
   std::string error_;
 };
 
