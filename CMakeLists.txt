@@ -60,3 +60,26 @@ if(COPLAN_BENCH)
     message(STATUS "Google Benchmark not found: benchmarks are not built")
   endif()
 endif()
+
+# Installation (docs/install.md): `cmake --install build --prefix P` puts coplan in P/bin, the
+# standard library, where the installed binary looks for it, in P/share/coplan/stdlib, the
+# example domains in P/share/coplan/domains, and the docs (which `explain` and SARIF's helpUri
+# name) in P/share/doc/coplan; tools/coplan adds the man pages and shell completions.
+include(GNUInstallDirs)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/stdlib/ DESTINATION ${CMAKE_INSTALL_DATADIR}/coplan/stdlib)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/domains/ DESTINATION ${CMAKE_INSTALL_DATADIR}/coplan/domains)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# A Debian package of the same files: `cd build && cpack -G DEB`.
+set(CPACK_PACKAGE_NAME coplan)
+set(CPACK_PACKAGE_VENDOR "Coplan")
+set(CPACK_PACKAGE_CONTACT "Coplan maintainers <coplan@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Plan and run human-robot collaborative assembly")
+set(CPACK_PACKAGE_DESCRIPTION
+    "Coplan: a task language for human-robot collaborative assembly, its linter, an HTN planner guided by Bayesian networks and a concurrent executor with a Baxter simulator.")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION devel)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_STRIP_FILES ON)
+include(CPack)
