@@ -36,7 +36,7 @@ std::string row_key(const Network& net, NodeId id, int row) {
 
 struct Token {
   enum Kind { word, punct, end } kind = end;
-  std::string text;
+  std::string_view text;  // a view into the source text, which outlives the parse
   int line = 0;
   int column = 0;
 };
@@ -46,50 +46,72 @@ bool is_punct(char c) {
          c == ',' || c == ';';
 }
 
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+}
+
+// Produces one token at a time, so that reading needs no token list. An unterminated comment or
+// string is an error that outranks any error of the parser: the parser drains the lexer before it
+// reports one of its own, so diagnostics do not depend on how far the parser has read.
 class Lexer {
  public:
   explicit Lexer(std::string_view text) : text_(text) {}
 
-  // Splits the text into tokens; an unterminated comment or string is an error.
-  Result<std::vector<Token>> run() {
-    std::vector<Token> out;
-    while (true) {
-      if (auto s = skip_space(); !s) return s.error();
-      Token t;
-      t.line = line_;
-      t.column = column_;
-      if (at_ >= text_.size()) {
-        out.push_back(t);
-        return out;
-      }
-      char c = text_[at_];
-      if (is_punct(c)) {
-        t.kind = Token::punct;
-        t.text = std::string(1, c);
-        advance();
-      } else if (c == '"') {
-        if (auto s = read_string(t); !s) return s.error();
-      } else {
-        t.kind = Token::word;
-        while (at_ < text_.size() && !is_punct(text_[at_]) &&
-               !std::isspace(static_cast<unsigned char>(text_[at_])) && text_[at_] != '"') {
-          t.text += text_[at_];
-          advance();
-        }
-      }
-      out.push_back(std::move(t));
+  // The next token; at an unterminated comment or string, an end token (and failed() is true).
+  Token next() {
+    Token t;
+    if (failed_) return t;
+    if (auto s = skip_space(); !s) return fail(s.error());
+    t.line = line_;
+    t.column = column_;
+    if (at_ >= text_.size()) return t;
+    const char c = text_[at_];
+    if (is_punct(c)) {
+      t.kind = Token::punct;
+      t.text = text_.substr(at_, 1);
+      ++at_;
+      ++column_;
+    } else if (c == '"') {
+      if (auto s = read_string(t); !s) return fail(s.error());
+    } else {
+      t.kind = Token::word;
+      const std::size_t begin = at_;
+      while (at_ < text_.size() && !is_punct(text_[at_]) && !is_space(text_[at_]) &&
+             text_[at_] != '"')
+        ++at_;
+      column_ += static_cast<int>(at_ - begin);
+      t.text = text_.substr(begin, at_ - begin);
+    }
+    return t;
+  }
+
+  // Reads the rest of the text, for an error an unterminated comment or string would outrank.
+  void drain() {
+    while (!failed_ && next().kind != Token::end) {
     }
   }
 
+  bool failed() const { return failed_; }
+  const Error& error() const { return error_; }
+
  private:
-  void advance() {
-    if (text_[at_] == '\n') {
-      ++line_;
-      column_ = 1;
-    } else {
-      ++column_;
+  Token fail(Error e) {
+    failed_ = true;
+    error_ = std::move(e);
+    at_ = text_.size();
+    return Token{};
+  }
+
+  // Advances over text_[at_, to), which may hold newlines.
+  void advance_to(std::size_t to) {
+    for (; at_ < to; ++at_) {
+      if (text_[at_] == '\n') {
+        ++line_;
+        column_ = 1;
+      } else {
+        ++column_;
+      }
     }
-    ++at_;
   }
 
   Error error_here(std::string message) const {
@@ -101,16 +123,25 @@ class Lexer {
 
   Status skip_space() {
     while (at_ < text_.size()) {
-      if (std::isspace(static_cast<unsigned char>(text_[at_]))) {
-        advance();
-      } else if (text_.substr(at_, 2) == "//") {
-        while (at_ < text_.size() && text_[at_] != '\n') advance();
-      } else if (text_.substr(at_, 2) == "/*") {
+      const char c = text_[at_];
+      if (c == '\n') {
+        ++line_;
+        column_ = 1;
+        ++at_;
+      } else if (is_space(c)) {
+        ++column_;
+        ++at_;
+      } else if (c == '/' && at_ + 1 < text_.size() && text_[at_ + 1] == '/') {
+        const std::size_t eol = text_.find('\n', at_);
+        advance_to(eol == std::string_view::npos ? text_.size() : eol);
+      } else if (c == '/' && at_ + 1 < text_.size() && text_[at_ + 1] == '*') {
         Error e = error_here("unterminated /* comment");
-        while (at_ < text_.size() && text_.substr(at_, 2) != "*/") advance();
-        if (at_ >= text_.size()) return e;
-        advance();
-        advance();
+        const std::size_t close = text_.find("*/", at_ + 1);
+        if (close == std::string_view::npos) {
+          advance_to(text_.size());
+          return e;
+        }
+        advance_to(close + 2);
       } else {
         break;
       }
@@ -121,13 +152,13 @@ class Lexer {
   Status read_string(Token& t) {
     Error e = error_here("unterminated string");
     t.kind = Token::word;
-    advance();
-    while (at_ < text_.size() && text_[at_] != '"') {
-      t.text += text_[at_];
-      advance();
+    const std::size_t close = text_.find('"', at_ + 1);
+    if (close == std::string_view::npos) {
+      advance_to(text_.size());
+      return e;
     }
-    if (at_ >= text_.size()) return e;
-    advance();
+    t.text = text_.substr(at_ + 1, close - at_ - 1);
+    advance_to(close + 1);
     return ok_status();
   }
 
@@ -135,6 +166,8 @@ class Lexer {
   std::size_t at_ = 0;
   int line_ = 1;
   int column_ = 1;
+  bool failed_ = false;
+  Error error_;
 };
 
 struct Row {
@@ -156,19 +189,34 @@ struct Block {
 
 class Parser {
  public:
-  Parser(std::vector<Token> tokens, std::string_view file, std::vector<std::string>* warnings)
-      : tokens_(std::move(tokens)), file_(file), warnings_(warnings) {}
+  Parser(std::string_view text, std::string_view file, std::vector<std::string>* warnings)
+      : lexer_(text), file_(file), warnings_(warnings) {
+    current_ = first_ = lexer_.next();
+  }
 
   Result<Network> run() {
     while (peek().kind != Token::end) {
-      if (auto s = top_level(); !s) return located(s.error());
+      if (auto s = top_level(); !s) {
+        lexer_.drain();
+        return lexer_.failed() ? lexer_error() : located(s.error());
+      }
     }
+    if (lexer_.failed()) return lexer_error();
     return build();
   }
 
  private:
-  const Token& peek() const { return tokens_[pos_]; }
-  const Token& next() { return tokens_[pos_ < tokens_.size() - 1 ? pos_++ : pos_]; }
+  const Token& peek() const { return current_; }
+  Token next() {
+    Token t = current_;
+    if (current_.kind != Token::end) current_ = lexer_.next();
+    return t;
+  }
+  Error lexer_error() const {
+    Error e = lexer_.error();
+    e.file = std::string(file_);
+    return e;
+  }
   bool is(std::string_view text) const { return peek().text == text && peek().kind != Token::end; }
 
   Error error_at(const Token& t, std::string message) const {
@@ -183,7 +231,7 @@ class Parser {
     return e;
   }
   static std::string shown(const Token& t) {
-    return t.kind == Token::end ? "end of file" : "'" + t.text + "'";
+    return t.kind == Token::end ? "end of file" : "'" + std::string(t.text) + "'";
   }
 
   Status expect(std::string_view text) {
@@ -196,7 +244,7 @@ class Parser {
   Result<std::string> name(std::string_view what) {
     if (peek().kind != Token::word)
       return error_at(peek(), "expected " + std::string(what) + ", found " + shown(peek()));
-    return next().text;
+    return std::string(next().text);
   }
 
   Status top_level() {
@@ -209,7 +257,7 @@ class Parser {
 
   // `property` up to its ';'.
   Status property() {
-    const Token& start = next();
+    const Token start = next();
     while (!is(";")) {
       if (peek().kind == Token::end) return error_at(start, "property is not terminated by ';'");
       next();
@@ -391,15 +439,15 @@ class Parser {
     row.line = peek().line;
     row.column = peek().column;
     while (!is(";")) {
-      const Token& t = peek();
+      const Token t = peek();
       if (t.kind != Token::word)
         return error_at(t, "expected a probability or ';', found " + shown(t));
       double x = 0;
       auto [p, ec] = std::from_chars(t.text.data(), t.text.data() + t.text.size(), x);
       if (ec != std::errc() || p != t.text.data() + t.text.size())
-        return error_at(t, "'" + t.text + "' is not a number");
+        return error_at(t, "'" + std::string(t.text) + "' is not a number");
       if (!std::isfinite(x) || x < 0 || x > 1)
-        return error_at(t, "probability " + t.text + " is not in [0, 1]");
+        return error_at(t, "probability " + std::string(t.text) + " is not in [0, 1]");
       row.values.push_back(x);
       next();
       if (is(",")) next();
@@ -413,8 +461,9 @@ class Parser {
   Status check_row(const Network& net, NodeId id, const Row& row, int line, int column,
                    const std::string& label);
 
-  std::vector<Token> tokens_;
-  std::size_t pos_ = 0;
+  Lexer lexer_;
+  Token current_;
+  Token first_;
   std::string_view file_;
   std::vector<std::string>* warnings_;
   std::string network_name_ = "unnamed";
@@ -558,7 +607,7 @@ Result<Network> Parser::build() {
     if (auto f = fill_block(net, b, *id); !f) return f.error();
   }
   if (variables_.empty()) {
-    const Token at = network_token_.line > 0 ? network_token_ : tokens_.front();
+    const Token at = network_token_.line > 0 ? network_token_ : first_;
     return error_at(at, (network_token_.line > 0 ? "network '" + network_name_ + "'"
                                                  : std::string("the file")) +
                             " declares no variables; a network needs at least one "
@@ -574,7 +623,7 @@ Result<Network> Parser::build() {
   if (auto s = net.validate(); !s) {
     auto id = net.find(s.error().node);
     Error e = id ? error_at(block_of[static_cast<std::size_t>(*id)]->where, s.error().message)
-                 : error_at(tokens_.front(), s.error().message);
+                 : error_at(first_, s.error().message);
     e.node = s.error().node;
     return e;
   }
@@ -585,13 +634,7 @@ Result<Network> Parser::build() {
 
 Result<Network> read_bif(std::string_view text, std::string_view file_name,
                          std::vector<std::string>* warnings) {
-  auto tokens = Lexer(text).run();
-  if (!tokens) {
-    Error e = tokens.error();
-    e.file = std::string(file_name);
-    return e;
-  }
-  return Parser(std::move(*tokens), file_name, warnings).run();
+  return Parser(text, file_name, warnings).run();
 }
 
 Result<Network> read_bif_file(const std::string& path, std::vector<std::string>* warnings) {
