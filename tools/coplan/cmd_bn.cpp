@@ -3,11 +3,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "runtime/bn/bif.hpp"
 #include "runtime/bn/inference.hpp"
+#include "runtime/bn/junction_tree.hpp"
+#include "runtime/bn/loader.hpp"
+#include "runtime/bn/uai.hpp"
 #include "runtime/executor/file_io.hpp"
 #include "tools/coplan/command.hpp"
 #include "tools/coplan/network_input.hpp"
@@ -17,9 +21,11 @@ namespace coplan::cli {
 namespace {
 
 constexpr std::string_view kUsage =
-    "coplan bn query FILE [--bn NAME] [--model MODEL.json] [--evidence a=x,b=y] [--format "
+    "coplan bn query FILE [--bn NAME] [--model MODEL.json] [--evidence a=x,b=y] [--evid FILE.evid] "
+    "[--format "
     "table|json] NODE... | --all\n"
-    "       coplan bn export FILE [--bn NAME] [--model MODEL.json] [-o OUT.bif]";
+    "       coplan bn export FILE [--bn NAME] [--model MODEL.json] [-o OUT.bif]\n"
+    "       coplan bn convert FILE [--bn NAME] [--model MODEL.json] -o OUT.bif|OUT.uai";
 
 int run_bn(Args args);
 const Command kBn{"bn", "", kUsage, nullptr};
@@ -30,14 +36,16 @@ struct Options {
   NetworkInput network;
   std::string evidence, format = "table", output;
   std::vector<std::string> nodes;
-  bool all = false;  // --all: every node of the network
+  bool all = false;           // --all: every node of the network
+  std::string evidence_file;  // --evid FILE: UAI evidence (variables and values by index)
 };
 
 // Parses the command line; returns an error message or "".
 std::string parse(Args args, Options& o) {
   if (args.empty()) return "missing action (query or export)";
   o.action = args[0];
-  if (o.action != "query" && o.action != "export") return "unknown action '" + o.action + "'";
+  if (o.action != "query" && o.action != "export" && o.action != "convert")
+    return "unknown action '" + o.action + "'";
   OptionParser opts(args.subspan(1));
   o.network.bn = opts.value("--bn").value_or("");
   o.network.model = opts.value("--model").value_or("");
@@ -48,6 +56,7 @@ std::string parse(Args args, Options& o) {
       return "--evidence needs NODE=VALUE items, e.g. --evidence Rain=yes,Grass=wet";
     o.evidence = evidence.value_or("");
     o.format = opts.value("--format").value_or("table");
+    o.evidence_file = opts.value("--evid").value_or("");
   } else {
     o.output = opts.value("-o").value_or("");
   }
@@ -55,7 +64,7 @@ std::string parse(Args args, Options& o) {
   if (!opts.error().empty()) return opts.error();
   if (files.empty()) return "missing network FILE";
   o.network.file = files[0];
-  if (o.action == "export" && files.size() > 1) return "unexpected argument '" + files[1] + "'";
+  if (o.action != "query" && files.size() > 1) return "unexpected argument '" + files[1] + "'";
   o.nodes.assign(files.begin() + 1, files.end());
   for (const std::string& node : o.nodes) {
     if (node.empty()) return "empty NODE name";
@@ -64,6 +73,14 @@ std::string parse(Args args, Options& o) {
     return "missing NODE: name the nodes to query after FILE, or give --all for every node";
   if (o.all && !o.nodes.empty()) return "give either NODE names or --all, not both";
   if (o.format != "table" && o.format != "json") return "--format must be 'table' or 'json'";
+  if (o.action == "convert") {
+    const std::string ext = std::filesystem::path(o.output).extension().string();
+    if (o.output.empty())
+      return "missing -o OUT.bif or -o OUT.uai (its extension chooses the format)";
+    if (ext != ".bif" && ext != ".uai")
+      return "-o " + o.output +
+             ": the output must end in .bif or .uai (its extension chooses the format)";
+  }
   return "";
 }
 
@@ -100,6 +117,19 @@ int query(const Options& o, const bn::Network& net) {
     std::cerr << "coplan bn: " << evidence.error().describe() << "\n";
     return kExitErrors;
   }
+  if (!o.evidence_file.empty()) {
+    auto more = bn::read_uai_evidence_file(net, o.evidence_file);
+    if (!more) {
+      std::cerr << "coplan bn: " << more.error().describe() << "\n";
+      return more.error().line > 0 ? kExitErrors : kExitUsage;
+    }
+    evidence->insert(evidence->end(), more->begin(), more->end());
+    if (auto s = bn::check_evidence(net, *evidence); !s) {
+      std::cerr << "coplan bn: evidence: " << s.error().describe()
+                << " (--evidence and --evid disagree)\n";
+      return kExitErrors;
+    }
+  }
   std::vector<bn::NodeId> ids;
   for (const std::string& name : o.nodes) {
     auto id = net.node_id(name);
@@ -117,10 +147,25 @@ int query(const Options& o, const bn::Network& net) {
   if (o.all) {
     for (bn::NodeId id = 0; id < net.size(); ++id) ids.push_back(id);
   }
+  // Several posteriors: one junction tree calibrated once answers them all, when the network's
+  // tree fits its budget; otherwise (and for one node) variable elimination per node, which
+  // prunes the nodes the query does not depend on.
+  std::optional<bn::JunctionTree> tree;
+  if (ids.size() > 1) {
+    if (auto jt = bn::JunctionTree::compile(net)) {
+      auto pe = jt->calibrate(*evidence);
+      if (!pe) {
+        std::cerr << "coplan bn: " << pe.error().describe() << "\n";
+        return kExitErrors;
+      }
+      tree.emplace(std::move(*jt));
+    }
+  }
   bn::Engine engine(net);
   std::string json = "{";
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    auto post = engine.posterior(ids[i], *evidence);
+    auto post = tree ? bn::Result<std::vector<double>>(tree->posterior(ids[i]))
+                     : engine.posterior(ids[i], *evidence);
     if (!post) {
       std::cerr << "coplan bn: " << post.error().describe() << "\n";
       return kExitErrors;
@@ -150,12 +195,34 @@ int export_bif(const Options& o, const bn::Network& net) {
   return kExitOk;
 }
 
+// The network written as BIF or UAI, chosen by the extension of -o; atomically.
+int convert(const Options& o, const bn::Network& net) {
+  const bool uai = std::filesystem::path(o.output).extension() == ".uai";
+  const std::string text = uai ? bn::write_uai(net) : bn::write_bif(net);
+  if (std::string error = exec::write_file_atomic(o.output, text); !error.empty()) {
+    std::cerr << "coplan bn: " << error << "\n";
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
 int run_bn(Args args) {
+  bn::register_network_loader(".uai", [](const std::string& path, const std::string& name,
+                                         std::vector<std::string>& warnings) {
+    auto net = bn::read_uai_file(path, &warnings);
+    if (net && !name.empty()) {
+      bn::Error e = bn::make_error("--bn " + name + ": a UAI file holds one unnamed network");
+      e.file = path;
+      return bn::Result<bn::Network>(e);
+    }
+    return net;
+  });
   Options o;
   if (std::string message = parse(args, o); !message.empty()) return usage_error(kBn, message);
   int exit_code = kExitOk;
   auto net = load_network_input("bn", o.network, exit_code);
   if (!net) return exit_code;
+  if (o.action == "convert") return convert(o, *net);
   return o.action == "query" ? query(o, *net) : export_bif(o, *net);
 }
 
