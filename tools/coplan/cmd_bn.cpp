@@ -1,4 +1,5 @@
-// `coplan bn`: posterior queries on a Bayesian network and BIF export.
+// `coplan bn`: posterior queries on a Bayesian network, BIF export and forward sampling.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,10 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "compiler/support/file_reader.hpp"
 #include "runtime/bn/bif.hpp"
 #include "runtime/bn/inference.hpp"
 #include "runtime/bn/junction_tree.hpp"
 #include "runtime/bn/loader.hpp"
+#include "runtime/bn/sampling.hpp"
+#include "runtime/bn/table_rules.hpp"
 #include "runtime/bn/uai.hpp"
 #include "runtime/executor/file_io.hpp"
 #include "tools/coplan/command.hpp"
@@ -21,35 +25,47 @@ namespace coplan::cli {
 namespace {
 
 constexpr std::string_view kUsage =
-    "coplan bn query FILE [--bn NAME] [--model MODEL.json] [--evidence a=x,b=y] [--evid FILE.evid] "
-    "[--format "
-    "table|json] NODE... | --all\n"
-    "       coplan bn export FILE [--bn NAME] [--model MODEL.json] [-o OUT.bif]\n"
+    "coplan bn query FILE [--bn NAME] [--model MODEL.json] [--rules RULES] [--evidence a=x,b=y] "
+    "[--evid FILE.evid] "
+    "[--format table|json] NODE... | --all\n"
+    "       coplan bn export FILE [--bn NAME] [--model MODEL.json] [--rules RULES] [-o OUT.bif]\n"
+    "       coplan bn sample FILE [--bn NAME] [--model MODEL.json] [--rules RULES] -n N --seed S "
+    "[--given a=x,b=y] [-o OUT.csv]\n"
     "       coplan bn convert FILE [--bn NAME] [--model MODEL.json] -o OUT.bif|OUT.uai";
 
 int run_bn(Args args);
 const Command kBn{"bn", "", kUsage, nullptr};
-COPLAN_COMMAND("bn", "query or export a Bayesian network", kUsage, run_bn);
+COPLAN_COMMAND("bn", "query, export or sample a Bayesian network", kUsage, run_bn);
 
 struct Options {
   std::string action;
   NetworkInput network;
+  std::string rules;  // --rules FILE: table rules applied after --model
   std::string evidence, format = "table", output;
   std::vector<std::string> nodes;
   bool all = false;           // --all: every node of the network
   std::string evidence_file;  // --evid FILE: UAI evidence (variables and values by index)
+  long count = 0;             // sample: -n
+  std::uint64_t seed = 0;
 };
 
 // Parses the command line; returns an error message or "".
 std::string parse(Args args, Options& o) {
-  if (args.empty()) return "missing action (query or export)";
+  if (args.empty()) return "missing action (query, export or sample)";
   o.action = args[0];
-  if (o.action != "query" && o.action != "export" && o.action != "convert")
-    return "unknown action '" + o.action + "'";
+  if (o.action != "query" && o.action != "export" && o.action != "convert" && o.action != "sample")
+    return "unknown action '" + o.action + "' (the actions: query, export, sample, convert)";
   OptionParser opts(args.subspan(1));
   o.network.bn = opts.value("--bn").value_or("");
   o.network.model = opts.value("--model").value_or("");
-  if (o.action == "query") {
+  o.rules = opts.value("--rules").value_or("");
+  std::optional<std::string> count, seed, given;
+  if (o.action == "sample") {
+    count = opts.value("-n");
+    seed = opts.value("--seed");
+    given = opts.value("--given");
+    o.output = opts.value("-o").value_or("");
+  } else if (o.action == "query") {
     o.all = opts.flag("--all");
     auto evidence = opts.value("--evidence");
     if (evidence && evidence->find_first_not_of(" \t,") == std::string::npos)
@@ -63,6 +79,20 @@ std::string parse(Args args, Options& o) {
   auto files = opts.positional();
   if (!opts.error().empty()) return opts.error();
   if (files.empty()) return "missing network FILE";
+  if (o.action == "sample") {
+    if (!count) return "missing -n N (the number of samples)";
+    if (!seed) return "missing --seed S (the same seed gives the same samples)";
+    std::string error;
+    std::uint64_t n = 0;
+    if (!parse_whole_in_range("-n", *count, 0, static_cast<std::uint64_t>(bn::kMaxSamples), n,
+                              error))
+      return error;
+    o.count = static_cast<long>(n);
+    if (!parse_whole_in_range("--seed", *seed, 0, UINT64_MAX, o.seed, error)) return error;
+    if (given && given->find_first_not_of(" \t,") == std::string::npos)
+      return "--given needs NODE=VALUE items, e.g. --given ObjectPosition=table";
+    o.evidence = given.value_or("");
+  }
   o.network.file = files[0];
   if (o.action != "query" && files.size() > 1) return "unexpected argument '" + files[1] + "'";
   o.nodes.assign(files.begin() + 1, files.end());
@@ -195,6 +225,29 @@ int export_bif(const Options& o, const bn::Network& net) {
   return kExitOk;
 }
 
+// Forward samples as CSV (header: the node names), to stdout or atomically to -o.
+int sample(const Options& o, const bn::Network& net) {
+  auto given = bn::parse_evidence(net, o.evidence);
+  if (!given) {
+    std::cerr << "coplan bn: --given: " << given.error().describe() << "\n";
+    return kExitErrors;
+  }
+  auto csv = bn::sample_csv(net, o.count, o.seed, *given);
+  if (!csv) {
+    std::cerr << "coplan bn: " << csv.error().describe() << "\n";
+    return kExitErrors;
+  }
+  if (o.output.empty()) {
+    std::cout << *csv;
+    return kExitOk;
+  }
+  if (std::string error = exec::write_file_atomic(o.output, *csv); !error.empty()) {
+    std::cerr << "coplan bn: " << error << "\n";
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
 // The network written as BIF or UAI, chosen by the extension of -o; atomically.
 int convert(const Options& o, const bn::Network& net) {
   const bool uai = std::filesystem::path(o.output).extension() == ".uai";
@@ -219,9 +272,20 @@ int run_bn(Args args) {
   });
   Options o;
   if (std::string message = parse(args, o); !message.empty()) return usage_error(kBn, message);
+  if (FileReadError failure; !o.rules.empty() && !check_regular_file(o.rules, failure)) {
+    std::cerr << "coplan bn: cannot read " << o.rules << ": " << read_error_reason(failure) << "\n";
+    return kExitUsage;
+  }
   int exit_code = kExitOk;
   auto net = load_network_input("bn", o.network, exit_code);
   if (!net) return exit_code;
+  if (!o.rules.empty()) {
+    if (auto s = bn::load_table_rules(*net, o.rules); !s) {
+      std::cerr << s.error().describe() << "\n";
+      return kExitErrors;
+    }
+  }
+  if (o.action == "sample") return sample(o, *net);
   if (o.action == "convert") return convert(o, *net);
   return o.action == "query" ? query(o, *net) : export_bif(o, *net);
 }
