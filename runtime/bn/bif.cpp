@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -170,10 +171,18 @@ class Lexer {
   Error error_;
 };
 
+// Numbers of a row or table: a range of the parser's number buffer.
 struct Row {
-  std::vector<double> values;
+  std::size_t begin = 0;
+  std::size_t count = 0;
   int line = 0;
   int column = 0;
+};
+
+// Parent values of a row: a range of the block's key buffer (views into the text).
+struct Key {
+  std::size_t begin = 0;
+  std::size_t count = 0;
 };
 
 struct Block {
@@ -181,7 +190,8 @@ struct Block {
   std::vector<std::string> parents;
   std::vector<Token> parent_tokens;
   Token where;
-  std::vector<std::pair<std::vector<std::string>, Row>> rows;  // (parent values, probabilities)
+  std::vector<std::pair<Key, Row>> rows;  // (parent values, probabilities)
+  std::vector<std::string_view> key_values;
   std::vector<Row> tables;
   std::vector<Row> defaults;
   std::vector<Token> row_keys;  // position of each row's "(" for messages
@@ -191,6 +201,7 @@ class Parser {
  public:
   Parser(std::string_view text, std::string_view file, std::vector<std::string>* warnings)
       : lexer_(text), file_(file), warnings_(warnings) {
+    numbers_.reserve(text.size() / 8);
     current_ = first_ = lexer_.next();
   }
 
@@ -419,23 +430,25 @@ class Parser {
                                   "' has both a 'table' and rows; give one or the other");
     }
     b.row_keys.push_back(next());
-    std::vector<std::string> key;
+    Key key{b.key_values.size(), 0};
     while (!is(")")) {
-      auto v = name("a parent value");
-      if (!v) return v.error();
-      key.push_back(*v);
+      if (peek().kind != Token::word)
+        return error_at(peek(), "expected a parent value, found " + shown(peek()));
+      b.key_values.push_back(next().text);
+      ++key.count;
       if (is(",")) next();
     }
     next();
     auto row = numbers();
     if (!row) return row.error();
-    b.rows.emplace_back(std::move(key), std::move(*row));
+    b.rows.emplace_back(key, *row);
     return ok_status();
   }
 
   // Numbers separated by commas (or spaces) up to ';'.
   Result<Row> numbers() {
     Row row;
+    row.begin = numbers_.size();
     row.line = peek().line;
     row.column = peek().column;
     while (!is(";")) {
@@ -448,18 +461,24 @@ class Parser {
         return error_at(t, "'" + std::string(t.text) + "' is not a number");
       if (!std::isfinite(x) || x < 0 || x > 1)
         return error_at(t, "probability " + std::string(t.text) + " is not in [0, 1]");
-      row.values.push_back(x);
+      numbers_.push_back(x);
       next();
       if (is(",")) next();
     }
     next();
+    row.count = numbers_.size() - row.begin;
     return row;
   }
 
   Result<Network> build();
   Status fill_block(Network& net, const Block& b, NodeId id);
-  Status check_row(const Network& net, NodeId id, const Row& row, int line, int column,
-                   const std::string& label);
+  std::span<const double> values(const Row& row) const {
+    return {numbers_.data() + row.begin, row.count};
+  }
+  // `label()` names the row in messages; it is only called for one.
+  template <typename Label>
+  Status check_row(const Network& net, NodeId id, std::span<const double> row, int line, int column,
+                   Label label);
 
   Lexer lexer_;
   Token current_;
@@ -472,26 +491,28 @@ class Parser {
   std::vector<Token> variable_tokens_;
   std::unordered_map<std::string, int> variable_lines_;
   std::vector<Block> blocks_;
+  std::vector<double> numbers_;  // every number of every block, in file order
 };
 
-Status Parser::check_row(const Network& net, NodeId id, const Row& row, int line, int column,
-                         const std::string& label) {
+template <typename Label>
+Status Parser::check_row(const Network& net, NodeId id, std::span<const double> row, int line,
+                         int column, Label label) {
   Token at;
   at.line = line;
   at.column = column;
   const int card = net.cardinality(id);
-  if (static_cast<int>(row.values.size()) != card) {
-    return error_at(at, label + " has " + std::to_string(row.values.size()) +
+  if (static_cast<int>(row.size()) != card) {
+    return error_at(at, label() + " has " + std::to_string(row.size()) +
                             " probabilities, expected " + std::to_string(card));
   }
   double sum = 0;
-  for (double x : row.values) sum += x;
+  for (double x : row) sum += x;
   if (std::fabs(sum - 1) > 1e-5)
-    return error_at(at, label + " sums to " + format_double(sum) + ", not 1");
+    return error_at(at, label() + " sums to " + format_double(sum) + ", not 1");
   if (std::fabs(sum - 1) > 1e-9 && warnings_) {
     warnings_->push_back(std::string(file_) + ":" + std::to_string(line) + ":" +
-                         std::to_string(column) + ": " + label + " sums to " + format_double(sum) +
-                         "; values kept as written");
+                         std::to_string(column) + ": " + label() + " sums to " +
+                         format_double(sum) + "; values kept as written");
   }
   return ok_status();
 }
@@ -502,57 +523,65 @@ Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
   const int card = net.cardinality(id), rows = net.row_count(id);
   std::vector<double> table(static_cast<std::size_t>(rows) * static_cast<std::size_t>(card), 0.0);
   std::vector<char> filled(static_cast<std::size_t>(rows), 0);
-  auto put = [&](int r, const std::vector<double>& values) {
+  auto put = [&](int r, std::span<const double> values) {
     std::copy(values.begin(), values.end(), table.begin() + r * card);
     filled[static_cast<std::size_t>(r)] = 1;
   };
   for (const Row& d : b.defaults) {
-    if (auto s = check_row(net, id, d, d.line, d.column, "default row of '" + child + "'"); !s)
+    if (auto s = check_row(net, id, values(d), d.line, d.column,
+                           [&] { return "default row of '" + child + "'"; });
+        !s)
       return s;
-    for (int r = 0; r < rows; ++r) put(r, d.values);
+    for (int r = 0; r < rows; ++r) put(r, values(d));
   }
+  std::vector<double> row;
   for (const Row& t : b.tables) {
     Token at;
     at.line = t.line;
     at.column = t.column;
-    if (static_cast<int>(t.values.size()) != rows * card) {
-      return error_at(at, "table of '" + child + "' has " + std::to_string(t.values.size()) +
+    if (static_cast<int>(t.count) != rows * card) {
+      return error_at(at, "table of '" + child + "' has " + std::to_string(t.count) +
                               " entries, expected " + std::to_string(rows * card));
     }
+    const std::span<const double> all = values(t);
     for (int r = 0; r < rows; ++r) {
-      Row row{{}, t.line, t.column};
-      for (int v = 0; v < card; ++v)
-        row.values.push_back(t.values[static_cast<std::size_t>(v * rows + r)]);
+      row.clear();
+      for (int v = 0; v < card; ++v) row.push_back(all[static_cast<std::size_t>(v * rows + r)]);
       if (auto s = check_row(net, id, row, t.line, t.column,
-                             "table of '" + child + "', row " + std::to_string(r));
+                             [&] { return "table of '" + child + "', row " + std::to_string(r); });
           !s)
         return s;
-      put(r, row.values);
+      put(r, row);
     }
   }
   std::vector<char> explicit_row(static_cast<std::size_t>(rows), 0);
   for (std::size_t k = 0; k < b.rows.size(); ++k) {
-    const auto& [key, row] = b.rows[k];
+    const auto& [key, given] = b.rows[k];
     const Token& at = b.row_keys[k];
-    if (key.size() != b.parents.size()) {
-      return error_at(at, "row of '" + child + "' names " + std::to_string(key.size()) +
+    if (key.count != b.parents.size()) {
+      return error_at(at, "row of '" + child + "' names " + std::to_string(key.count) +
                               " parent values, expected " + std::to_string(b.parents.size()));
     }
     int r = 0;
-    for (std::size_t i = 0; i < key.size(); ++i) {
+    for (std::size_t i = 0; i < key.count; ++i) {
       NodeId p = net.node(id).parents[i];
-      auto v = net.value_index(p, key[i]);
-      if (!v)
+      const std::string_view value = b.key_values[key.begin + i];
+      const auto& names = net.node(p).values;
+      const auto found = std::find(names.begin(), names.end(), value);
+      if (found == names.end()) {
         return error_at(at, "row of '" + child + "': parent '" + b.parents[i] + "' has no value '" +
-                                key[i] + "'");
-      r = r * net.cardinality(p) + *v;
+                                std::string(value) + "'");
+      }
+      r = r * net.cardinality(p) + static_cast<int>(found - names.begin());
     }
     if (explicit_row[static_cast<std::size_t>(r)])
       return error_at(at, "row of '" + child + "' is given twice");
     explicit_row[static_cast<std::size_t>(r)] = 1;
-    if (auto s = check_row(net, id, row, row.line, row.column, "row of '" + child + "'"); !s)
+    if (auto s = check_row(net, id, values(given), given.line, given.column,
+                           [&] { return "row of '" + child + "'"; });
+        !s)
       return s;
-    put(r, row.values);
+    put(r, values(given));
   }
   for (int r = 0; r < rows; ++r) {
     if (filled[static_cast<std::size_t>(r)]) continue;
@@ -567,7 +596,7 @@ Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
 Result<Network> Parser::build() {
   Network net(network_name_);
   for (auto& [name, values] : variables_) {
-    auto id = net.add_node(name, values);
+    auto id = net.add_node(name, std::move(values));
     if (!id)
       return error_at(variable_tokens_[static_cast<std::size_t>(net.size())], id.error().message);
   }
