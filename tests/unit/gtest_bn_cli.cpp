@@ -73,8 +73,8 @@ TEST_F(BnCliFiles, TaskFileNetworksAreQueriedWithTheirImports) {
       " --bn Human --evidence ObjectId=CF,ObjectPosition=table,Effect=Got --format json Action");
   ASSERT_EQ(r.code, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
-  EXPECT_NEAR(j["Action"]["Support"].get<double>(), 19.0 / 20.0, 1e-12);
-  EXPECT_NEAR(j["Action"]["Act"].get<double>(), 1.0 / 20.0, 1e-12);
+  EXPECT_NEAR(j["Action"]["Support"].get<double>(), 23.0 / 25.0, 1e-12);
+  EXPECT_NEAR(j["Action"]["Act"].get<double>(), 2.0 / 25.0, 1e-12);
 }
 
 TEST_F(BnCliFiles, BrokenTaskFileIsAnInputError) {

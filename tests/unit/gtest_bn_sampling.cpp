@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <fstream>
 #include <map>
@@ -63,7 +64,9 @@ Network random_network(std::mt19937_64& rng, int nodes) {
 // frequency of every joint configuration of the other nodes is within 5 standard deviations of
 // its probability given the evidence, and configurations of probability zero are never drawn.
 TEST(BnSampling, FrequenciesConvergeToTheJointGivenTheEvidence) {
-  const int cases = 200, samples = 3000;
+  // COPLAN_SAMPLING_CASES=N runs N networks instead of 200 (by hand, for long campaigns).
+  const char* env = std::getenv("COPLAN_SAMPLING_CASES");
+  const int cases = env ? std::atoi(env) : 200, samples = 3000;
   std::mt19937_64 rng(20261217);
   int with_evidence = 0, below_evidence = 0;
   for (int c = 0; c < cases; ++c) {
