@@ -180,26 +180,36 @@ class PlanBuilder {
     if (auto s = charge(2 * entries_of(f.scope)); !s) return s;
     const int size = size_of(f.scope);
     init.cpt_index.resize(static_cast<std::size_t>(size));
-    for_each_entry(f.scope, [&](int e, const std::vector<int>& digits) {
-      int at = 0;
-      for (std::size_t i = 0; i < digits.size(); ++i) at += digits[i] * strides[i];
-      init.cpt_index[static_cast<std::size_t>(e)] = at;
-    });
+    fill_maps(f.scope, {&strides, 1}, {init.cpt_index.data()});
     f.offset = init.offset = allocate(size);
     plan_->factors.push_back(std::move(init));
     factors_.push_back(std::move(f));
     return ok_status();
   }
 
-  template <typename Fn>
-  void for_each_entry(const std::vector<NodeId>& scope, Fn fn) const {
-    std::vector<int> digits(scope.size(), 0);
+  // For every entry e of a table over `scope` (last variable fastest) and every map k,
+  // outs[k][e] = Σ_i digit_i(e) · strides[k][i], kept up to date as the digits count up rather
+  // than recomputed per entry.
+  void fill_maps(const std::vector<NodeId>& scope, std::span<const std::vector<int>> strides,
+                 std::initializer_list<int*> out_list) {
+    outs_.assign(out_list.begin(), out_list.end());
+    fill_maps(scope, strides);
+  }
+  void fill_maps(const std::vector<NodeId>& scope, std::span<const std::vector<int>> strides) {
+    const std::size_t vars = scope.size(), maps = outs_.size();
+    digits_.assign(vars, 0);
+    at_.assign(maps, 0);
     const int size = size_of(scope);
     for (int e = 0; e < size; ++e) {
-      fn(e, digits);
-      for (std::size_t i = scope.size(); i-- > 0;) {
-        if (++digits[i] < net_.cardinality(scope[i])) break;
-        digits[i] = 0;
+      for (std::size_t k = 0; k < maps; ++k) outs_[k][e] = at_[k];
+      for (std::size_t i = vars; i-- > 0;) {
+        const int card = net_.cardinality(scope[i]);
+        if (++digits_[i] < card) {
+          for (std::size_t k = 0; k < maps; ++k) at_[k] += strides[k][i];
+          break;
+        }
+        digits_[i] = 0;
+        for (std::size_t k = 0; k < maps; ++k) at_[k] -= (card - 1) * strides[k][i];
       }
     }
   }
@@ -246,21 +256,36 @@ class PlanBuilder {
       }
       return Score{fill, weight, i};
     };
+    // The best score: a scan over the candidates when there are few (no allocation), else an
+    // ordered set.
+    const bool scan = n <= 128;
     std::vector<char> todo(n, 0);
     std::vector<Score> current(n);
     std::set<Score> queue;
+    std::size_t left = 0;
     for (std::size_t i = 0; i < n; ++i) {
       NodeId v = relevant[i];
       if (observed(v) || std::find(kept_.begin(), kept_.end(), v) != kept_.end()) continue;
       todo[i] = 1;
       current[i] = score(static_cast<int>(i));
-      queue.insert(current[i]);
+      if (!scan) queue.insert(current[i]);
+      ++left;
     }
     std::vector<NodeId> order;
     std::vector<int> affected;
-    while (!queue.empty()) {
-      const auto [fill, weight, i] = *queue.begin();
-      queue.erase(queue.begin());
+    for (; left > 0; --left) {
+      Score best;
+      if (scan) {
+        std::size_t at = n;
+        for (std::size_t c = 0; c < n; ++c) {
+          if (todo[c] && (at == n || current[c] < current[at])) at = c;
+        }
+        best = current[at];
+      } else {
+        best = *queue.begin();
+        queue.erase(queue.begin());
+      }
+      const auto [fill, weight, i] = best;
       const std::vector<int> nb = std::move(adj[static_cast<std::size_t>(i)]);
       if (weight > kMaxFactorEntries) {
         std::vector<NodeId> scope{relevant[static_cast<std::size_t>(i)]};
@@ -288,9 +313,9 @@ class PlanBuilder {
       affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
       for (int a : affected) {
         if (!todo[static_cast<std::size_t>(a)]) continue;
-        queue.erase(current[static_cast<std::size_t>(a)]);
+        if (!scan) queue.erase(current[static_cast<std::size_t>(a)]);
         current[static_cast<std::size_t>(a)] = score(a);
-        queue.insert(current[static_cast<std::size_t>(a)]);
+        if (!scan) queue.insert(current[static_cast<std::size_t>(a)]);
       }
       order.push_back(relevant[static_cast<std::size_t>(i)]);
     }
@@ -333,27 +358,27 @@ class PlanBuilder {
       step.inputs.push_back(factors_[static_cast<std::size_t>(i)].offset);
       strides.push_back(strides_within(scope, factors_[static_cast<std::size_t>(i)].scope));
     }
-    std::vector<int> out_strides = strides_within(scope, out_scope);
+    strides.push_back(strides_within(scope, out_scope));
     step.maps.resize(inputs.size() * static_cast<std::size_t>(product));
     step.out_map.resize(static_cast<std::size_t>(product));
-    for_each_entry(scope, [&](int e, const std::vector<int>& digits) {
-      for (std::size_t k = 0; k < inputs.size(); ++k) {
-        step.maps[k * static_cast<std::size_t>(product) + static_cast<std::size_t>(e)] =
-            dot(digits, strides[k]);
-      }
-      step.out_map[static_cast<std::size_t>(e)] = dot(digits, out_strides);
-    });
+    outs_.clear();
+    for (std::size_t k = 0; k < inputs.size(); ++k)
+      outs_.push_back(step.maps.data() + k * static_cast<std::size_t>(product));
+    outs_.push_back(step.out_map.data());
+    fill_maps(scope, strides);
     PlanFactor out{out_scope, allocate(step.out_size)};
     step.out_offset = out.offset;
     max_product_ = std::max(max_product_, step.product_size);
     plan_->steps.push_back(std::move(step));
-    std::vector<PlanFactor> rest;
+    // Remove the inputs (in place, keeping the others' order) and append the result.
+    std::size_t kept = 0;
     for (std::size_t i = 0; i < factors_.size(); ++i) {
-      if (std::find(inputs.begin(), inputs.end(), static_cast<int>(i)) == inputs.end())
-        rest.push_back(factors_[i]);
+      if (std::find(inputs.begin(), inputs.end(), static_cast<int>(i)) != inputs.end()) continue;
+      if (kept != i) factors_[kept] = std::move(factors_[i]);
+      ++kept;
     }
-    rest.push_back(std::move(out));
-    factors_ = std::move(rest);
+    factors_.resize(kept);
+    factors_.push_back(std::move(out));
     return static_cast<int>(factors_.size()) - 1;
   }
 
@@ -370,12 +395,6 @@ class PlanBuilder {
     return out;
   }
 
-  static int dot(const std::vector<int>& a, const std::vector<int>& b) {
-    int s = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-    return s;
-  }
-
   const Network& net_;
   std::vector<NodeId> kept_;
   std::vector<int> slot_;
@@ -384,6 +403,8 @@ class PlanBuilder {
   int offset_ = 0;
   int max_product_ = 1;
   std::uint64_t plan_entries_ = 0;
+  std::vector<int*> outs_;  // fill_maps scratch
+  std::vector<int> digits_, at_;
 };
 
 void execute(const Network& net, const Plan& plan, const int* values, double* ws) {
