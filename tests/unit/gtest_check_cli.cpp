@@ -281,6 +281,69 @@ TEST_F(CheckCli, SarifRecordsTheInvocation) {
             false);
 }
 
+TEST_F(CheckCli, CompletionsCompleteTheCommandTable) {
+  Result bash = coplan("completions bash");
+  ASSERT_EQ(bash.status, 0) << bash.err;
+  spit(dir_ / "coplan.bash", bash.out);
+  auto complete = [&](const std::string& words, int cword) {
+    return shell_output(dir_, "bash -c 'source \"$0\"; COMP_WORDS=(" + words + "); COMP_CWORD=" +
+                                  std::to_string(cword) + "; _coplan; echo \"${COMPREPLY[*]}\"' " +
+                                  quoted(dir_ / "coplan.bash"));
+  };
+  EXPECT_EQ(complete("coplan ch", 1), "check\n");
+  EXPECT_EQ(complete("coplan check --wer", 2), "--werror\n");
+  EXPECT_EQ(complete("coplan check --format s", 3), "sarif\n");
+  EXPECT_EQ(complete("coplan check --color = n", 4), "never\n");
+  EXPECT_EQ(complete("coplan explain E040", 2),
+            "E0401 E0402 E0403 E0404 E0405 E0406 E0407 E0408\n");
+  EXPECT_EQ(complete("coplan help chec", 2), "check\n");
+  Result bad = coplan("completions tcsh");
+  EXPECT_EQ(bad.status, 2);
+  Result close = coplan("completions bsh");
+  EXPECT_NE(close.err.find("did you mean `bash`?"), std::string::npos) << close.err;
+  // zsh and fish: the scripts parse, and fish completes from them (where they are installed).
+  Result zsh = coplan("completions zsh");
+  EXPECT_EQ(zsh.out.rfind("#compdef coplan\n", 0), 0u);
+  spit(dir_ / "_coplan", zsh.out);
+  if (std::system("command -v zsh >/dev/null 2>&1") == 0) {
+    EXPECT_EQ(shell_output(dir_, "zsh -n " + quoted(dir_ / "_coplan") + " && echo ok"), "ok\n");
+  }
+  Result fish = coplan("completions fish");
+  spit(dir_ / "coplan.fish", fish.out);
+  if (std::system("command -v fish >/dev/null 2>&1") == 0) {
+    EXPECT_EQ(shell_output(dir_, "fish -n " + quoted(dir_ / "coplan.fish") + " && echo ok"),
+              "ok\n");
+    std::string out = shell_output(dir_, "HOME=" + quoted(dir_) + " fish -c 'source " +
+                                             (dir_ / "coplan.fish").string() +
+                                             "; complete -C \"coplan check --format=\"'");
+    EXPECT_NE(out.find("--format=sarif"), std::string::npos) << out;
+  }
+}
+
+TEST_F(CheckCli, ManPagesAreGeneratedForEveryCommand) {
+  Result r = coplan("help --man " + quoted(dir_ / "man"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  Result overview = coplan("help");
+  std::regex line(R"(\n  ([a-z][a-z-]*) +\S)");
+  std::size_t pages = 0;
+  for (std::sregex_iterator it(overview.out.begin(), overview.out.end(), line), end; it != end;
+       ++it) {
+    fs::path page = dir_ / "man" / ("coplan-" + std::string((*it)[1]) + ".1");
+    ASSERT_TRUE(fs::is_regular_file(page)) << page;
+    std::string text = slurp(page);
+    EXPECT_NE(text.find(".SH EXIT STATUS"), std::string::npos) << page;
+    ++pages;
+  }
+  EXPECT_GE(pages, 10u);
+  std::string check = slurp(dir_ / "man" / "coplan-check.1");
+  EXPECT_NE(check.find(".B \\-\\-format=text|json|sarif\n"), std::string::npos) << check;
+  if (std::system("command -v groff >/dev/null 2>&1") == 0) {
+    EXPECT_EQ(shell_output(dir_, "groff -man -Tutf8 -ww -z " +
+                                     quoted(dir_ / "man" / "coplan-check.1") + " && echo ok"),
+              "ok\n");
+  }
+}
+
 TEST_F(CheckCli, SarifValidatesAgainstTheSchema) {
   // The OASIS schema ships in an npm package (tests/sarif/package.json), installed as the
   // editor tests install theirs; without node or the package the test is skipped.
