@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "runtime/backends/scripted.hpp"
 #include "runtime/bn/inference.hpp"
 #include "runtime/bn/model_file.hpp"
+#include "runtime/kinematics/robot.hpp"
 #include "runtime/kinematics/urdf.hpp"
 
 namespace coplan::sim {
@@ -38,14 +40,76 @@ SimBackend::SimBackend(Scene scene, SimFaults faults, std::uint64_t seed)
       rng_(seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL),
       human_rng_(seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL),
       human_(std::move(faults_.human)) {
+  build_arms();
+}
+
+void SimBackend::build_arms() {
   if (faults_.notice_delay) scene_.human.notice_delay = *faults_.notice_delay;
   kinematics::UrdfModel model =
       kinematics::load_urdf(kinematics::resolve_robot_description(scene_.robot));
+  arms_.clear();
   for (const ArmSpec& spec : scene_.arms) {
     ArmSpec s = spec;
     if (faults_.grasp_miss) s.gripper.miss_probability = *faults_.grasp_miss;
     arms_[s.agent].arm = std::make_unique<SimArm>(model, s, scene_.speed_ratio);
   }
+}
+
+// The first reach fact of the plan's initial state, reaches(ARM, PLACE), that the scene does not
+// bear out: ARM finds no IK solution for some part's slot at PLACE. "" when there is none.
+std::string SimBackend::unreached(const exec::Plan& plan) {
+  for (const exec::Atom& a : plan.initial) {
+    const std::string& fact = plan.facts[static_cast<std::size_t>(a.fact)];
+    if (!fact.starts_with("reaches(") || plan.values[static_cast<std::size_t>(a.value)] != "true") {
+      continue;
+    }
+    std::size_t comma = fact.find(", ");
+    if (comma == std::string::npos || !fact.ends_with(")")) continue;
+    std::string agent = fact.substr(8, comma - 8);
+    std::string place = fact.substr(comma + 2, fact.size() - comma - 3);
+    if (!arms_.count(agent)) continue;
+    for (const PartSpec& p : scene_.parts) {
+      if (p.slots.count(place) && !reaches(agent, p.id, place)) {
+        return fact + ", but " + agent + " finds no IK solution for " + p.id + "'s " + place +
+               " slot";
+      }
+    }
+  }
+  return "";
+}
+
+// A fault script that names no scene runs in the first shipped scene (stdlib/scenes, by name)
+// whose arms reach what the plan says they reach, so that a problem declaring another cell
+// (domains/stool/test2_case1.task: the right arm reaches the table) gets that cell. When none
+// fits, the default scene stays and the unreachable gets fail with ik-failed.
+void SimBackend::fit_scene(const exec::Plan& plan, const std::string& why) {
+  auto stdlib = kinematics::find_stdlib();
+  if (!stdlib) return;
+  std::error_code ec;
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(*stdlib / "scenes", ec)) {
+    if (e.path().extension() == ".json") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::string current = std::filesystem::path(resolve_scene(faults_.scene)).filename().string();
+  Scene kept = scene_;
+  for (const auto& f : files) {
+    if (f.filename() == current) continue;
+    std::string error;
+    auto other = load_scene(f.string(), error);
+    if (!other) continue;
+    scene_ = std::move(*other);
+    build_arms();
+    if (unreached(plan).empty()) {
+      exec::WorldEvent w;
+      w.value = "sim: the plan says " + why + " in scene " + faults_.scene + "; running in scene " +
+                f.stem().string() + ", where its arms reach what the plan says";
+      loop_->post(exec::world_event(std::move(w)));
+      return;
+    }
+  }
+  scene_ = std::move(kept);
+  build_arms();
 }
 
 namespace {
@@ -94,8 +158,7 @@ double SimBackend::gripper_time(const std::string& agent, bool close) const {
 }
 
 Eigen::Vector3d SimBackend::perceive(const PartState& p) {
-  const PartSpec* spec = scene_.part(p.id);
-  Eigen::Vector3d pos = spec->slots.at(p.place);
+  Eigen::Vector3d pos = *scene_.part(p.id)->slot(p.piece, p.place);
   double sigma = scene_.perception.position_noise;
   for (int i = 0; i < 3; ++i) pos[i] += sigma * gaussian();
   return pos;
@@ -116,6 +179,7 @@ void SimBackend::init_world(const exec::Plan& plan) {
     p.id = spec.id;
     p.place = spec.slots.begin()->first;
     p.broken = faults_.broken.count(spec.id) > 0;
+    p.marker = spec.marker;
     world_.parts[spec.id] = p;
   }
   for (const exec::Atom& a : plan.initial) {
@@ -136,7 +200,11 @@ std::string SimBackend::open(exec::EventLoop& loop, const exec::Plan& plan) {
       return "sim: the plan's agent '" + agent + "' is not an arm of the scene";
     }
   }
+  if (!faults_.scene_given) {
+    if (std::string why = unreached(plan); !why.empty()) fit_scene(plan, why);
+  }
   init_world(plan);
+  world_.bin.clear();
   if (std::string e = load_person_networks(); !e.empty()) return e;
   choices_of_op_.clear();
   decided_.assign(human_.choices.size(), false);
@@ -258,7 +326,11 @@ void SimBackend::undo_uncommitted(const Running& r, double t) {
   for (const ArmUse& use : r.arms) {
     bool committed = use.holds_after ? rel >= use.hold_from : rel >= use.hold_to;
     auto before = r.before.parts.find(use.part);
-    if (!committed && before != r.before.parts.end()) world_.parts[use.part] = before->second;
+    // A part whose piece went into the discard bin meanwhile stays with its spare.
+    if (!committed && before != r.before.parts.end() &&
+        before->second.piece == world_.parts[use.part].piece) {
+      world_.parts[use.part] = before->second;
+    }
   }
 }
 
@@ -335,6 +407,7 @@ void SimBackend::retract(const exec::Retraction& r) {
   }
   for (auto& [id, p] : world_.parts) {
     if (std::find(busy.begin(), busy.end(), id) != busy.end()) continue;
+    if (p.holder == Holder::discarded) continue;  // no piece of it is left to put anywhere
     auto is_true = [&](const std::string& fact) { return fact_value(r, index, fact) == "true"; };
     std::string arm_by, human_by;
     for (const auto& [agent, state] : arms_) {
@@ -570,7 +643,7 @@ void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, O
 // --- robot operators -----------------------------------------------------------------------
 
 double SimBackend::put_back(SimArm& a, PartState& p, double at) {
-  Eigen::Vector3d slot = scene_.part(p.id)->slots.at(p.origin);
+  Eigen::Vector3d slot = *scene_.part(p.id)->slot(p.piece, p.origin);
   Move m = a.move_to(downward(above(slot, scene_.grasp_height)), at);
   world_.put_on_slot(p, p.origin);
   return m.duration + gripper_time(a.spec().agent, false);
@@ -583,7 +656,8 @@ SimBackend::Outcome SimBackend::get(const exec::Operator& op) {
   PartState* p = world_.part(param(op, 1));
   out.duration = scene_.perception.detect_time;
   if (!a || !p || p->holder != Holder::slot) {
-    out.reason = "part-not-found";
+    // Every piece of a discarded part is in the bin: nothing carries its marker any more.
+    out.reason = p && p->holder == Holder::discarded ? "no-spare" : "part-not-found";
     return out;
   }
   if (PartState* other = world_.held_by(agent)) out.duration += put_back(*a, *other, after(out));
@@ -710,13 +784,12 @@ SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
     out.reason = "not-holding";
     return out;
   }
-  const PartSpec* spec = scene_.part(p->id);
-  auto slot = spec->slots.find("workspace");
-  if (slot == spec->slots.end()) {
+  const Eigen::Vector3d* slot = scene_.part(p->id)->slot(p->piece, "workspace");
+  if (!slot) {
     out.reason = "no-pose";
     return out;
   }
-  Eigen::Vector3d down = above(slot->second, scene_.grasp_height);
+  Eigen::Vector3d down = above(*slot, scene_.grasp_height);
   Move m = a->move_to(downward(down), now_s());
   if (!m.ok) {
     out.reason = "ik-failed";
@@ -732,18 +805,45 @@ SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
 
 // --- human ---------------------------------------------------------------------------------
 
-void SimBackend::notice_broken(const exec::Operator& op, const std::string& part) {
+// The person notices that the piece they work on is broken. When an arm fetched it, they press
+// that arm's error button (naming its get) `notice_delay` later. Either way the broken piece
+// goes into the discard bin and the part's next spare lies on its slot of the place the part
+// started at, for the retried get to fetch; a piece the person had taken themselves they
+// replace themselves when the spare is within their reach: the operator then goes on with the
+// spare, taking a take's time and its own once more (the returned extra seconds). nullopt: the
+// operator's work is lost.
+std::optional<double> SimBackend::notice_broken(const std::string& part, double redo) {
   PartState* p = world_.part(part);
-  if (!p || !p->broken) return;
-  if (!p->grasp_arm.empty()) {
-    press_button(p->grasp_arm, p->grasp_op, now_s() + scene_.human.notice_delay);
+  if (!p || !p->broken) return 0.0;
+  const PartSpec* spec = scene_.part(p->id);
+  std::string arm = p->grasp_arm;
+  int grasp_op = p->grasp_op;
+  Holder holder = p->holder;
+  std::string by = p->by;
+  int marker = p->marker;
+  if (!arm.empty()) press_button(arm, grasp_op, now_s() + scene_.human.notice_delay);
+  bool spare = world_.discard(*p, *spec);
+  std::string text = "the person puts the broken " + part + " (marker " + std::to_string(marker) +
+                     ") in the discard bin; ";
+  std::optional<double> extra;
+  if (!spare) {
+    text += "no spare of " + part + " is left";
+  } else {
+    text += "its spare (marker " + std::to_string(p->marker) + ") lies on the " + p->place;
+    if (arm.empty() && holder == Holder::human &&
+        (*spec->slot(p->piece, p->place) - scene_.human.position).norm() <= scene_.human.reach) {
+      p->holder = Holder::human;
+      p->by = by;
+      auto take = scene_.human.times.find("take");
+      extra = redo + (take != scene_.human.times.end() ? take->second : 0.0);
+      text += "; the person takes it and carries on";
+    }
   }
-  // The person sets the broken part aside; a good one lies where the broken one started.
-  p->broken = false;
-  p->grasp_arm.clear();
-  p->grasp_op = -1;
-  world_.put_on_slot(*p, p->origin);
-  (void)op;
+  exec::WorldEvent w;
+  w.kind = exec::WorldKind::note;
+  w.value = "sim: " + text;
+  loop_->post(exec::world_event(std::move(w)));
+  return extra;
 }
 
 SimBackend::Outcome SimBackend::human_action(const exec::Operator& op, const std::string& action) {
@@ -754,10 +854,15 @@ SimBackend::Outcome SimBackend::human_action(const exec::Operator& op, const std
   std::string human = param(op, 0);
   PartState* p = world_.part(param(op, 1));
   if (!p) return out;
+  if (p->holder == Holder::discarded) {  // its last piece is in the bin
+    out.reason = "no-spare";
+    return out;
+  }
   if (action == "take") {
     const PartSpec* spec = scene_.part(p->id);
-    double d =
-        p->holder == Holder::slot ? (spec->slots.at(p->place) - scene_.human.position).norm() : 1e9;
+    double d = p->holder == Holder::slot
+                   ? (*spec->slot(p->piece, p->place) - scene_.human.position).norm()
+                   : 1e9;
     if (d > scene_.human.reach) {
       out.reason = "out-of-reach";
       return out;
@@ -765,9 +870,17 @@ SimBackend::Outcome SimBackend::human_action(const exec::Operator& op, const std
     p->holder = Holder::human;
     p->by = human;
   }
-  bool broken = p->broken;
-  notice_broken(op, p->id);
-  if (broken) return out;
+  if (p->broken) {
+    bool by_arm = !p->grasp_arm.empty();
+    std::optional<double> extra = notice_broken(p->id, out.duration);
+    if (!extra) {
+      // A piece no arm fetched is the person's own to replace: without a spare in their reach
+      // their operator fails (the arm's button press undoes an arm's work instead).
+      if (!by_arm) out.reason = p->holder == Holder::discarded ? "no-spare" : "out-of-reach";
+      return out;
+    }
+    out.duration += *extra;
+  }
   if (action == "mount") {
     p->holder = Holder::mounted;
     p->by.clear();

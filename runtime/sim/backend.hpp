@@ -114,7 +114,7 @@ class SimBackend : public exec::Backend {
   std::string load_person_networks();
   double human_time(double nominal);
   double after(const Outcome& out) const { return now_s() + out.duration; }
-  void notice_broken(const exec::Operator& op, const std::string& part);
+  std::optional<double> notice_broken(const std::string& part, double redo);
   void apply_vacuum(const exec::Operator& op, Outcome& out);
   void settle_idle(const std::string& agent, double start);
   void check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out);
@@ -125,6 +125,9 @@ class SimBackend : public exec::Backend {
   const backends::ScriptedFailure* scripted_failure(const exec::Operator& op, int attempt) const;
   void press_button(const std::string& agent, int op, double at);
   void init_world(const exec::Plan& plan);
+  void build_arms();
+  std::string unreached(const exec::Plan& plan);
+  void fit_scene(const exec::Plan& plan, const std::string& why);
   double gripper_time(const std::string& agent, bool close) const;
   std::string param(const exec::Operator& op, std::size_t i) const;
   double now_s() const;

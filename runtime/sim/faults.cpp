@@ -48,6 +48,7 @@ void read_sim(const json& j, SimFaults& f) {
              {"comment", "scene", "broken", "vacuum_open", "kill", "failure_probability",
               "grasp_miss", "notice_delay", "human"});
   f.scene = string_value(j, "scene", "sim", "stool");
+  f.scene_given = j.contains("scene");
   if (f.scene.empty()) throw InputError("sim.scene", "expected a scene name or a path");
   const json& vacuum = array_value(j, "vacuum_open", "sim");
   for (std::size_t i = 0; i < vacuum.size(); ++i) {

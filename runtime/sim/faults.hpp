@@ -36,6 +36,7 @@ struct VacuumOpen {
 struct SimFaults {
   backends::FaultScript script;
   std::string scene = "stool";  // sim.scene: a stdlib scene name or a path
+  bool scene_given = false;     // sim.scene was written (else the plan may pick the scene)
   std::vector<VacuumOpen> vacuum;
   std::set<std::string> broken;          // parts with the right marker and the wrong shape
   std::vector<std::string> broken_list;  // the same, in the order of sim.broken (for messages)

@@ -101,19 +101,47 @@ ArmSpec read_arm(const json& j, const std::string& at) {
   return a;
 }
 
-PartSpec read_part(const json& j, const std::string& at) {
-  check_keys(j, at, {"comment", "id", "marker", "slots"});
-  PartSpec p;
-  p.id = text(j, "id", at);
+int read_marker(const json& j, const std::string& at) {
   const json& marker = need(j, "marker", at);
   if (!marker.is_number_integer()) throw InputError(member(at, "marker"), "expected an integer");
-  p.marker = backends::whole_number(j, "marker", at, 0, 0);
-  const json& slots = need(j, "slots", at);
-  if (!slots.is_object() || slots.empty()) {
-    throw InputError(member(at, "slots"), "expected an object");
+  return backends::whole_number(j, "marker", at, 0, 0);
+}
+
+std::map<std::string, Eigen::Vector3d> read_slots(const json& slots, const std::string& at,
+                                                  bool may_be_empty) {
+  if (!slots.is_object() || (slots.empty() && !may_be_empty)) {
+    throw InputError(at, "expected an object");
   }
-  for (auto& [place, v] : slots.items()) {
-    p.slots[place] = vec3(v, member(member(at, "slots"), place));
+  std::map<std::string, Eigen::Vector3d> out;
+  for (auto& [place, v] : slots.items()) out[place] = vec3(v, member(at, place));
+  return out;
+}
+
+PartSpec read_part(const json& j, const std::string& at) {
+  check_keys(j, at, {"comment", "id", "marker", "slots", "spares"});
+  PartSpec p;
+  p.id = text(j, "id", at);
+  p.marker = read_marker(j, at);
+  p.slots = read_slots(need(j, "slots", at), member(at, "slots"), false);
+  if (j.contains("spares")) {
+    std::string list = member(at, "spares");
+    if (!j["spares"].is_array()) throw InputError(list, "expected a list of {marker, slots}");
+    for (std::size_t i = 0; i < j["spares"].size(); ++i) {
+      const json& e = j["spares"][i];
+      std::string here = element(list, i);
+      check_keys(e, here, {"comment", "marker", "slots"});
+      SpareSpec s;
+      s.marker = read_marker(e, here);
+      if (e.contains("slots")) s.slots = read_slots(e["slots"], member(here, "slots"), true);
+      for (const auto& [place, pos] : s.slots) {
+        if (!p.slots.count(place)) {
+          throw InputError(
+              member(member(here, "slots"), place),
+              "the part has no slot '" + place + "'; a spare lies at a place of its part");
+        }
+      }
+      p.spares.push_back(std::move(s));
+    }
   }
   return p;
 }
@@ -161,6 +189,12 @@ void check_unique(const Scene& s) {
     if (!ids.insert(s.parts[i].id).second) throw InputError(at + ".id", "duplicate part id");
     if (!markers.insert(s.parts[i].marker).second)
       throw InputError(at + ".marker", "duplicate marker");
+    for (std::size_t k = 0; k < s.parts[i].spares.size(); ++k) {
+      if (!markers.insert(s.parts[i].spares[k].marker).second) {
+        throw InputError(element(at + ".spares", k) + ".marker",
+                         "duplicate marker (every piece has a marker of its own)");
+      }
+    }
   }
   for (std::size_t i = 0; i < s.arms.size(); ++i) {
     if (!agents.insert(s.arms[i].agent).second) {
@@ -172,7 +206,7 @@ void check_unique(const Scene& s) {
 Scene read_scene(const json& j) {
   check_keys(j, "",
              {"comment", "robot", "speed_ratio", "approach_height", "grasp_height",
-              "variant_offset", "arms", "parts", "poses", "human", "perception"});
+              "variant_offset", "arms", "parts", "poses", "human", "perception", "bin"});
   Scene s;
   if (j.contains("robot")) s.robot = text(j, "robot", "");
   s.speed_ratio = number(j, "speed_ratio", "", s.speed_ratio);
@@ -193,6 +227,7 @@ Scene read_scene(const json& j) {
     s.perception.position_noise = non_negative(p, "position_noise", "perception", 0.002);
     s.perception.detect_time = non_negative(p, "detect_time", "perception", 0.2);
   }
+  if (j.contains("bin")) s.bin = vec3(j["bin"], "bin");
   check_unique(s);
   return s;
 }
@@ -211,6 +246,21 @@ const PartSpec* Scene::part(std::string_view id) const {
     if (p.id == id) return &p;
   }
   return nullptr;
+}
+
+int PartSpec::marker_of(int piece) const {
+  if (piece <= 0 || piece > static_cast<int>(spares.size())) return marker;
+  return spares[static_cast<std::size_t>(piece - 1)].marker;
+}
+
+const Eigen::Vector3d* PartSpec::slot(int piece, std::string_view place) const {
+  std::string name(place);
+  if (piece > 0 && piece <= static_cast<int>(spares.size())) {
+    const auto& own = spares[static_cast<std::size_t>(piece - 1)].slots;
+    if (auto it = own.find(name); it != own.end()) return &it->second;
+  }
+  auto it = slots.find(name);
+  return it == slots.end() ? nullptr : &it->second;
 }
 
 const Pose* Scene::pose(std::string_view name) const {

@@ -32,10 +32,23 @@ struct ArmSpec {
   std::vector<double> home;  // initial joints (7)
 };
 
+// A spare of a part: another piece with a marker of its own. A place it gives no slot for is the
+// part's slot there, so a spare without slots lies where the part started.
+struct SpareSpec {
+  int marker = 0;
+  std::map<std::string, Eigen::Vector3d> slots;
+};
+
 struct PartSpec {
   std::string id;  // plan object name, e.g. "CF"
   int marker = 0;
   std::map<std::string, Eigen::Vector3d> slots;  // place -> position of the part (base frame)
+  std::vector<SpareSpec> spares;  // pieces that replace it, in order, when one is found broken
+
+  // Piece 0 is the part itself, piece k >= 1 its k-th spare.
+  int marker_of(int piece) const;
+  // The position of `piece` at `place`, or nullptr when neither it nor the part has that slot.
+  const Eigen::Vector3d* slot(int piece, std::string_view place) const;
 };
 
 struct HumanSpec {
@@ -65,6 +78,7 @@ struct Scene {
   std::map<std::string, Pose> poses;  // named poses: "hand_over.left_arm", "pass.PassLeft", ...
   HumanSpec human;
   PerceptionSpec perception;
+  Eigen::Vector3d bin{1.20, 0.60, -0.40};  // the discard bin, where broken pieces end
 
   const ArmSpec* arm(std::string_view agent) const;
   const PartSpec* part(std::string_view id) const;
