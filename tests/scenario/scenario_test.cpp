@@ -1,8 +1,10 @@
 // End-to-end scenarios: the paper's Test 1 and Test 2 cases planned from domains/stool and run
 // on the Baxter simulator through `coplan run ... --backend sim --trace`, as a user would, and
-// checked from the trace (who gets, passes, holds and mounts; overlapping arm operators; the
-// error button during the right arm's get; retries), plus the simulated human's preference
-// feedback reaching the saved models. Virtual clock, seeded.
+// checked from the trace (who gets, passes, holds and mounts; what the person gets themselves;
+// overlapping arm operators; the error button while the other arm takes a leg; the broken frame
+// discarded and its spare fetched; retries), plus the simulated human's preference feedback
+// reaching the saved models. Virtual clock, seeded. domains/stool/README.md maps each test to
+// the paper's case.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -72,6 +74,22 @@ struct CliRun {
     std::vector<const json*> out;
     for (const json& j : trace) {
       if (j.value("event", "") == name) out.push_back(&j);
+    }
+    return out;
+  }
+  // The simulator's notes whose text contains `what`.
+  std::vector<const json*> notes(const std::string& what) const {
+    std::vector<const json*> out;
+    for (const json* n : events("note")) {
+      if (n->value("text", "").find(what) != std::string::npos) out.push_back(n);
+    }
+    return out;
+  }
+  // The attempts of operators whose label starts with `prefix`, e.g. "get(right_arm, ".
+  std::vector<const Interval*> starting(const std::string& prefix) const {
+    std::vector<const Interval*> out;
+    for (const Interval& i : intervals) {
+      if (i.label.starts_with(prefix)) out.push_back(&i);
     }
     return out;
   }
@@ -198,15 +216,143 @@ TEST(Test1, CaseTwoThePersonTakesTheLegsTheRobotPassesAndHolds) {
   EXPECT_TRUE(r.succeeded("pass(" + top + ", human, TO)"));
   EXPECT_TRUE(r.succeeded("mount(human, TO, CF)"));
   EXPECT_TRUE(r.of("take(human, CF)").empty());
+  EXPECT_TRUE(r.of("take(human, TO)").empty());
+  // No arm operator touches a leg: the robot does not intervene while the person gets them.
+  for (const Interval& i : r.intervals) {
+    if (i.agent == "human") continue;
+    EXPECT_FALSE(i.label.ends_with(", LL)") || i.label.ends_with(", RL)")) << i.label;
+  }
+  // The frame is held up from its hold to its release, over both legs' mounting.
+  std::string holder = arm_of(r, "hold", "CF");
+  const Interval* hold = r.of("hold(" + holder + ", CF)").front();
+  auto release = r.of("release(" + holder + ", CF)");
+  ASSERT_EQ(release.size(), 1u) << r.trace_text;
+  for (const std::string p : {"LL", "RL"}) {
+    const Interval* mount = r.of("mount(human, " + p + ", CF)").front();
+    EXPECT_LE(hold->end, mount->start) << p;
+    EXPECT_GE(release[0]->start, mount->end) << p;
+    EXPECT_LT(r.of("take(human, " + p + ")").front()->end, mount->start + 1e-9) << p;
+  }
+  EXPECT_TRUE(r.events("operator_failed").empty());
 }
 
-// The paper has the right arm take the left leg while the left arm holds the frame; in the
-// planned Test 2 CASE I the right arm holds the frame and the left arm, the only one that
-// reaches the side table, takes the leg. Either way the button goes on the arm that got the
-// frame while an arm is already taking the left leg, that get runs to its end, and then the
-// frame is taken again.
-TEST(Test2, CaseOneTheButtonIsPressedWhileTheLeftLegIsBeingTaken) {
-  CliRun r = coplan_run("t2c1", stool("test2_case1.task") + " --seed 1 --faults " + kSource +
+// Test 2 CASE I from the planner's own plan in the paper's Test 2 cell: the parts' table in
+// front of the robot, where both arms reach it (domains/stool/test2_case1.task, scene
+// stool_paper). No hand-over is needed: the left arm gets the frame and holds it up while the
+// right arm gets the left leg, and then passes the legs and the top. The frame is broken: the
+// person notices it while orienting it and presses the left arm's button; the right arm has the
+// left leg by then, and keeps it (its get is not run again); the broken frame goes into the
+// discard bin and the left arm takes the spare frame; the assembly completes.
+TEST(Test2, CaseOneFromThePlannersPlanTheLegIsKeptAndTheSpareFrameFetched) {
+  CliRun r = coplan_run("t2c1_planned", stool("test2_case1.task") + " --seed 1 --faults " +
+                                            stool("faults/test2_case1.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary()["status"], "completed");
+  // The paper's shape: the left arm gets and holds the frame, nothing is handed over, the right
+  // arm brings every other part, the person mounts them and takes nothing themselves.
+  EXPECT_TRUE(r.starting("hand_over(").empty()) << r.trace_text;
+  auto cf = r.of("get(left_arm, CF)");
+  ASSERT_EQ(cf.size(), 2u) << r.trace_text;
+  auto holds = r.of("hold(left_arm, CF)");
+  ASSERT_FALSE(holds.empty()) << r.trace_text;
+  for (const std::string p : {"LL", "RL", "TO"}) {
+    auto get = r.of("get(right_arm, " + p + ")");
+    ASSERT_EQ(get.size(), 1u) << p << "\n" << r.trace_text;  // the legs and the top kept
+    EXPECT_EQ(get[0]->outcome, "succeeded") << p;
+    EXPECT_TRUE(r.succeeded("pass(right_arm, human, " + p + ")")) << p;
+    EXPECT_TRUE(r.succeeded("mount(human, " + p + ", CF)")) << p;
+    EXPECT_TRUE(r.of("take(human, " + p + ")").empty()) << p;
+  }
+  // Both arms at work at once: the right arm takes the left leg while the left arm gets the
+  // frame.
+  const Interval* leg = r.of("get(right_arm, LL)").front();
+  EXPECT_GT(overlap(*cf[0], *leg), 1.0) << r.trace_text;
+  // The report: on the left arm, naming its get of the frame, after the frame was held up for
+  // the person and while they orient it.
+  auto buttons = r.events("error_button");
+  ASSERT_EQ(buttons.size(), 1u) << r.trace_text;
+  const json& press = *buttons[0];
+  double t = press["t"].get<double>();
+  EXPECT_EQ(press["agent"], "left_arm");
+  EXPECT_EQ(press["op"], cf[0]->op);
+  EXPECT_LT(holds[0]->end, t);
+  const Interval* orient = r.of("orient(human, CF)").front();
+  EXPECT_LT(orient->start, t);
+  // The right arm has the left leg when the person presses (got, not yet passed: the person is
+  // busy with the frame) and keeps it: it passes it once the new frame is oriented.
+  EXPECT_LT(leg->end, t);
+  auto pass_leg = r.of("pass(right_arm, human, LL)");
+  ASSERT_FALSE(pass_leg.empty());
+  EXPECT_GT(pass_leg.front()->start, t);
+  // The broken frame goes into the discard bin when the person notices it; the spare (its own
+  // marker, on the table) is what the left arm takes the second time.
+  auto discarded = r.notes("the person puts the broken CF (marker 11) in the discard bin");
+  ASSERT_EQ(discarded.size(), 1u) << r.trace_text;
+  EXPECT_NE(
+      (*discarded[0])["text"].get<std::string>().find("its spare (marker 21) lies on the table"),
+      std::string::npos);
+  EXPECT_LE((*discarded[0])["t"].get<double>(), t);
+  EXPECT_GE(cf[1]->start, t);
+  EXPECT_EQ(cf[1]->outcome, "succeeded");
+  EXPECT_EQ(r.of("hold(left_arm, CF)").back()->outcome, "succeeded");
+  const Interval* reoriented = r.of("orient(human, CF)").back();
+  EXPECT_GE(reoriented->start, cf[1]->end);
+  EXPECT_GE(pass_leg.back()->start, reoriented->end - 1e-9);
+  // Then the legs and the top go on the new frame and the left arm lets go of it.
+  auto release = r.of("release(left_arm, CF)");
+  ASSERT_EQ(release.size(), 1u);
+  EXPECT_EQ(release[0]->outcome, "succeeded");
+  for (const std::string p : {"LL", "RL", "TO"}) {
+    const Interval* mount = r.of("mount(human, " + p + ", CF)").back();
+    EXPECT_GE(mount->start, reoriented->end) << p;
+    EXPECT_LE(mount->end, release[0]->start) << p;
+  }
+  EXPECT_EQ(r.events("operator_failed").size(), 1u);  // the frame's get, reported wrong
+  EXPECT_NE(r.output.find("fault script: 1 entry, all fired"), std::string::npos) << r.output;
+}
+
+// Test 2 CASE II from the planner's own plan (the Test 1 cell: the left arm, with the vacuum
+// gripper, brings the legs): the vacuum gripper opens while the left arm takes the right leg,
+// the arm carries on empty, the person presses the error button on that arm, and the same get
+// runs a second time and succeeds.
+TEST(Test2, CaseTwoTheVacuumOpensThePersonPressesTheLegIsTakenAgain) {
+  CliRun r = coplan_run("t2c2_vacuum", stool("test2_case2.task") + " --seed 1 --faults " +
+                                           stool("faults/test2_case2_vacuum.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.summary()["status"], "completed");
+  auto rl = r.of("get(left_arm, RL)");
+  ASSERT_EQ(rl.size(), 2u) << r.trace_text;
+  auto buttons = r.events("error_button");
+  ASSERT_EQ(buttons.size(), 1u) << r.trace_text;
+  const json& press = *buttons[0];
+  double t = press["t"].get<double>();
+  EXPECT_EQ(press["agent"], "left_arm");  // the arm that lost the leg
+  EXPECT_EQ(press["op"], rl[0]->op);
+  EXPECT_GT(t, rl[0]->start + 6.0);  // the gripper opens six seconds into the get
+  EXPECT_NE(rl[0]->outcome, "succeeded");
+  EXPECT_GE(rl[1]->start, t);
+  EXPECT_EQ(rl[1]->outcome, "succeeded");
+  EXPECT_EQ(rl[1]->attempt, 2);
+  auto pass = r.of("pass(left_arm, human, RL)");
+  ASSERT_FALSE(pass.empty());
+  EXPECT_EQ(pass.back()->outcome, "succeeded");
+  EXPECT_GE(pass.back()->start, rl[1]->end);
+  EXPECT_TRUE(r.succeeded("mount(human, RL, CF)"));
+  // The other parts are not fetched again, and nothing is discarded: the leg was good.
+  for (const std::string p : {"CF", "LL", "TO"}) {
+    EXPECT_EQ(r.of("get(left_arm, " + p + ")").size(), 1u) << p;
+  }
+  EXPECT_TRUE(r.notes("discard bin").empty());
+  EXPECT_TRUE(r.succeeded("mount(human, TO, CF)"));
+}
+
+// The same broken frame in the Test 1 cell, where only the left arm reaches the parts' table: the
+// left arm gets the frame and hands it over, the right arm holds it, and the left arm, the only
+// one that reaches the table, takes the legs. The button goes on the arm that got the frame while
+// the left arm is already taking the left leg; that get runs to its end; then the frame (the
+// spare) is taken again.
+TEST(Test2, CaseOneInTheTestOneCellThePressFallsWhileTheLeftLegIsBeingTaken) {
+  CliRun r = coplan_run("t2c1", stool("test1_case1.task") + " --seed 1 --faults " + kSource +
                                     "/tests/scenario/case2_broken_frame.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.summary()["status"], "completed");
@@ -237,6 +383,7 @@ TEST(Test2, CaseOneTheButtonIsPressedWhileTheLeftLegIsBeingTaken) {
   EXPECT_TRUE(r.succeeded(leg->label));
   EXPECT_TRUE(r.succeeded("mount(human, TO, CF)"));
   EXPECT_GE(r.summary()["retractions"].get<int>(), 1);
+  EXPECT_EQ(r.notes("the person puts the broken CF (marker 11) in the discard bin").size(), 1u);
 }
 
 // The paper's arrangement: the left arm gets and holds the frame, the right arm brings the
@@ -364,10 +511,10 @@ TEST(SimulatedHuman, APersonWhoTakesTheLegsThemselvesTeachesTheSavedModel) {
   }
   std::string saved = (models / "human.json").string();
   ASSERT_TRUE(fs::exists(saved));
-  // The domain's prior: 2 of 20 for Act (LL, table, Got). Feedback moves it towards Act.
+  // The domain's prior: 2 of 47 for Act (LL, table, Got). Feedback moves it towards Act.
   double after_one = p_act(saved, "LL");
-  EXPECT_GT(after_one, 0.1 + 1e-6);
-  EXPECT_NEAR(p_act(saved, "CF"), 0.05, 1e-9);  // the frame was not disputed
+  EXPECT_GT(after_one, 2.0 / 47.0 + 1e-6);
+  EXPECT_NEAR(p_act(saved, "CF"), 2.0 / 25.0, 1e-9);  // the frame was not disputed
 
   CliRun second = coplan_run("human_second", args);
   ASSERT_EQ(second.exit_code, 0) << second.output;

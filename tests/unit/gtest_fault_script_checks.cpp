@@ -234,7 +234,7 @@ TEST(FaultScriptPlan, ALabelARePlanCouldProduceIsAWarningWithItsReason) {
 
 TEST(FaultScriptPlan, TheShippedTestTwoScriptsMatchTheirPlans) {
   std::string error;
-  auto s = load_fault_script(kSource + "/domains/stool/faults/test2_case1.json", error);
+  auto s = load_fault_script(kSource + "/domains/stool/faults/test2_case1_press.json", error);
   ASSERT_TRUE(s) << error;
   EXPECT_TRUE(check_fault_script(*s, paper_plan(), nullptr).empty());
 }
@@ -287,7 +287,7 @@ TEST(FaultScriptFired, EntriesThatNeverFiredAreNamedWithWhy) {
 TEST(FaultScriptFired, TheShippedTestTwoCaseOneFiresWithThePlannersPlanToo) {
   // The planner's plan of domains/stool/test2_case1.task has no get(right_arm, LL) (the left
   // arm takes the legs); the script fires on the person orienting the frame in both plans.
-  std::string faults = slurp(kSource + "/domains/stool/faults/test2_case1.json");
+  std::string faults = slurp(kSource + "/domains/stool/faults/test2_case1_press.json");
   for (const std::string& plan :
        {kPlanFile, kSource + "/tests/data/fault_scripts/planned_test2_case1.json"}) {
     Ran r = run_scripted(slurp(plan), faults);

@@ -241,21 +241,36 @@ TEST(PlannerStool, ALearnedModelOfAnotherShapeIsE0607) {
   fs::remove_all(dir);
 }
 
-// The paper's Test 2 faults happen at run time: both problems plan exactly like Test 1 CASE I.
+// The paper's Test 2 faults happen at run time: CASE II plans exactly like Test 1 CASE I.
 TEST(PlannerStool, TestTwoProblemsPlanLikeTestOneCaseOne) {
   auto base = ir::to_json(compile_ok({kStool + "test1_case1.task"}));
-  for (std::string problem : {"test2_case1", "test2_case2"}) {
-    auto g = ir::to_json(compile_ok({kStool + problem + ".task"}));
-    EXPECT_EQ(g["problem"], problem);
-    EXPECT_EQ(g["nodes"], base["nodes"]) << problem;
-    EXPECT_EQ(g["edges"], base["edges"]) << problem;
+  auto g = ir::to_json(compile_ok({kStool + "test2_case2.task"}));
+  EXPECT_EQ(g["problem"], "test2_case2");
+  EXPECT_EQ(g["nodes"], base["nodes"]);
+  EXPECT_EQ(g["edges"], base["edges"]);
+}
+
+// Test 2 CASE I is in the paper's Test 2 cell, where the right arm reaches the parts' table too:
+// no arm needs a hand-over, so the left arm gets the frame and holds it itself while the right
+// arm, the less loaded one, brings every other part.
+TEST(PlannerStool, TestTwoCaseOneHoldsTheFrameWithTheArmThatGotIt) {
+  auto g = compile_ok({kStool + "test2_case1.task"});
+  for (const auto& n : g.nodes) EXPECT_NE(n.op, "hand_over") << action_text(n);
+  int get = find(g, "get(left_arm,CF)"), hold = find(g, "hold(left_arm,CF)");
+  EXPECT_TRUE(before(g, get, hold));
+  EXPECT_TRUE(before(g, find(g, "mount(human,TO,CF)"), find(g, "release(left_arm,CF)")));
+  for (const char* p : {"LL", "RL", "TO"}) {
+    find(g, std::string("get(right_arm,") + p + ")");
+    find(g, std::string("pass(right_arm,human,") + p + ")");
   }
+  // The right arm's first get waits for nothing: it overlaps the frame's.
+  EXPECT_FALSE(before(g, get, find(g, "get(right_arm,LL)")));
 }
 
 TEST(PlannerStool, AnOutcomeThatCannotBeDoneFallsBackToTheNextOne) {
   // This person would rather take the left leg themselves (Act, 0.9), but it is on the robot's
   // table, out of their reach: the arm brings it, as the less probable outcome.
-  auto path = edited_copy("LL, table, Got: 2, 18;", "LL, table, Got: 18, 2;", "test1_case1.task");
+  auto path = edited_copy("LL, table, Got: 2, 45;", "LL, table, Got: 18, 2;", "test1_case1.task");
   auto g = compile_ok({path});
   const int get = find(g, "get(left_arm,LL)");
   ASSERT_GE(get, 0);

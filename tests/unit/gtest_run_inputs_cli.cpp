@@ -22,7 +22,7 @@ using nlohmann::json;
 const std::string kSource = COPLAN_SOURCE_DIR;
 const std::string kPaperPlan = kSource + "/tests/data/executor/stool_test2_case1.json";
 const std::string kCase1Task = kSource + "/domains/stool/test2_case1.task";
-const std::string kCase1Faults = kSource + "/domains/stool/faults/test2_case1.json";
+const std::string kCase1Faults = kSource + "/domains/stool/faults/test2_case1_press.json";
 
 class RunInputs : public coplan::testing_cli::CliTest {
  protected:
@@ -109,7 +109,7 @@ TEST_F(RunInputs, ALabelARePlanMayAddIsAWarningAndTheSummarySaysItNeverFired) {
 }
 
 TEST_F(RunInputs, TheHeaderRecordsEveryInputWithADigest) {
-  fs::copy_file(kSource + "/stdlib/scenes/stool.json", dir_ / "scene.json");
+  fs::copy_file(kSource + "/stdlib/scenes/stool_paper.json", dir_ / "scene.json");
   std::string f = file("f.json", R"J({"sim": {"scene": ")J" + path("scene.json") +
                                      R"J(", "broken": ["CF"], "notice_delay": 5}})J")
                       .string();
@@ -134,7 +134,7 @@ TEST_F(RunInputs, TheHeaderRecordsEveryInputWithADigest) {
 }
 
 TEST_F(RunInputs, ReplayNamesTheSceneThatChangedAndRefuses) {
-  fs::copy_file(kSource + "/stdlib/scenes/stool.json", dir_ / "scene.json");
+  fs::copy_file(kSource + "/stdlib/scenes/stool_paper.json", dir_ / "scene.json");
   std::string f = file("f.json", R"J({"sim": {"scene": ")J" + path("scene.json") +
                                      R"J(", "broken": ["CF"], "notice_delay": 5}})J")
                       .string();
