@@ -1,19 +1,28 @@
 // Bayesian-network engine benchmarks: compiled queries on the paper's models, general posterior
-// queries on ALARM, and CSV learning throughput.
+// queries on ALARM (fresh and cached plans, with percentiles), every posterior of a network from
+// cold (read, plan, answer), BIF and UAI reading, and CSV learning throughput.
 //
 // ALARM is read from $COPLAN_BN_ALARM, else ../shared/data/bif/alarm.bif next to the sources;
-// when absent, its benchmark reports an error saying so.
+// when absent, its benchmarks report an error saying so. The cold and reading benchmarks run on
+// every .bif of ../shared/data/bif and of $COPLAN_BIF_DIR (one benchmark per file).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <random>
+#include <sstream>
 
 #include "runtime/bn/bif.hpp"
 #include "runtime/bn/compiled_query.hpp"
 #include "runtime/bn/inference.hpp"
+#include "runtime/bn/junction_tree.hpp"
 #include "runtime/bn/learning.hpp"
 #include "runtime/bn/paper_models.hpp"
+#include "runtime/bn/uai.hpp"
 
 namespace bn = coplan::bn;
 
@@ -118,6 +127,112 @@ void BM_AlarmPosterior(benchmark::State& state) {
 }
 BENCHMARK(BM_AlarmPosterior)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
+// Times each iteration on its own and reports percentiles (µs) as counters p50, p90, p99, max.
+class Percentiles {
+ public:
+  void start() { begin_ = std::chrono::steady_clock::now(); }
+  void stop() {
+    samples_.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin_)
+            .count());
+  }
+  void report(benchmark::State& state) {
+    if (samples_.empty()) return;
+    std::sort(samples_.begin(), samples_.end());
+    auto at = [&](double q) {
+      return samples_[std::min(samples_.size() - 1,
+                               static_cast<std::size_t>(q * static_cast<double>(samples_.size())))];
+    };
+    state.counters["p50_us"] = at(0.50);
+    state.counters["p90_us"] = at(0.90);
+    state.counters["p99_us"] = at(0.99);
+    state.counters["max_us"] = samples_.back();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point begin_;
+  std::vector<double> samples_;
+};
+
+std::optional<bn::Network> alarm_or_skip(benchmark::State& state) {
+  if (!std::filesystem::exists(alarm_path())) {
+    state.SkipWithError(
+        ("ALARM network not found at " + alarm_path() + " (set COPLAN_BN_ALARM)").c_str());
+    return std::nullopt;
+  }
+  auto net = bn::read_bif_file(alarm_path());
+  if (!net) {
+    state.SkipWithError(net.error().describe().c_str());
+    return std::nullopt;
+  }
+  return std::move(*net);
+}
+
+// A fresh plan for every query (3 evidence), timed one by one.
+void BM_AlarmFreshPlanPercentiles(benchmark::State& state) {
+  auto net = alarm_or_skip(state);
+  if (!net) return;
+  auto queries = alarm_queries(*net, 256);
+  bn::Engine engine(*net);
+  std::vector<double> out(8);
+  std::size_t k = 0;
+  Percentiles p;
+  for (auto _ : state) {
+    const AlarmQuery& q = queries[k++ % queries.size()];
+    engine.clear_cache();
+    p.start();
+    benchmark::DoNotOptimize(engine.posterior(
+        q.target, q.evidence,
+        std::span<double>(out.data(), static_cast<std::size_t>(net->cardinality(q.target)))));
+    p.stop();
+  }
+  p.report(state);
+}
+BENCHMARK(BM_AlarmFreshPlanPercentiles)->Unit(benchmark::kMicrosecond);
+
+// Every posterior of ALARM given 3 evidence, the engine warm: range(0) = 0, one cached
+// variable-elimination plan per node; 1, the network's junction tree compiled once and
+// calibrated per evidence.
+void BM_AlarmAllPosteriorsPercentiles(benchmark::State& state) {
+  auto net = alarm_or_skip(state);
+  if (!net) return;
+  auto queries = alarm_queries(*net, 256);
+  bn::Engine engine(*net);
+  auto tree = bn::JunctionTree::compile(*net);
+  if (!tree) {
+    state.SkipWithError(tree.error().describe().c_str());
+    return;
+  }
+  std::vector<double> out(8);
+  const bool use_tree = state.range(0) == 1;
+  auto all = [&](const bn::Evidence& ev) {
+    if (use_tree) {
+      if (!tree->calibrate(ev)) return;
+      for (bn::NodeId n = 0; n < net->size(); ++n)
+        tree->posterior(
+            n, std::span<double>(out.data(), static_cast<std::size_t>(net->cardinality(n))));
+    } else {
+      for (bn::NodeId n = 0; n < net->size(); ++n) {
+        benchmark::DoNotOptimize(engine.posterior(
+            n, ev, std::span<double>(out.data(), static_cast<std::size_t>(net->cardinality(n)))));
+      }
+    }
+  };
+  // Evidence of the same shape (the same 3 nodes), values varying: the cached case.
+  for (const AlarmQuery& q : queries) all(q.evidence);
+  std::size_t k = 0;
+  Percentiles p;
+  for (auto _ : state) {
+    const AlarmQuery& q = queries[k++ % queries.size()];
+    p.start();
+    all(q.evidence);
+    benchmark::DoNotOptimize(out.data());
+    p.stop();
+  }
+  p.report(state);
+}
+BENCHMARK(BM_AlarmAllPosteriorsPercentiles)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 // A CSV of `rows` complete observations of the human model.
 std::string human_csv(int rows) {
   bn::Network net = bn::human_affordance_model();
@@ -148,6 +263,92 @@ void BM_LearnCsvHuman(benchmark::State& state) {
 }
 BENCHMARK(BM_LearnCsvHuman)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Every posterior without evidence from nothing: read the file, plan (a junction tree when it
+// fits, else variable elimination per node, as `coplan bn query --all` does), answer.
+void BM_ColdAllMarginals(benchmark::State& state, std::filesystem::path path) {
+  const std::string text = read_text(path);
+  Percentiles p;
+  for (auto _ : state) {
+    p.start();
+    auto net = bn::read_bif(text, path.string());
+    if (!net) {
+      state.SkipWithError(net.error().describe().c_str());
+      return;
+    }
+    std::vector<double> out;
+    if (auto tree = bn::JunctionTree::compile(*net); tree && tree->calibrate({})) {
+      for (bn::NodeId n = 0; n < net->size(); ++n) {
+        out.resize(static_cast<std::size_t>(net->cardinality(n)));
+        tree->posterior(n, out);
+      }
+      state.counters["tree"] = 1;
+    } else {
+      bn::Engine engine(*net);
+      for (bn::NodeId n = 0; n < net->size(); ++n)
+        benchmark::DoNotOptimize(engine.posterior(n, {}));
+      state.counters["tree"] = 0;
+    }
+    benchmark::DoNotOptimize(out.data());
+    p.stop();
+  }
+  p.report(state);
+}
+
+void BM_ReadBif(benchmark::State& state, std::filesystem::path path) {
+  const std::string text = read_text(path);
+  for (auto _ : state) benchmark::DoNotOptimize(bn::read_bif(text, path.string()));
+  state.SetBytesProcessed(state.iterations() * static_cast<long>(text.size()));
+}
+
+void BM_ReadUai(benchmark::State& state, std::filesystem::path path) {
+  auto net = bn::read_bif_file(path.string());
+  if (!net) {
+    state.SkipWithError(net.error().describe().c_str());
+    return;
+  }
+  const std::string text = bn::write_uai(*net);
+  for (auto _ : state) benchmark::DoNotOptimize(bn::read_uai(text, "x.uai"));
+  state.SetBytesProcessed(state.iterations() * static_cast<long>(text.size()));
+}
+
+void register_network_benchmarks() {
+  std::vector<std::filesystem::path> dirs{COPLAN_SOURCE_DIR "/../shared/data/bif"};
+  if (const char* env = std::getenv("COPLAN_BIF_DIR")) dirs.emplace_back(env);
+  std::vector<std::filesystem::path> files;
+  for (const auto& dir : dirs) {
+    if (!std::filesystem::is_directory(dir)) continue;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      if (entry.path().extension() == ".bif") files.push_back(entry.path());
+    }
+  }
+  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
+    return a.stem() != b.stem() ? a.stem() < b.stem() : a < b;
+  });
+  for (const auto& f : files) {
+    const std::string name = f.stem().string();
+    benchmark::RegisterBenchmark(("BM_ColdAllMarginals/" + name).c_str(), BM_ColdAllMarginals, f)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_ReadBif/" + name).c_str(), BM_ReadBif, f)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_ReadUai/" + name).c_str(), BM_ReadUai, f)
+        ->Unit(benchmark::kMicrosecond);
+  }
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  register_network_benchmarks();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
