@@ -221,17 +221,18 @@ struct Clause {
   SourceRange range;
 };
 
-struct VariantClause {
-  BnQuery query;
-  List<Name> among;
-  SourceRange range;
-};
-
 struct NumberClause {
   double value = 0;
   std::string text;
   SourceRange range;    // the clause
   SourceRange literal;  // the number alone
+};
+
+struct VariantClause {
+  BnQuery query;
+  List<Name> among;
+  HeapOptional<NumberClause> threshold;  // below it the planner records an ask point
+  SourceRange range;
 };
 
 struct OperatorDecl {

@@ -257,6 +257,9 @@ class Dumper {
            "variant " + query_string(n.variant->query) +
                (n.variant->among.empty() ? "" : " among {" + names_string(n.variant->among) + "}"),
            n.variant->range);
+      if (n.variant->threshold) {
+        line(3, "threshold " + n.variant->threshold->text, n.variant->threshold->range);
+      }
     }
   }
   void node(const TaskDecl& n, const SourceRange& r) {

@@ -489,6 +489,7 @@ class Printer {
         const auto& v = *o.variant;
         std::string text = "variant " + query_text(v.query);
         if (!v.among.empty()) text += " among { " + join_names(v.among) + " }";
+        if (v.threshold) text += " threshold " + v.threshold->text;
         at = through(b, ';');
         line(1, text + ";", b, at);
       }

@@ -447,7 +447,15 @@ class Builder {
         ast::VariantClause v;
         v.range = range(c);
         v.query = bn_query(*c.children().at(0));
-        if (c.children().size() > 1) v.among = names(*c.children()[1]);
+        for (std::size_t k = 1; k < c.children().size(); ++k) {
+          const Node& part = *c.children()[k];
+          if (part.is_type<g::among>()) {
+            v.among = names(part);
+          } else if (part.is_type<g::threshold_clause>()) {
+            v.threshold = number(*part.children().at(0));
+            v.threshold->range = range(part);
+          }
+        }
         op.variant = std::move(v);
         op.clause_order += 'v';
       }

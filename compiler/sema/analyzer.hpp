@@ -68,6 +68,8 @@ class Analyzer {
   // ---- bodies (sema/bodies.cpp)
   void check_bodies();
   void check_operator(Operator& op);
+  // A `threshold` of a `choose` or a `variant`: a probability, 0 to 1 (E0005 above, E0407 below).
+  void check_threshold(const ast::NumberClause& threshold);
   void check_method(Method& method);
   void check_problem(int index);
   void check_init(const ast::Fact& fact, const Scope& scope);

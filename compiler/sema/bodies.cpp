@@ -239,6 +239,15 @@ void Analyzer::check_effect(const ast::Effect& e, const Scope& scope) {
   }
 }
 
+void Analyzer::check_threshold(const ast::NumberClause& threshold) {
+  const double t = threshold.value;
+  if (!check_upper_bound(sink_, t, threshold.literal, 1, "threshold", threshold.text,
+                         "1, the largest probability") &&
+      !(t >= 0)) {
+    sink_.report("E0407", threshold.range, "threshold must be a probability from 0 to 1");
+  }
+}
+
 void Analyzer::check_operator(Operator& op) {
   const ast::OperatorDecl& d = *op.decl;
   auto& used = root_->operator_param_used_[&op - m_.operators.data()];
@@ -272,6 +281,7 @@ void Analyzer::check_operator(Operator& op) {
   if (d.variant) {
     int net = kNone, node = kNone;
     check_query(d.variant->query, scope, &net, &node);
+    if (d.variant->threshold) check_threshold(*d.variant->threshold);
     if (net != kNone && node != kNone) {
       const BnNode& target = m_.networks[net].nodes[node];
       for (const auto& v : d.variant->among) {
@@ -463,16 +473,7 @@ void Analyzer::check_bodies() {
     if (!task.decl->choose) continue;
     Scope scope = params_scope(task.decl->params, task.module, &task.param_types, nullptr, nullptr);
     check_query(*task.decl->choose, scope, &task.choose_network, &task.choose_node);
-    if (task.decl->threshold) {
-      const ast::NumberClause& threshold = *task.decl->threshold;
-      double t = threshold.value;
-      if (!check_upper_bound(sink_, t, threshold.literal, 1, "threshold", threshold.text,
-                             "1, the largest probability") &&
-          !(t >= 0)) {
-        sink_.report("E0407", task.decl->threshold->range,
-                     "threshold must be a probability from 0 to 1");
-      }
-    }
+    if (task.decl->threshold) check_threshold(*task.decl->threshold);
   }
   for_each(m_.operators.size(),
            [&](Analyzer& a, std::size_t i) { a.check_operator(m_.operators[i]); });

@@ -223,7 +223,9 @@ struct effect_clause : if_must<kw_effect, effect_block> {};
 struct duration_clause : if_must<kw_duration, number, semi> {};
 struct attempts_clause : if_must<kw_attempts, number, semi> {};
 struct among : if_must<kw_among, lbrace, value_list, rbrace> {};
-struct variant_clause : if_must<kw_variant, bn_query, opt<among>, semi> {};
+// `threshold P` of a `choose` or a `variant`: below it the choice is asked (docs/language.md).
+struct threshold_clause : if_must<kw_threshold, number> {};
+struct variant_clause : if_must<kw_variant, bn_query, opt<among>, opt<threshold_clause>, semi> {};
 struct operator_item
     : sor<pre_clause, effect_clause, duration_clause, attempts_clause, variant_clause> {};
 struct operator_body : until<rbrace, must<operator_item>> {};
@@ -231,7 +233,6 @@ struct operator_decl
     : if_must<kw_operator_, decl_name, param_list, kw_by, performers, lbrace, operator_body> {};
 
 // Tasks and methods.
-struct threshold_clause : if_must<kw_threshold, number> {};
 struct choose_clause : if_must<kw_choose, bn_query, opt<threshold_clause>> {};
 struct task_decl : if_must<kw_task, decl_name, param_list, opt<choose_clause>, semi> {};
 
