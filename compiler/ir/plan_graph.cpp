@@ -206,6 +206,7 @@ json node_to_json(const PlanNode& n) {
                     {"node", n.variant->node},
                     {"value", n.variant->value},
                     {"posterior", n.variant->posterior}};
+    if (!n.variant->given.empty()) j["variant"]["given"] = n.variant->given;
   }
   return j;
 }
@@ -228,6 +229,8 @@ json to_json(const PlanGraph& g) {
                     {"threshold", a.threshold},
                     {"candidates", a.candidates}});
     if (a.parent >= 0) asks.back()["parent"] = a.parent;
+    if (a.action >= 0) asks.back()["action"] = a.action;
+    if (!a.given.empty()) asks.back()["given"] = a.given;
   }
   json tree = json::array();
   for (std::size_t i = 0; i < g.tree.size(); ++i) {
@@ -235,6 +238,12 @@ json to_json(const PlanGraph& g) {
     tree.push_back({{"id", i}, {"task", t.task}});
     if (!t.method.empty()) tree.back()["method"] = t.method;
     if (t.parent >= 0) tree.back()["parent"] = t.parent;
+    if (!t.choice_network.empty()) {
+      tree.back()["choice"] = {{"network", t.choice_network},
+                               {"node", t.choice_node},
+                               {"value", t.choice_value},
+                               {"given", t.choice_given}};
+    }
   }
   return {{"format", kPlanGraphFormat},
           {"version", kPlanGraphVersion},
@@ -373,6 +382,19 @@ std::vector<FactValue> get_facts(const json& j, const std::string& key, const st
   return out;
 }
 
+// "given": a query's evidence, node -> value; absent in plans written before it was recorded.
+std::map<std::string, std::string> get_given(const json& j, const std::string& where) {
+  std::map<std::string, std::string> out;
+  if (!j.contains("given")) return out;
+  const json& g = j["given"];
+  if (!g.is_object()) throw ReadError(where + ".given: expected an object");
+  for (auto it = g.begin(); it != g.end(); ++it) {
+    if (!it->is_string()) throw ReadError(where + ".given." + it.key() + ": expected a string");
+    out[it.key()] = it->get<std::string>();
+  }
+  return out;
+}
+
 // "parent": absent at the root, else an index into the tree (range-checked by validate).
 int get_parent(const json& j, const std::string& where) {
   if (!j.contains("parent")) return -1;
@@ -414,6 +436,15 @@ std::vector<TaskEntry> read_tree(const json& j) {
     }
     TaskEntry t{get_string(a[i], "task", at), "", get_parent(a[i], at)};
     if (a[i].contains("method")) t.method = get_string(a[i], "method", at);
+    if (a[i].contains("choice")) {
+      const json& c = a[i]["choice"];
+      const std::string ca = at + ".choice";
+      if (!c.is_object()) throw ReadError(ca + ": expected an object");
+      t.choice_network = get_string(c, "network", ca);
+      t.choice_node = get_string(c, "node", ca);
+      t.choice_value = get_string(c, "value", ca);
+      t.choice_given = get_given(c, ca);
+    }
     tree.push_back(std::move(t));
   }
   return tree;
@@ -439,7 +470,8 @@ PlanNode read_node(const json& j, const std::string& at) {
     const json& v = j["variant"];
     std::string p = at + ".variant";
     n.variant = Variant{get_string(v, "network", p), get_string(v, "node", p),
-                        get_string(v, "value", p), get_distribution(v, "posterior", p)};
+                        get_string(v, "value", p), get_distribution(v, "posterior", p),
+                        get_given(v, p)};
   }
   return n;
 }
@@ -465,6 +497,8 @@ AskPoint read_ask(const json& j, const std::string& at) {
   a.threshold = get_number(j, "threshold", at, 0, 1, "a probability, 0 to 1");
   a.candidates = get_distribution(j, "candidates", at);
   a.parent = get_parent(j, at);
+  if (j.contains("action")) a.action = get_int(j, "action", at);
+  a.given = get_given(j, at);
   return a;
 }
 
@@ -596,6 +630,9 @@ std::string validate(const PlanGraph& g) {
     if (g.ask_points[i].parent >= static_cast<int>(g.tree.size())) {
       return "ask_points[" + std::to_string(i) +
              "].parent: refers to a tree entry that does not exist";
+    }
+    if (g.ask_points[i].action >= n) {
+      return "ask_points[" + std::to_string(i) + "].action: refers to a node that does not exist";
     }
   }
   for (int v : g.critical_path) {

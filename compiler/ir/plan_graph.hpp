@@ -23,6 +23,7 @@ struct FactValue {
 struct Variant {
   std::string network, node, value;
   std::map<std::string, double> posterior;  // over the allowed values (the `among` list)
+  std::map<std::string, std::string> given = {};  // the query's evidence: node -> value
 };
 
 // One task of the decomposition tree: the task call as planned, the method that decomposed it and
@@ -31,6 +32,10 @@ struct TaskEntry {
   std::string task;    // e.g. "attach_legs(CF, LL, RL)"
   std::string method;  // empty when no method decomposed it
   int parent = -1;     // index into PlanGraph::tree, always below this entry's own; -1 at a root
+  // A task chosen by a network (`choose`): the query's network, node and evidence, and the
+  // outcome the plan follows (the `case` of its method). Empty network for other tasks.
+  std::string choice_network = {}, choice_node = {}, choice_value = {};
+  std::map<std::string, std::string> choice_given = {};
 };
 
 struct PlanNode {
@@ -60,6 +65,10 @@ struct AskPoint {
   double threshold = 0;
   std::map<std::string, double> candidates;  // outcome -> probability
   int parent = -1;  // PlanGraph::tree entry whose method made the query; -1: a root task
+  // For a variant's ask point: the node whose variant is asked (`task` is its action, e.g.
+  // "hand_over(left_arm, right_arm, CF)"); -1 for a task's `choose` query.
+  int action = -1;
+  std::map<std::string, std::string> given = {};  // the query's evidence: node -> value
 };
 
 struct AgentInfo {

@@ -142,6 +142,12 @@ class TreeEntries {
     return entry_[static_cast<std::size_t>(call)];
   }
 
+  // The entry of task call `v` itself; -1 when nothing is below it.
+  int entry_of(int v) const {
+    const int e = entry_[static_cast<std::size_t>(v)];
+    return e == kNone ? -1 : e;
+  }
+
   // The text of task call `v`, e.g. "attach_legs(CF, LL, RL)".
   std::string text(int v) const {
     return call_text(d_, r_.tree[static_cast<std::size_t>(v)], r_.pool);
@@ -173,6 +179,19 @@ class TreeEntries {
   std::vector<int> chain_;
 };
 
+// A query's evidence by name, node -> value, from the value index of each evidence node.
+std::map<std::string, std::string> given_of(const bn::Network& net, const Query& q,
+                                            const std::vector<int>& evidence) {
+  std::map<std::string, std::string> out;
+  for (std::size_t e = 0; e < evidence.size() && e < q.evidence_nodes.size(); ++e) {
+    const bn::Node& en = net.node(q.evidence_nodes[e]);
+    const int v = evidence[e];
+    if (v >= 0 && v < static_cast<int>(en.values.size()))
+      out[en.name] = en.values[static_cast<std::size_t>(v)];
+  }
+  return out;
+}
+
 ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, TreeEntries& tree) {
   const Action& a = r.actions[i];
   const Operator& op = d.operators[static_cast<std::size_t>(a.op)];
@@ -194,13 +213,14 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, Tr
   if (op.variant) {
     const bn::Network& net = d.networks[static_cast<std::size_t>(op.variant->network)];
     const bn::Node& node = net.node(op.variant->node);
-    ir::Variant v{net.name(), node.name, node.values[static_cast<std::size_t>(a.variant)], {}};
+    ir::Variant v{net.name(), node.name, node.values[static_cast<std::size_t>(a.variant)], {}, {}};
     std::vector<int> among = op.variant->among;
     if (among.empty())
       for (int k = 0; k < net.cardinality(op.variant->node); ++k) among.push_back(k);
     for (std::size_t k = 0; k < among.size(); ++k) {
       v.posterior[node.values[static_cast<std::size_t>(among[k])]] = a.posterior[k];
     }
+    v.given = given_of(net, *op.variant, a.evidence);
     n.variant = std::move(v);
   }
   return n;
@@ -209,7 +229,8 @@ ir::PlanNode plan_node(const Domain& d, const SearchResult& r, std::size_t i, Tr
 ir::AskPoint ask_point(const Domain& d, const SearchResult& r, const AskRecord& ask,
                        TreeEntries& tree) {
   const TreeNode& t = r.tree[static_cast<std::size_t>(ask.tree)];
-  const Query& q = *d.tasks[static_cast<std::size_t>(t.callee)].choose;
+  const Query& q = ask.action >= 0 ? *d.operators[static_cast<std::size_t>(t.callee)].variant
+                                   : *d.tasks[static_cast<std::size_t>(t.callee)].choose;
   const bn::Network& net = d.networks[static_cast<std::size_t>(q.network)];
   const bn::Node& node = net.node(q.node);
   ir::AskPoint out;
@@ -218,9 +239,20 @@ ir::AskPoint ask_point(const Domain& d, const SearchResult& r, const AskRecord& 
   out.node = node.name;
   out.chosen = node.values[static_cast<std::size_t>(ask.chosen)];
   out.threshold = q.threshold;
-  for (std::size_t v = 0; v < ask.probabilities.size(); ++v)
-    out.candidates[node.values[v]] = ask.probabilities[v];
+  if (ask.action >= 0) {
+    // Over the allowed variants only.
+    std::vector<int> among = q.among;
+    if (among.empty())
+      for (int k = 0; k < net.cardinality(q.node); ++k) among.push_back(k);
+    for (std::size_t k = 0; k < among.size() && k < ask.probabilities.size(); ++k)
+      out.candidates[node.values[static_cast<std::size_t>(among[k])]] = ask.probabilities[k];
+  } else {
+    for (std::size_t v = 0; v < ask.probabilities.size(); ++v)
+      out.candidates[node.values[v]] = ask.probabilities[v];
+  }
+  out.given = given_of(net, q, ask.evidence);
   out.parent = tree.above(ask.tree);
+  out.action = ask.action;
   return out;
 }
 
@@ -254,6 +286,20 @@ ir::PlanGraph build_graph(const Domain& d, const SearchResult& r) {
   resource_edges(d, r, g.edges);
   ir::reduce_edges(g);
   for (const auto& ask : r.asks) g.ask_points.push_back(ask_point(d, r, ask, tree));
+  for (const ChoiceRecord& c : r.choices) {
+    const int e = tree.entry_of(c.tree);
+    const TreeNode& t = r.tree[static_cast<std::size_t>(c.tree)];
+    if (e < 0 || t.method < 0) continue;
+    const int outcome = d.methods[static_cast<std::size_t>(t.method)].case_value;
+    const Query& q = *d.tasks[static_cast<std::size_t>(t.callee)].choose;
+    if (outcome < 0) continue;
+    const bn::Network& net = d.networks[static_cast<std::size_t>(q.network)];
+    ir::TaskEntry& entry = g.tree[static_cast<std::size_t>(e)];
+    entry.choice_network = net.name();
+    entry.choice_node = net.node(q.node).name;
+    entry.choice_value = net.node(q.node).values[static_cast<std::size_t>(outcome)];
+    entry.choice_given = given_of(net, q, c.evidence);
+  }
   ir::compute_derived(g);
   return g;
 }

@@ -240,6 +240,8 @@ class Lowerer {
     if (decl.variant) {
       out.variant = query(decl.variant->query, scope, d);
       out.variant->among = among(*out.variant, decl.variant->among);
+      // Without a threshold a variant is never asked.
+      out.variant->threshold = decl.variant->threshold ? decl.variant->threshold->value : 0;
     }
     out.slots = std::max(scope.next_slot, 1);
     return out;

@@ -69,6 +69,7 @@ struct Choice {
   std::vector<Attempt> attempts;
   std::string outcome;  // the BN outcome that selected the methods, for reports
   bool cycle = false;   // the task repeats an open ancestor with no action in between
+  std::vector<int> evidence;  // of the task's `choose` query
 };
 
 struct Failure {
@@ -90,6 +91,7 @@ class Search {
   bool find_plan();
 
  private:
+  void record_choices();
   // ---- evaluation ----
   int value(const Term& t, const std::vector<int>& env,
             std::vector<FactRef>* reads = nullptr) const;
@@ -103,7 +105,8 @@ class Search {
                std::vector<FactRef>& reads) const;
   void collect_forall(const Effect& e, std::size_t i, std::vector<int>& env,
                       std::vector<FactRef>& out, std::vector<FactRef>& reads) const;
-  std::vector<double> posterior(const Query& q, const std::vector<int>& env, SourceRange site);
+  std::vector<double> posterior(const Query& q, const std::vector<int>& env, SourceRange site,
+                                std::vector<int>* evidence = nullptr);
 
   // ---- agenda and tree ----
   int new_tree(int parent, const Step& s, const std::vector<int>& env);
@@ -115,8 +118,8 @@ class Search {
   // ---- steps ----
   bool apply_operator(const Item& item);
   bool performers_can(const Operator& op, const std::vector<int>& env, std::string& why) const;
-  bool choose_variant(const Operator& op, const std::vector<int>& env, Action& a, SourceRange site,
-                      const std::string& label);
+  bool choose_variant(const Operator& op, const std::vector<int>& env, Action& a,
+                      const Item& item, const std::string& label);
   int forced_outcome(const Query& q, const std::string& task) const;
   void open_task(int cell);
   bool repeats_open_ancestor(int tree) const;
@@ -286,7 +289,7 @@ void Search::collect_forall(const Effect& e, std::size_t i, std::vector<int>& en
 }
 
 std::vector<double> Search::posterior(const Query& q, const std::vector<int>& env,
-                                      SourceRange site) {
+                                      SourceRange site, std::vector<int>* evidence) {
   const bn::Network& net = d_.networks[static_cast<std::size_t>(q.network)];
   int values[16];
   for (std::size_t i = 0; i < q.evidence_nodes.size() && i < 16; ++i) {
@@ -308,6 +311,7 @@ std::vector<double> Search::posterior(const Query& q, const std::vector<int>& en
       throw Abort{};
     }
   }
+  if (evidence) evidence->assign(values, values + std::min<std::size_t>(q.evidence_nodes.size(), 16));
   auto span =
       d_.queries[static_cast<std::size_t>(q.compiled)].posterior({values, q.evidence_nodes.size()});
   std::vector<double> out(span.begin(), span.end());
@@ -407,10 +411,14 @@ bool Search::performers_can(const Operator& op, const std::vector<int>& env,
 }
 
 // The most probable allowed variant that the hooks do not exclude; false when none is left.
+// Below the variant's threshold (its probability normalised over the allowed values) the choice
+// is ambiguous, as a `choose` is: an ask point, silence or E0604 as --ambiguity says.
 bool Search::choose_variant(const Operator& op, const std::vector<int>& env, Action& a,
-                            SourceRange site, const std::string& label) {
+                            const Item& item, const std::string& label) {
   const Query& q = *op.variant;
-  std::vector<double> post = posterior(q, env, site);
+  const SourceRange site = item.step->range;
+  std::vector<int> evidence;
+  std::vector<double> post = posterior(q, env, site, &evidence);
   std::vector<int> allowed = q.among;
   if (allowed.empty()) {
     for (std::size_t v = 0; v < post.size(); ++v) allowed.push_back(static_cast<int>(v));
@@ -425,7 +433,34 @@ bool Search::choose_variant(const Operator& op, const std::vector<int>& env, Act
     }
   }
   a.variant = best;
-  return best >= 0;
+  if (best < 0) return false;
+  double total = 0;
+  for (double p : a.posterior) total += p;
+  const double p_best = total > 0 ? post[static_cast<std::size_t>(best)] / total : 0;
+  if (p_best < q.threshold && options_.ambiguity != Ambiguity::best) {
+    const TreeNode& call = r_.tree[static_cast<std::size_t>(item.tree)];
+    const bn::Network& net = d_.networks[static_cast<std::size_t>(q.network)];
+    char p[32];
+    std::snprintf(p, sizeof p, "%.3f", p_best);
+    if (options_.ambiguity == Ambiguity::fail) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%g", q.threshold);
+      auto& diag = sink_.report("E0604", site,
+                                "ambiguous variant for " + call_text(d_, call, r_.pool) + ": " +
+                                    net.name() + "." + node.name + " = " +
+                                    node.values[static_cast<std::size_t>(best)] + " (p = " + p +
+                                    " among the allowed values) is below the threshold " + t);
+      diag.note("the query is here", q.range);
+      diag.note("use --ambiguity ask to record an ask point, or best to go on silently");
+      throw Abort{};
+    }
+    std::vector<double> normalised;
+    for (double v : a.posterior) normalised.push_back(total > 0 ? v / total : 0);
+    r_.asks.push_back(
+        {item.tree, best, std::move(normalised), static_cast<int>(r_.actions.size()), evidence});
+  }
+  a.evidence = std::move(evidence);
+  return true;
 }
 
 bool Search::apply_operator(const Item& item) {
@@ -455,7 +490,7 @@ bool Search::apply_operator(const Item& item) {
   }
   if (hooks_ && !hooks_->exclude.empty()) {
     std::string label = call_text(d_, node, r_.pool);
-    bool left = op.variant ? choose_variant(op, env, a, item.step->range, label)
+    bool left = op.variant ? choose_variant(op, env, a, item, label)
                            : !hooks_->excluded(label, "");
     if (!left) {
       last_op_failure_ = "operator " + label + ": excluded after failing at run time";
@@ -463,7 +498,7 @@ bool Search::apply_operator(const Item& item) {
       return false;
     }
   } else if (op.variant) {
-    choose_variant(op, env, a, item.step->range, {});
+    choose_variant(op, env, a, item, {});
   }
   for (const auto& e : op.effects) collect(e, env, a.writes, a.reads);
   std::stable_partition(a.writes.begin(), a.writes.end(),
@@ -524,7 +559,9 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
   std::vector<int> env(r_.pool.begin() + node.args_at, r_.pool.begin() + node.args_at + node.nargs);
   const Query& q = *task.choose;
   const Step* call = cells_[static_cast<std::size_t>(c.cell)].item.step;
-  std::vector<double> post = posterior(q, env, call->range);
+  std::vector<int> evidence;
+  std::vector<double> post = posterior(q, env, call->range, &evidence);
+  c.evidence = evidence;
   int best = static_cast<int>(std::max_element(post.begin(), post.end()) - post.begin());
   int forced = hooks_ ? forced_outcome(q, call_text(d_, node, r_.pool)) : -1;
   if (forced >= 0) best = forced;
@@ -544,7 +581,8 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
       throw Abort{};
     }
     if (options_.ambiguity == Ambiguity::ask) {
-      r_.asks.push_back({cells_[static_cast<std::size_t>(c.cell)].item.tree, best, post});
+      r_.asks.push_back(
+          {cells_[static_cast<std::size_t>(c.cell)].item.tree, best, post, -1, std::move(evidence)});
     }
   }
   std::vector<int> out;
@@ -798,6 +836,16 @@ bool Search::find_plan() {
   return true;
 }
 
+// A complete plan's open choice points are its task calls: their `choose` evidence goes into
+// the result, for the plan graph's tree (what the executor confirms at the end of a run).
+void Search::record_choices() {
+  r_.choices.clear();
+  for (const Choice& c : choices_) {
+    if (c.evidence.empty()) continue;
+    r_.choices.push_back({cells_[static_cast<std::size_t>(c.cell)].item.tree, c.evidence});
+  }
+}
+
 std::optional<SearchResult> Search::run() {
   std::vector<int> arities;
   for (const auto& p : d_.predicates) arities.push_back(p.arity);
@@ -816,6 +864,7 @@ std::optional<SearchResult> Search::run() {
   try {
     for (int found = 1;; ++found) {
       if (!find_plan()) break;
+      record_choices();
       if (options_.plans <= 1) return std::move(r_);
       // Compare complete plans: keep the first of the shortest makespans.
       const double makespan = build_graph(d_, r_).makespan;

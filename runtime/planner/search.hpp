@@ -38,13 +38,26 @@ struct Action {
   int tree = -1;
   int variant = -1;
   std::vector<double> posterior;  // over the operator's `among` values
+  std::vector<int> evidence;      // the variant query's evidence, a value index per node
   std::vector<FactRef> reads, writes;
 };
 
+// An ambiguous choice: a `choose` query of the task call at `tree` (action -1), or the variant
+// of action `action` (whose call is `tree`). `probabilities` are over every value of the node
+// for a choose, over the `among` values (normalised among them) for a variant; `evidence` holds
+// the value index of each evidence node of the query.
 struct AskRecord {
   int tree = -1;
   int chosen = -1;
   std::vector<double> probabilities;
+  int action = -1;
+  std::vector<int> evidence;
+};
+
+// The evidence of a task call's `choose` query (a value index per evidence node).
+struct ChoiceRecord {
+  int tree = -1;
+  std::vector<int> evidence;
 };
 
 // Everything the plan graph is built from.
@@ -53,6 +66,7 @@ struct SearchResult {
   std::vector<TreeNode> tree;
   std::vector<Action> actions;
   std::vector<AskRecord> asks;
+  std::vector<ChoiceRecord> choices;  // of the tasks of a complete plan
 };
 
 std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
