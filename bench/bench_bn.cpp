@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -127,31 +128,46 @@ void BM_AlarmPosterior(benchmark::State& state) {
 }
 BENCHMARK(BM_AlarmPosterior)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
-// Times each iteration on its own and reports percentiles (µs) as counters p50, p90, p99, max.
+// Times each iteration on its own and reports percentiles (µs) as counters: p50, p90, p99 and max
+// of the thread's CPU time (what the computation costs, without preemption on a shared
+// machine), and wall_p50, wall_p99.
 class Percentiles {
  public:
-  void start() { begin_ = std::chrono::steady_clock::now(); }
+  void start() {
+    wall_ = std::chrono::steady_clock::now();
+    cpu_ = thread_cpu_us();
+  }
   void stop() {
-    samples_.push_back(
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin_)
+    cpu_samples_.push_back(thread_cpu_us() - cpu_);
+    wall_samples_.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - wall_)
             .count());
   }
   void report(benchmark::State& state) {
-    if (samples_.empty()) return;
-    std::sort(samples_.begin(), samples_.end());
-    auto at = [&](double q) {
-      return samples_[std::min(samples_.size() - 1,
-                               static_cast<std::size_t>(q * static_cast<double>(samples_.size())))];
-    };
-    state.counters["p50_us"] = at(0.50);
-    state.counters["p90_us"] = at(0.90);
-    state.counters["p99_us"] = at(0.99);
-    state.counters["max_us"] = samples_.back();
+    if (cpu_samples_.empty()) return;
+    state.counters["p50_us"] = at(cpu_samples_, 0.50);
+    state.counters["p90_us"] = at(cpu_samples_, 0.90);
+    state.counters["p99_us"] = at(cpu_samples_, 0.99);
+    state.counters["max_us"] = at(cpu_samples_, 1.0);
+    state.counters["wall_p50_us"] = at(wall_samples_, 0.50);
+    state.counters["wall_p99_us"] = at(wall_samples_, 0.99);
   }
 
  private:
-  std::chrono::steady_clock::time_point begin_;
-  std::vector<double> samples_;
+  static double thread_cpu_us() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) / 1e3;
+  }
+  static double at(std::vector<double>& samples, double q) {
+    std::sort(samples.begin(), samples.end());
+    return samples[std::min(samples.size() - 1,
+                            static_cast<std::size_t>(q * static_cast<double>(samples.size())))];
+  }
+
+  std::chrono::steady_clock::time_point wall_;
+  double cpu_ = 0;
+  std::vector<double> cpu_samples_, wall_samples_;
 };
 
 std::optional<bn::Network> alarm_or_skip(benchmark::State& state) {
