@@ -5,9 +5,11 @@
 // from the command line: their output, usage errors and exit codes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -100,6 +102,36 @@ TEST(StoolTrainingData, TheDataFollowsThePersonsRules) {
 
 class StoolTrainingCli : public coplan::testing_cli::CliTest {};
 
+// The first place where two JSON values differ ("" when they agree): numbers within 1e-12
+// relative, since a learned model's normalised counts may differ from the task file's in the
+// last bits, everything else exactly.
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b,
+                             const std::string& at = "") {
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    return std::fabs(x - y) <= 1e-12 * std::max(1.0, std::fabs(x))
+               ? ""
+               : at + ": " + a.dump() + " vs " + b.dump();
+  }
+  if (a.type() != b.type() || a.size() != b.size()) return at + ": " + a.dump() + " vs " + b.dump();
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) return at + "." + it.key() + ": missing";
+      std::string d = first_difference(it.value(), b[it.key()], at + "." + it.key());
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      std::string d = first_difference(a[i], b[i], at + "[" + std::to_string(i) + "]");
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  return a == b ? "" : at + ": " + a.dump() + " vs " + b.dump();
+}
+
 // The documented command regenerates exactly the shipped CSVs and count tables.
 TEST_F(StoolTrainingCli, RegeneratingGivesTheShippedDataAndTables) {
   const std::string cmd = "COPLAN=" + std::string(COPLAN_BINARY) + " " + kSource +
@@ -131,7 +163,12 @@ TEST_F(StoolTrainingCli, ModelsTrainedFromTheDataPlanLikeTheDomain) {
     ASSERT_EQ(shipped.status, 0) << shipped.err;
     ASSERT_EQ(trained.status, 0) << trained.err;
     EXPECT_EQ(trained.err, shipped.err);
-    EXPECT_EQ(trained.out, shipped.out);
+    EXPECT_EQ(
+        first_difference(nlohmann::json::parse(shipped.out), nlohmann::json::parse(trained.out)),
+        "");
+    // The readable plan (agents, operators, variants, order) is the same text.
+    EXPECT_EQ(coplan("plan " + file + " --models " + models.string()).out,
+              coplan("plan " + file).out);
   }
 }
 
