@@ -128,13 +128,38 @@ ScriptedEvent read_feedback(const json& j, const std::string& at) {
   return e;
 }
 
+// A force pattern on an arm. On the start of a pass (a joint operation of an arm and the
+// person) it is the person's pull for that attempt, on the pass's arm unless `agent` says
+// otherwise, instead of the backend's own person; `never` says they do not take the part.
 ScriptedEvent read_force(const json& j, const std::string& at) {
-  check_keys(j, at, {"comment", "at", "on_start", "on_attempt", "delay", "agent", "pattern"});
+  check_keys(j, at,
+             {"comment", "at", "on_start", "on_attempt", "delay", "agent", "pattern", "never"});
   ScriptedEvent e;
   read_when(e, j, at);
   e.event.kind = exec::WorldKind::force;
-  e.event.agent = string_value(j, "agent", at);
-  e.event.value = string_value(j, "pattern", at, "");
+  e.event.agent = string_value(j, "agent", at,
+                               e.on_start.empty() ? std::nullopt : std::optional<std::string>(""));
+  e.event.value = string_value(j, "pattern", at, exec::kReleasePattern);
+  if (e.event.value.empty()) {
+    throw InputError(member(at, "pattern"), "expected a force pattern such as \"release\"");
+  }
+  if (j.contains("never")) {
+    if (!j["never"].is_boolean()) {
+      throw InputError(member(at, "never"), "expected true or false");
+    }
+    e.never = j["never"].get<bool>();
+  }
+  if (e.never && e.on_start.empty()) {
+    throw InputError(member(at, "never"),
+                     "'never' says the person does not take the part of a pass: give the pass "
+                     "in 'on_start' instead of 'at'");
+  }
+  if (e.never && j.contains("delay")) {
+    throw InputError(member(at, "delay"), "a pull that never comes has no delay; drop 'delay'");
+  }
+  if (e.never && e.event.value != exec::kReleasePattern) {
+    throw InputError(member(at, "pattern"), "'never' goes with the pattern \"release\"");
+  }
   return e;
 }
 
@@ -432,6 +457,23 @@ std::vector<ScriptIssue> check_fault_script(const FaultScript& s, const exec::Pl
       }
     }
     add(check_agent(e.event.agent, member(e.where, "agent"), plan));
+    // A pull without an agent, or one that never comes, is the person's in a pass.
+    if (e.event.kind == exec::WorldKind::force && !e.on_start.empty() &&
+        (e.never || e.event.agent.empty())) {
+      bool named = false, joint = false;
+      for (const exec::Operator& op : plan.ops) {
+        if (!matches(e.on_start, op)) continue;
+        named = true;
+        joint = joint || exec::completes_on_release(plan, op);
+      }
+      if (named && !joint) {
+        out.push_back(issue(true, member(e.where, "on_start"),
+                            "the person takes a part only in a pass (a joint operation of an arm "
+                            "and the person), and " +
+                                e.on_start + " is not one" +
+                                (e.never ? "" : "; name the arm in 'agent' for a force on it")));
+      }
+    }
   }
   for (const auto& [task, value] : s.answers) {
     std::string at = member("answers", task);

@@ -46,8 +46,9 @@ struct ScriptedEvent {
   int on_attempt = 1;
   double delay = 0;
   exec::WorldEvent event;
-  std::string op;     // error button: the operator the human reports (label), if any
-  std::string where;  // JSON location ("late_errors[1]")
+  std::string op;      // error button: the operator the human reports (label), if any
+  bool never = false;  // force: the person never takes the part of this attempt of `on_start`
+  std::string where;   // JSON location ("late_errors[1]")
 };
 
 struct FaultScript {

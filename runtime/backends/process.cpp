@@ -389,6 +389,7 @@ void ProcessBackend::start(const exec::Operator& op, int attempt) {
   {
     std::lock_guard lock(mutex_);
     op_count_ = std::max(op_count_, op.id + 1);
+    if (exec::completes_on_release(*plan_, op)) unreleased_.insert({op.id, attempt});
   }
   if (lost_) {
     loop_->post(exec::completion(op.id, attempt, false, "backend-lost"));
@@ -404,7 +405,26 @@ void ProcessBackend::start(const exec::Operator& op, int attempt) {
   send(msg.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
+std::string ProcessBackend::release(const exec::Operator& op, int attempt) {
+  if (lost_) return "the process backend is lost";
+  {
+    std::lock_guard lock(mutex_);
+    unreleased_.erase({op.id, attempt});
+  }
+  int arm = exec::release_arm(*plan_, op);
+  send(json{{"type", "release"},
+            {"op", op.id},
+            {"attempt", attempt},
+            {"agent", plan_->agents[static_cast<std::size_t>(arm)]}}
+           .dump(-1, ' ', false, json::error_handler_t::replace));
+  return "";
+}
+
 void ProcessBackend::cancel(int op, int attempt) {
+  {
+    std::lock_guard lock(mutex_);
+    unreleased_.erase({op, attempt});
+  }
   if (!lost_) send(json{{"type", "cancel"}, {"op", op}, {"attempt", attempt}}.dump());
 }
 
@@ -464,6 +484,13 @@ void ProcessBackend::handle_line(std::string_view line) {
   }
   if (!ready_) {
     lose_locked(where + "expected {\"type\":\"ready\"} first, got " + process_excerpt(line));
+    return;
+  }
+  if (m.kind == BackendMessage::Kind::done && unreleased_.erase({m.op, m.attempt}) && m.ok) {
+    lose_locked(where + "operator " + std::to_string(m.op) + " attempt " +
+                std::to_string(m.attempt) +
+                " is a pass, done before the person's release: a pass waits at the pass pose "
+                "for {\"type\":\"release\"} and answers done after it (docs/backends.md)");
     return;
   }
   lock.unlock();

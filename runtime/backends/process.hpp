@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -75,6 +76,9 @@ class ProcessBackend : public exec::Backend {
   void cancel(int op, int attempt) override;
   void ask(const exec::AskPoint& ask) override;
   void retract(const exec::Retraction& r) override;
+  // Sends {"type":"release","op":N,"attempt":A,"agent":ARM}: the person pulled the part of a
+  // pass; the program opens the gripper and answers `done`.
+  std::string release(const exec::Operator& op, int attempt) override;
   void close() override;
 
   // Thread-safe, for a SIGINT handler: every backend waiting in open() for its ready message
@@ -117,6 +121,8 @@ class ProcessBackend : public exec::Backend {
   std::size_t scanned_ = 0;
   int messages_ = 0;
   int op_count_ = 0;  // highest operator id started + 1, at least the plan's count
+  // Passes started and not yet released: a success for one of them breaks the protocol.
+  std::set<std::pair<int, int>> unreleased_;  // (op, attempt)
   std::atomic<bool> lost_{false}, stopping_{false}, closed_{false};
 };
 

@@ -10,6 +10,30 @@ bool matches(const std::string& pattern, const exec::Operator& op) {
          pattern == std::to_string(op.id);
 }
 
+bool pull_scripted(const FaultScript& script, const exec::Plan& plan, const exec::Operator& op,
+                   int attempt) {
+  int arm = exec::release_arm(plan, op);
+  if (arm < 0) return false;
+  const std::string& name = plan.agents[static_cast<std::size_t>(arm)];
+  return std::any_of(script.events.begin(), script.events.end(), [&](const ScriptedEvent& e) {
+    return e.event.kind == exec::WorldKind::force && e.event.value == exec::kReleasePattern &&
+           !e.on_start.empty() && e.on_attempt == attempt && matches(e.on_start, op) &&
+           (e.event.agent.empty() || e.event.agent == name);
+  });
+}
+
+exec::WorldEvent scripted_world_event(const ScriptedEvent& e, const exec::Plan& plan,
+                                      const exec::Operator* on) {
+  exec::WorldEvent w = e.event;
+  if (!e.op.empty()) w.op = plan.find_op(e.op);
+  if (w.kind == exec::WorldKind::force && w.agent.empty() && on) {
+    int arm = exec::release_arm(plan, *on);
+    if (arm < 0 && !on->agents.empty()) arm = on->agents.front();
+    if (arm >= 0) w.agent = plan.agents[static_cast<std::size_t>(arm)];
+  }
+  return w;
+}
+
 namespace {
 
 Micros to_micros(double seconds) {
@@ -36,16 +60,16 @@ std::string ScriptedBackend::open(exec::EventLoop& loop, const exec::Plan& plan)
   world_.assign(plan.facts.size(), plan.false_value());
   reported_.clear();
   for (const exec::Atom& a : plan.initial) world_[static_cast<std::size_t>(a.fact)] = a.value;
+  passes_.clear();
   for (const ScriptedEvent& e : script_.events) {
     if (e.at >= 0 && e.on_start.empty()) schedule(e, to_micros(e.at));
   }
   return "";
 }
 
-void ScriptedBackend::schedule(const ScriptedEvent& e, Micros at) {
-  exec::WorldEvent w = e.event;
-  if (!e.op.empty()) w.op = plan_->find_op(e.op);
-  loop_->post_at(at, exec::world_event(std::move(w)));
+void ScriptedBackend::schedule(const ScriptedEvent& e, Micros at, const exec::Operator* on) {
+  if (e.never) return;  // the person does not take the part
+  loop_->post_at(at, exec::world_event(scripted_world_event(e, *plan_, on)));
 }
 
 Micros ScriptedBackend::duration_of(const exec::Operator& op) {
@@ -82,12 +106,24 @@ void ScriptedBackend::start(const exec::Operator& op, int attempt) {
   Micros now = loop_->now();
   for (const ScriptedEvent& e : script_.events) {
     if (!e.on_start.empty() && e.on_attempt == attempt && matches(e.on_start, op)) {
-      schedule(e, now + to_micros(e.delay));
+      schedule(e, now + to_micros(e.delay), &op);
     }
   }
   Micros d = duration_of(op);
   const ScriptedFailure* f = failure_for(op, attempt);
-  if (!f) {
+  int arm = exec::release_arm(*plan_, op);
+  if (!f && arm >= 0) {
+    // A pass: the arm is at the pass pose after its duration and waits for the person's pull,
+    // which the scripted person gives as it arrives unless the script says otherwise.
+    passes_[op.id] = {attempt, now + d};
+    if (!person_external_ && !pull_scripted(script_, *plan_, op, attempt)) {
+      exec::WorldEvent w;
+      w.kind = exec::WorldKind::force;
+      w.agent = plan_->agents[static_cast<std::size_t>(arm)];
+      w.value = exec::kReleasePattern;
+      loop_->post_at(now + d, exec::world_event(std::move(w)));
+    }
+  } else if (!f) {
     loop_->post_at(now + d, exec::completion(op.id, attempt, true));
     reported_[op.id] = {attempt, now + d, op.effects};
   } else if (!f->hang) {
@@ -96,8 +132,39 @@ void ScriptedBackend::start(const exec::Operator& op, int attempt) {
   }
 }
 
+std::string ScriptedBackend::release(const exec::Operator& op, int attempt) {
+  auto it = passes_.find(op.id);
+  if (it == passes_.end() || it->second.attempt != attempt) {
+    return "the backend is not passing with " + op.label;
+  }
+  const std::string& arm = plan_->agents[static_cast<std::size_t>(exec::release_arm(*plan_, op))];
+  const std::vector<int>& now_world = world();
+  for (const exec::Atom& a : op.pre) {
+    const std::string& fact = plan_->facts[static_cast<std::size_t>(a.fact)];
+    auto f = static_cast<std::size_t>(a.fact);
+    int value = f < now_world.size() ? now_world[f] : plan_->false_value();
+    if (fact.starts_with("holding(" + arm + ",") && value != a.value) {
+      return arm + " holds nothing to pass (" + fact + " is " +
+             plan_->values[static_cast<std::size_t>(value)] + ")";
+    }
+  }
+  Micros end = std::max(loop_->now(), it->second.arrives);
+  passes_.erase(it);
+  loop_->post_at(end, exec::completion(op.id, attempt, true));
+  reported_[op.id] = {attempt, end, op.effects};
+  return "";
+}
+
+bool ScriptedBackend::waits_for_pull(int op, int attempt) const {
+  auto it = passes_.find(op);
+  return it != passes_.end() && it->second.attempt == attempt && loop_->now() >= it->second.arrives;
+}
+
 void ScriptedBackend::cancel(int op, int attempt) {
   ++cancelled_;
+  if (auto p = passes_.find(op); p != passes_.end() && p->second.attempt == attempt) {
+    passes_.erase(p);
+  }
   auto it = reported_.find(op);
   if (it != reported_.end() && it->second.attempt == attempt) reported_.erase(it);
 }

@@ -47,6 +47,7 @@ TerminalHuman::~TerminalHuman() {
 std::string TerminalHuman::open(exec::EventLoop& loop, const exec::Plan& plan) {
   loop_ = &loop;
   plan_ = &plan;
+  robot_->set_person_external(true);
   std::string error = robot_->open(loop, plan);
   if (!error.empty()) return error;
   say(kHelp);
@@ -70,12 +71,22 @@ void TerminalHuman::say(const std::string& text) {
 }
 
 void TerminalHuman::start(const exec::Operator& op, int attempt) {
-  if (!is_human(op)) {
-    robot_->start(op, attempt);
-    return;
-  }
+  int arm = exec::release_arm(*plan_, op);
+  if (!is_human(op) || arm >= 0) robot_->start(op, attempt);
+  if (!is_human(op)) return;
   std::lock_guard lock(mutex_);
-  waiting_.push_back({op.id, attempt, op.label});
+  if (arm >= 0) {
+    // The part is the operator's argument that is not an agent: "take LL from left_arm?".
+    std::string part;
+    for (const auto& [name, value] : op.params) {
+      if (part.empty() && plan_->find_agent(value) < 0) part = value;
+    }
+    std::string from = plan_->agents[static_cast<std::size_t>(arm)];
+    waiting_.push_back(
+        {op.id, attempt, "take " + (part.empty() ? op.label : part) + " from " + from, from});
+  } else {
+    waiting_.push_back({op.id, attempt, op.label, ""});
+  }
   prompt();
   pump();
 }
@@ -89,6 +100,7 @@ void TerminalHuman::cancel(int op, int attempt) {
     return;
   }
   say("never mind " + it->label + " (cancelled)");
+  if (!it->arm.empty()) robot_->cancel(op, attempt);
   waiting_.erase(it);
 }
 
@@ -106,6 +118,8 @@ void TerminalHuman::prompt() {
     std::string options;
     for (const auto& [value, p] : a.candidates) options += (options.empty() ? "" : " / ") + value;
     say("question: " + a.task + "? type " + options + " (the plan expects " + a.chosen + ")");
+  } else if (!waiting_.empty() && !waiting_.front().arm.empty()) {
+    say(waiting_.front().label + "? [enter when taken]");
   } else if (!waiting_.empty()) {
     say("please " + waiting_.front().label + " -- Enter when done, f if it failed");
   }
@@ -163,6 +177,22 @@ bool TerminalHuman::take(const std::string& line) {
   if (line.empty() || line == "f") {
     if (waiting_.empty()) return false;
     Waiting w = waiting_.front();
+    if (!w.arm.empty()) {
+      if (line == "f") {
+        say("a passed part is taken by pulling it: Enter when you have it; left in the gripper, "
+            "the pass fails as not taken");
+        return true;
+      }
+      // The person's pull on the arm: the executor lets the robot backend open the gripper.
+      waiting_.pop_front();
+      exec::WorldEvent pull;
+      pull.kind = exec::WorldKind::force;
+      pull.agent = w.arm;
+      pull.value = exec::kReleasePattern;
+      loop_->post(exec::world_event(std::move(pull)));
+      prompt();
+      return true;
+    }
     waiting_.pop_front();
     loop_->post(
         exec::completion(w.op, w.attempt, line.empty(), line.empty() ? "" : "human-failed"));

@@ -1,10 +1,12 @@
 // The person at the terminal as the human agent (docs/backends.md): a decorator over a robot
 // backend. Operators of human agents are not passed on; the terminal names the action and the
-// person confirms it (Enter = done, `f` = failed). At any time `l` / `r` press the error button
-// of the left / right arm, and at an ask point the person types an outcome. Input is read line
-// by line (from a pipe too); lines that cannot be used yet (an Enter while no action waits, an
-// outcome before the question) wait their turn. At the end of input the run is stopped as soon
-// as it waits for the person. Needs the real clock.
+// person confirms it (Enter = done, `f` = failed). A pass (a joint operation of an arm and the
+// person) goes to the robot backend, whose arm waits at the pass pose, and the terminal asks the
+// person to take the part: Enter is their pull, sent as the `release` on the arm. At any time `l` /
+// `r` press the error button of the left / right arm, and at an ask point the person types an
+// outcome. Input is read line by line (from a pipe too); lines that cannot be used yet (an Enter
+// while no action waits, an outcome before the question) wait their turn. At the end of input the
+// run is stopped as soon as it waits for the person. Needs the real clock.
 #pragma once
 
 #include <atomic>
@@ -32,12 +34,19 @@ class TerminalHuman : public exec::Backend {
   void cancel(int op, int attempt) override;
   void ask(const exec::AskPoint& ask) override;
   void retract(const exec::Retraction& r) override { robot_->retract(r); }
+  std::string release(const exec::Operator& op, int attempt) override {
+    return robot_->release(op, attempt);
+  }
+  bool waits_for_pull(int op, int attempt) const override {
+    return robot_->waits_for_pull(op, attempt);
+  }
   void close() override;
 
  private:
   struct Waiting {
     int op, attempt;
     std::string label;
+    std::string arm;  // a pass: the arm whose part the person takes ("" otherwise)
   };
   bool is_human(const exec::Operator& op) const;
   std::string arm(const std::string& side) const;

@@ -42,6 +42,27 @@ class Backend {
   virtual void cancel(int op, int attempt) = 0;
   // Asks the human at an ask point; the answer comes back as a WorldKind::answer event.
   virtual void ask(const AskPoint& ask) = 0;
+  // The person pulled the part of a running joint operation of an arm and the person (a pass,
+  // event.hpp `completes_on_release`): the backend opens the gripper and then reports the
+  // operator's completion. Returns "" when it does, or why it cannot (the arm holds nothing, it
+  // is not at the pass pose), and the executor traces the release as ignored. A backend that
+  // ends passes by itself leaves the default.
+  virtual std::string release(const Operator& op, int attempt) {
+    (void)op;
+    (void)attempt;
+    return "";
+  }
+  // Whether the arm of this running pass is at the pass pose waiting for the person's pull: its
+  // timeout then means the part was not taken, otherwise the arm never got there. A backend
+  // that cannot tell says it waits.
+  virtual bool waits_for_pull(int op, int attempt) const {
+    (void)op;
+    (void)attempt;
+    return true;
+  }
+  // The person is played outside the backend (`--human terminal`): the backend still performs
+  // the arm's part of a joint operation with the person but never pulls a part itself.
+  virtual void set_person_external(bool external) { (void)external; }
   // The executor undid work (above); called before anything else is started.
   virtual void retract(const Retraction& r) { (void)r; }
   // Called once after the run (also after an interruption).

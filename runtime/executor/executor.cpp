@@ -35,11 +35,8 @@ Executor::Executor(Plan plan, Backend& backend, EventLoop& loop, Trace& trace,
 
 void Executor::add_op_state(const Operator& o) {
   OpState s;
-  for (std::size_t k = 0; k < plan_.asks.size(); ++k) {
-    const AskPoint& a = plan_.asks[k];
-    if (a.op >= 0) {
-      if (a.op == o.id && s.variant_ask < 0) s.variant_ask = static_cast<int>(k);
-    } else if (s.ask < 0 && std::find(o.path.begin(), o.path.end(), a.task) != o.path.end()) {
+  for (std::size_t k = 0; k < plan_.asks.size() && s.ask < 0; ++k) {
+    if (std::find(o.path.begin(), o.path.end(), plan_.asks[k].task) != o.path.end()) {
       s.ask = static_cast<int>(k);
     }
   }
@@ -81,7 +78,6 @@ RunResult Executor::run() {
     handle(*event);
     if (!finished_) dispatch();
   }
-  if (result_.status == RunStatus::completed) confirm_choices();
   finish_summary(result_);
   return result_;
 }
@@ -149,15 +145,8 @@ bool Executor::preconditions_hold(const Operator& o) const {
   return true;
 }
 
-// An operator below a task's ask point, or with an ask point of its own variant, waits for the
-// answer (both questions are put at once).
 bool Executor::gate_on_ask(const Operator& o) {
-  const bool task = ask_answered(st(o.id).ask);
-  const bool variant = ask_answered(st(o.id).variant_ask);
-  return task && variant;
-}
-
-bool Executor::ask_answered(int k) {
+  int k = st(o.id).ask;
   if (k < 0) return true;
   AskPhase& phase = asks_[static_cast<std::size_t>(k)];
   if (phase == AskPhase::answered) return true;
@@ -165,10 +154,11 @@ bool Executor::ask_answered(int k) {
     const AskPoint& ask = plan_.asks[static_cast<std::size_t>(k)];
     phase = AskPhase::waiting;
     ++asks_waiting_;
-    TraceLine l = line("ask");
-    l.str("task", ask.task).str("network", ask.network).str("node", ask.node);
-    if (ask.op >= 0) l.num("op", ask.op);
-    trace_.add(std::move(l.str("chosen", ask.chosen)));
+    trace_.add(line("ask")
+                   .str("task", ask.task)
+                   .str("network", ask.network)
+                   .str("node", ask.node)
+                   .str("chosen", ask.chosen));
     backend_.ask(ask);
   }
   return false;
@@ -182,6 +172,7 @@ void Executor::start(int id) {
   ++result_.summary.attempts;
   s.started = loop_.now();
   s.tainted = false;
+  s.pulled = false;
   s.supporters.clear();
   s.pre_writers.clear();
   s.after.clear();
@@ -257,10 +248,14 @@ void Executor::on_completed(const Event& e) {
 void Executor::on_timeout(const Event& e) {
   const OpState& s = st(e.op);
   if (s.phase != Phase::running || s.attempt != e.attempt) return;
+  // A joint operation with the person that times out while the arm waits for the pull at the
+  // pass pose was not taken; one whose arm never got there timed out.
+  bool not_taken = completes_on_release(plan_, op(e.op)) && !s.pulled &&
+                   backend_.waits_for_pull(e.op, e.attempt);
   backend_.cancel(e.op, e.attempt);
   end_running(e.op);
   tell_backend({e.op});
-  failed(e.op, "timeout");
+  failed(e.op, not_taken ? "not-taken" : "timeout");
 }
 
 void Executor::end_running(int id) {
@@ -517,7 +512,6 @@ void Executor::on_error_button(const WorldEvent& w) {
   l.str("agent", w.agent).num("op", target);
   trace_.add(std::move(l));
   if (target < 0 || target >= static_cast<int>(ops_.size())) return;
-  st(target).pressed = true;
   if (st(target).phase == Phase::running) {
     backend_.cancel(target, st(target).attempt);
     end_running(target);
@@ -671,7 +665,7 @@ void Executor::on_world(const WorldEvent& w) {
       on_answer(w);
       break;
     case WorldKind::force:
-      trace_.add(line("force").str("agent", w.agent).str("pattern", w.value));
+      on_force(w);
       break;
     case WorldKind::note:
       trace_.add(line("note").str("text", w.value));
@@ -679,60 +673,40 @@ void Executor::on_world(const WorldEvent& w) {
   }
 }
 
-namespace {
-
-std::string given_text(const std::vector<std::pair<std::string, std::string>>& given) {
-  auto sorted = given;
-  std::sort(sorted.begin(), sorted.end());
-  std::string out;
-  for (const auto& [k, v] : sorted) out += (out.empty() ? "" : ",") + k + "=" + v;
-  return out;
-}
-
-}  // namespace
-
-// A completed run's confirmations (docs/runtime.md, "Preference models"): every task the plan's
-// networks chose whose operators all ran, none pressed on, that was not asked (its answer
-// counted) and that no preference feedback disagreed with; then every operator whose variant
-// the plan chose, likewise. Each adds the confirmation weight to its outcome in the row.
-void Executor::confirm_choices() {
-  if (!preferences_) return;
-  for (const Choice& c : plan_.choices) {
-    const std::string key = c.network + "|" + c.node + "|" + given_text(c.given);
-    if (std::find(disagreements_.begin(), disagreements_.end(), key) != disagreements_.end())
-      continue;
-    bool asked = false;
-    for (const AskPoint& a : plan_.asks) {
-      asked = asked || (a.op < 0 && a.task == c.task && a.path.size() < c.path.size() &&
-                        std::equal(a.path.begin(), a.path.end(), c.path.begin()));
-    }
-    bool ran = false, accepted = !asked;
-    for (std::size_t i = 0; i < plan_.ops.size() && accepted; ++i) {
-      const Operator& o = plan_.ops[i];
-      if (o.path.size() < c.path.size() ||
-          !std::equal(c.path.begin(), c.path.end(), o.path.begin()))
-        continue;
-      ran = true;
-      accepted = ops_[i].phase == Phase::done && !ops_[i].pressed;
-    }
-    if (ran && accepted)
-      learn("confirmation", c.network, c.node, c.given, c.value,
-            preferences_->confirmation_weight());
+// The force interaction: the person's pull ("release") on an arm that is passing a part (a
+// running joint operation of the arm and the person) lets the backend open the gripper, and the
+// operator completes when the backend reports it. A pull on an arm that is not passing, twice in
+// one attempt, or that the backend cannot act on (the gripper holds nothing, the arm is not at
+// the pass pose) completes nothing and is traced as ignored with the reason.
+void Executor::on_force(const WorldEvent& w) {
+  TraceLine l = line("force");
+  l.str("agent", w.agent).str("pattern", w.value);
+  std::string ignored;
+  int agent = plan_.find_agent(w.agent);
+  int id = agent >= 0 ? running_on(agent) : -1;
+  if (w.value != kReleasePattern) {
+    ignored = "no operator waits for the pattern '" + w.value + "'";
+  } else if (agent < 0) {
+    ignored = "'" + w.agent + "' is not an agent of the plan";
+  } else if (id < 0) {
+    ignored = w.agent + " is not passing a part (it is idle)";
+  } else if (release_arm(plan_, op(id)) != agent) {
+    ignored = w.agent + " is not passing a part (it runs " + op(id).label + ")";
+  } else if (st(id).pulled) {
+    ignored = op(id).label + " is already released";
+  } else {
+    ignored = backend_.release(op(id), st(id).attempt);
   }
-  for (int id : done_order_) {
-    const Operator& o = op(id);
-    const OpState& s = st(id);
-    if (o.variant.empty() || o.variant_given.empty() || s.pressed || s.variant_ask >= 0) continue;
-    const std::string key = o.variant_network + "|" + o.variant_node + "|" + given_text(o.variant_given);
-    if (std::find(disagreements_.begin(), disagreements_.end(), key) != disagreements_.end())
-      continue;
-    learn("confirmation", o.variant_network, o.variant_node, o.variant_given, o.variant,
-          preferences_->confirmation_weight());
+  if (id >= 0) l.num("op", id);
+  if (ignored.empty()) {
+    st(id).pulled = true;
+  } else {
+    l.str("ignored", ignored);
   }
+  trace_.add(std::move(l));
 }
 
 void Executor::on_preference(const WorldEvent& w) {
-  disagreements_.push_back(w.network + "|" + w.node + "|" + given_text(w.given));
   std::string given;
   for (const auto& [k, v] : w.given) given += (given.empty() ? "" : ",") + k + "=" + v;
   trace_.add(line("feedback")
@@ -751,22 +725,6 @@ void Executor::on_preference(const WorldEvent& w) {
   trace_.add(std::move(l));
 }
 
-// An answer or a confirmation counted into a network, traced as `bn_update` with `from`.
-void Executor::learn(const std::string& from, const std::string& network, const std::string& node,
-                     const std::vector<std::pair<std::string, std::string>>& given,
-                     const std::string& value, double weight) {
-  if (!preferences_) return;
-  PreferenceUpdate u = preferences_->learn(network, node, given, value, weight);
-  TraceLine l = line("bn_update");
-  l.str("network", network).str("node", node).num("row", u.row).flag("saved", u.saved);
-  l.str("from", from).str("value", value);
-  if (!u.error.empty()) l.str("error", u.error);
-  trace_.add(std::move(l));
-}
-
-// An answer is training data for the network that was asked (docs/runtime.md, "Preference
-// models"), whether or not it agrees with the plan. A variant's answer picks the variant of
-// its operator, which has not started; a task's answer other than the plan's re-plans the task.
 void Executor::on_answer(const WorldEvent& w) {
   for (std::size_t k = 0; k < plan_.asks.size(); ++k) {
     const AskPoint& ask = plan_.asks[k];
@@ -774,23 +732,8 @@ void Executor::on_answer(const WorldEvent& w) {
     asks_[k] = AskPhase::answered;
     --asks_waiting_;
     bool as_planned = w.value == ask.chosen;
-    const bool known = ask.candidates.count(w.value) > 0;
     trace_.add(
         line("answer").str("task", ask.task).str("value", w.value).flag("as_planned", as_planned));
-    if (!known) {
-      trace_.add(line("note").str("text", "answer '" + w.value + "' is not an outcome of " +
-                                              ask.task + "; the plan's choice stands"));
-      return;
-    }
-    const AskPoint asked = ask;  // replan_answer may add ask points
-    if (preferences_ && !asked.given.empty()) {
-      learn("answer", asked.network, asked.node, asked.given, w.value,
-            preferences_->answer_weight());
-    }
-    if (asked.op >= 0) {
-      if (!as_planned) plan_.ops[static_cast<std::size_t>(asked.op)].variant = w.value;
-      return;
-    }
     if (!as_planned) replan_answer(k, w.value);
     return;
   }

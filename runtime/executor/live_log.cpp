@@ -98,7 +98,11 @@ std::string LiveLog::format(std::string_view trace_line) {
     return out + column("human", 20) + "feedback: " + str(j, "network") + "." + str(j, "node") +
            " prefers " + str(j, "preferred") + " given " + str(j, "given");
   }
-  if (event == "force") return out + column(str(j, "agent"), 20) + "force: " + str(j, "pattern");
+  if (event == "force") {
+    std::string ignored = str(j, "ignored");
+    return out + column(str(j, "agent"), 20) + "force: " + str(j, "pattern") +
+           (ignored.empty() ? "" : " (ignored: " + ignored + ")");
+  }
   if (event == "note") return out + column("", 20) + str(j, "text");
   if (event == "backend_lost") return out + column("backend", 20) + "lost: " + str(j, "message");
   if (event == "stop_requested") return out + column("", 20) + "interrupted";

@@ -241,9 +241,9 @@ void SimBackend::schedule_script_events(const exec::Operator& op, int attempt) {
     if (e.on_start.empty() || e.on_attempt != attempt || !backends::matches(e.on_start, op)) {
       continue;
     }
-    exec::WorldEvent w = e.event;
-    if (!e.op.empty()) w.op = plan_->find_op(e.op);
-    loop_->post_after(to_micros(e.delay), exec::world_event(std::move(w)));
+    if (e.never) continue;  // the person does not take the part
+    loop_->post_after(to_micros(e.delay),
+                      exec::world_event(backends::scripted_world_event(e, *plan_, &op)));
   }
 }
 
@@ -303,6 +303,11 @@ void SimBackend::start(const exec::Operator& op, int attempt) {
   }
   bool ok = out.reason.empty();
   if (ok) run.arms = out.arms;
+  if (ok && out.arrives >= 0) {
+    wait_for_pull(op, attempt, out, run);
+    running_[op.id] = std::move(run);
+    return;
+  }
   run.done =
       loop_->post_after(to_micros(out.duration), exec::completion(op.id, attempt, ok, out.reason));
   running_[op.id] = std::move(run);
@@ -339,6 +344,7 @@ void SimBackend::cancel(int op, int) {
   if (it == running_.end()) return;
   double now = now_s();
   if (it->second.done.valid()) loop_->cancel(it->second.done);
+  if (it->second.pull.valid()) loop_->cancel(it->second.pull);
   for (const std::string& agent : it->second.agents) arms_.at(agent).arm->stop(now);
   undo_uncommitted(it->second, now);
   running_.erase(it);
@@ -564,32 +570,6 @@ void SimBackend::ask(const exec::AskPoint& ask) {
       if (!outcomes_[i]) outcomes_[i] = it->second;
     } else if (const std::string* value = outcome(i)) {
       w.value = *value;
-  if (ask.op >= 0 && it == faults_.script.answers.end()) {
-    // The way an operator is done: the person answers from their own network, among the
-    // variants the question offers.
-    const bn::Network* net = person_network(ask.network);
-    auto node = net ? net->node_id(ask.node) : bn::Result<bn::NodeId>(bn::make_error("no network"));
-    auto evidence = net && node ? bn::make_evidence(*net, ask.given)
-                                : bn::Result<bn::Evidence>(bn::make_error("no node"));
-    if (net && node && evidence) {
-      auto post = bn::Engine(*net).posterior(*node, *evidence);
-      if (post) {
-        double total = 0;
-        for (const auto& [value, p] : ask.candidates) {
-          auto v = net->value_index(*node, value);
-          if (v) total += (*post)[static_cast<std::size_t>(*v)];
-        }
-        double u = human_uniform() * total, sum = 0;
-        for (const auto& [value, p] : ask.candidates) {
-          auto v = net->value_index(*node, value);
-          if (!v) continue;
-          sum += (*post)[static_cast<std::size_t>(*v)];
-          w.value = value;
-          if (u < sum) break;
-        }
-      }
-    }
-  }
     }
   }
   loop_->post_after(to_micros(faults_.script.answer_delay), exec::world_event(std::move(w)));
@@ -767,26 +747,90 @@ std::optional<SimBackend::HeldMove> SimBackend::move_held(const exec::Operator& 
   return h;
 }
 
+// A pass moves the arm to the pass pose, where it waits with the part for the person's pull
+// (start() and wait_for_pull); the part is the person's only once they pulled it (release()).
+// The duration is the expected end, pull_delay after arriving, for the vacuum's window.
 SimBackend::Outcome SimBackend::pass(const exec::Operator& op) {
   Outcome out;
   auto held = move_held(op, "pass", 2, out);
   if (!held) return out;
-  const std::string& agent = held->agent;
-  PartState* p = held->part;
-  const Move& m = held->move;
-  double pulled = m.duration + scene_.human.pull_delay;
+  const Pose* target = scene_.pose("pass." + op.variant);
+  if (!target) target = scene_.pose("pass");
+  double arrives = held->move.duration;
+  if (!exec::completes_on_release(*plan_, op)) {
+    // Not a joint operation with the person (a plan of the arm alone): the arm lets go at the
+    // pose and the part is the person's, without a pull.
+    out.duration = arrives + gripper_time(held->agent, false);
+    if (World::holds(*held->part, held->agent)) {
+      held->part->holder = Holder::human;
+      held->part->by = param(op, 1);
+    }
+    out.arms.push_back({held->agent, held->part->id, 0, arrives, false});
+    return out;
+  }
+  out.arrives = arrives;
+  out.pass_at = target->position;
+  double pulled = out.arrives + scene_.human.pull_delay;
+  out.duration = pulled + gripper_time(held->agent, false);
+  out.arms.push_back({held->agent, held->part->id, 0, pulled, false});
+  return out;
+}
+
+// The pass waits at the pose. The simulated person pulls pull_delay after the arm arrives, when
+// the pose is within their reach and the part is still in the gripper (a vacuum opening before
+// the pull leaves nothing to take), unless a fault script's force entry is their pull on this
+// attempt or the person is at the terminal.
+void SimBackend::wait_for_pull(const exec::Operator& op, int attempt, const Outcome& out,
+                               Running& run) {
+  run.arms.clear();  // nothing changes hands before the pull
+  run.passing = true;
+  run.attempt = attempt;
+  run.arm = param(op, 0);
+  run.person = param(op, 1);
+  run.part = param(op, 2);
+  run.arrives = run.start + out.arrives;
+  PartState* p = world_.part(run.part);
+  if (!p || !World::holds(*p, run.arm) || person_external_ ||
+      backends::pull_scripted(faults_.script, *plan_, op, attempt)) {
+    return;
+  }
+  std::optional<double> t = pull_time(scene_.human, out.pass_at, out.arrives);
+  if (!t) return;  // out of the person's reach: it is never taken
   exec::WorldEvent w;
   w.kind = exec::WorldKind::force;
-  w.agent = agent;
-  w.value = "release";
-  loop_->post_after(to_micros(pulled), exec::world_event(std::move(w)));
-  out.duration = pulled + gripper_time(agent, false);
-  if (World::holds(*p, agent)) {
-    p->holder = Holder::human;
-    p->by = param(op, 1);
+  w.agent = run.arm;
+  w.value = exec::kReleasePattern;
+  run.pull = loop_->post_after(to_micros(*t), exec::world_event(std::move(w)));
+}
+
+bool SimBackend::waits_for_pull(int op, int attempt) const {
+  auto it = running_.find(op);
+  return it != running_.end() && it->second.passing && it->second.attempt == attempt &&
+         now_s() >= it->second.arrives;
+}
+
+std::string SimBackend::release(const exec::Operator& op, int attempt) {
+  auto it = running_.find(op.id);
+  if (it == running_.end() || !it->second.passing || it->second.attempt != attempt) {
+    return "the simulator is not passing with " + op.label;
   }
-  out.arms.push_back({agent, p->id, 0, pulled, false});
-  return out;
+  Running& r = it->second;
+  PartState* p = world_.part(r.part);
+  if (!p || !World::holds(*p, r.arm)) {
+    return r.arm + " holds nothing to pass (" + r.part +
+           (p && p->lost_from == r.arm ? " fell from its gripper)" : " is not in its gripper)");
+  }
+  if (r.pull.valid()) loop_->cancel(r.pull);
+  r.pull = {};
+  r.passing = false;
+  double opens = std::max(now_s(), r.arrives);
+  p->holder = Holder::human;
+  p->by = r.person;
+  // Cancelled before the gripper opens (a release before the arm arrived), the arm keeps it.
+  r.arms.push_back({r.arm, r.part, 0, opens - r.start, false});
+  double end = opens + gripper_time(r.arm, false);
+  r.done = loop_->post_at(to_micros(end), exec::completion(op.id, attempt, true));
+  return "";
 }
 
 SimBackend::Outcome SimBackend::hold(const exec::Operator& op) {

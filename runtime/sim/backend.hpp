@@ -43,6 +43,11 @@ class SimBackend : public exec::Backend {
   // The executor undid work: every part no running operator touches is put where the executor's
   // facts have it (on the slot of its position, in a gripper, in the person's hands, mounted).
   void retract(const exec::Retraction& r) override;
+  // The person pulled the part of a pass: the gripper opens (once the arm is at the pass pose)
+  // and the pass completes. Refused when the gripper holds nothing (the part fell).
+  std::string release(const exec::Operator& op, int attempt) override;
+  void set_person_external(bool external) override { person_external_ = external; }
+  bool waits_for_pull(int op, int attempt) const override;
   // The world as the plan's part facts (loose, position of a loose part, holding, hand_empty,
   // has, held, mounted), named as the executor names them: "holding(left_arm, CF)" -> "true".
   std::map<std::string, std::string> facts() const;
@@ -73,6 +78,8 @@ class SimBackend : public exec::Backend {
     double duration = 0;
     std::string reason;  // empty: success
     std::vector<ArmUse> arms;
+    double arrives = -1;  // a pass: seconds after the start when the arm is at the pass pose
+    Eigen::Vector3d pass_at = Eigen::Vector3d::Zero();
   };
   struct VacuumTime {
     double at = 0;  // s
@@ -89,6 +96,13 @@ class SimBackend : public exec::Backend {
     World before;      // the world when it started
     std::vector<ArmUse> arms;
     std::vector<std::string> agents;
+    // A pass waiting for the person's pull: the attempt, the arm, the part, the person, when the
+    // arm is at the pass pose (s) and the simulated person's pull on its way.
+    bool passing = false;
+    int attempt = 0;
+    std::string arm, part, person;
+    double arrives = 0;
+    exec::TimerId pull;
   };
 
   Outcome perform(const exec::Operator& op);
@@ -103,6 +117,7 @@ class SimBackend : public exec::Backend {
   std::optional<HeldMove> move_held(const exec::Operator& op, const std::string& kind,
                                     std::size_t part, Outcome& out);
   Outcome pass(const exec::Operator& op);
+  void wait_for_pull(const exec::Operator& op, int attempt, const Outcome& out, Running& run);
   Outcome hold(const exec::Operator& op);
   Outcome release(const exec::Operator& op);
   Outcome human_action(const exec::Operator& op, const std::string& action);
@@ -149,6 +164,7 @@ class SimBackend : public exec::Backend {
   std::map<int, std::vector<std::size_t>> choices_of_op_;
   std::vector<bool> decided_;
   std::vector<std::optional<std::string>> outcomes_;  // the person's draw per choice
+  bool person_external_ = false;                      // --human terminal pulls, not the model
 };
 
 // The backend for `coplan run --backend sim`: the scene is named by the fault script's

@@ -354,4 +354,12 @@ std::string add_human_model(const std::string& faults_text, const std::string& h
   return faults.dump() + "\n";
 }
 
+// --- the force interaction ----------------------------------------------------------------
+
+std::optional<double> pull_time(const HumanSpec& person, const Eigen::Vector3d& pass_at,
+                                double arrives) {
+  if ((pass_at - person.position).norm() > person.reach) return std::nullopt;
+  return arrives + person.pull_delay;
+}
+
 }  // namespace coplan::sim

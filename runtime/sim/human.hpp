@@ -19,6 +19,7 @@
 #include "compiler/driver/frontend.hpp"
 #include "compiler/ir/plan_graph.hpp"
 #include "runtime/bn/network.hpp"
+#include "runtime/sim/scene.hpp"
 
 namespace coplan::planner {
 struct Domain;
@@ -64,6 +65,12 @@ bool check_model_file(const std::string& path, std::string& error);
 // [0, 1) from P(node | the choice's evidence) of `net`. Every answer and every preference the
 // simulated person gives for a choice comes from this one draw.
 bn::Result<std::string> sample_outcome(const bn::Network& net, const HumanChoice& choice, double u);
+
+// When the person pulls a passed part out of the gripper: `pull_delay` after the arm is at the
+// pass pose (`arrives`, seconds), when the pose is within their reach of where they stand;
+// nothing when it is out of reach, and the part is never taken.
+std::optional<double> pull_time(const HumanSpec& person, const Eigen::Vector3d& pass_at,
+                                double arrives);
 
 // A network from a model file's JSON (values and parents give the structure, then the tables).
 bn::Result<bn::Network> network_from_model(const nlohmann::json& model);

@@ -231,16 +231,34 @@ TEST(SimHuman, OnlyTheHumanNoticesABrokenPart) {
 TEST(SimHuman, PassEndsWithTheHumanPulling) {
   exec::PlanBuilder b = stool_agents();
   int get = b.op("get", {"left_arm"}, {"left_arm", "CF"}, 6);
-  int pass = b.op("pass", {"left_arm"}, {"left_arm", "human", "CF"}, 5);
+  int pass = b.op("pass", {"left_arm", "human"}, {"left_arm", "human", "CF"}, 5);
   Drive d(b.build());
   d.run(get);
-  EXPECT_TRUE(d.run(pass).ok);
-  bool pulled = false;
-  for (const exec::Event& e : d.events) {
-    pulled |= e.kind == exec::EventKind::world && e.world.kind == exec::WorldKind::force &&
-              e.world.value == "release" && e.world.agent == "left_arm";
+  const exec::Operator& op = d.plan.ops[static_cast<std::size_t>(pass)];
+  d.sim.start(op, 1);
+  std::optional<exec::Event> pull;
+  while (auto e = d.loop.next()) {
+    ASSERT_NE(e->kind, exec::EventKind::completed);  // the arm waits for the person
+    if (e->kind == exec::EventKind::world && e->world.kind == exec::WorldKind::force) {
+      pull = e;
+      break;
+    }
   }
-  EXPECT_TRUE(pulled);
+  ASSERT_TRUE(pull);
+  EXPECT_EQ(pull->world.value, "release");
+  EXPECT_EQ(pull->world.agent, "left_arm");
+  EXPECT_EQ(d.sim.world().parts.at("CF").holder, Holder::arm);
+  EXPECT_TRUE(d.sim.waits_for_pull(pass, 1));
+  EXPECT_EQ(d.sim.release(op, 1), "");
+  std::optional<exec::Event> done;
+  while (auto e = d.loop.next()) {
+    if (e->kind == exec::EventKind::completed) {
+      done = e;
+      break;
+    }
+  }
+  ASSERT_TRUE(done);
+  EXPECT_TRUE(done->ok);
   EXPECT_EQ(d.sim.world().parts.at("CF").holder, Holder::human);
 }
 
