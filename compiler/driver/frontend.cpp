@@ -43,33 +43,38 @@ std::vector<uint32_t> representative_roots(const Program& program) {
   return out;
 }
 
-using DiagnosticKey =
-    std::tuple<std::string, uint32_t, uint32_t, uint32_t, std::string, std::string>;
+// What makes two diagnostics the same: the code, the place and the message. Two roots' programs
+// may add different notes to one problem of a shared module (a duplicate of a declaration in
+// each root): it is still reported once, with the notes of the first root that reports it.
+using DiagnosticKey = std::tuple<std::string, uint32_t, uint32_t, uint32_t, std::string>;
 
 DiagnosticKey key_of(const Diagnostic& d) {
-  std::string rest;
-  for (const auto& n : d.notes) {
-    rest += n.message;
-    rest += '\n';
-    if (n.has_range) {
-      rest += std::to_string(n.range.file) + ":" + std::to_string(n.range.begin) + ":" +
-              std::to_string(n.range.end) + '\n';
-    }
-  }
-  for (const auto& f : d.fixits) rest += f.replacement + '\n';
-  return {d.code, d.range.file, d.range.begin, d.range.end, d.message, rest};
+  return {d.code, d.range.file, d.range.begin, d.range.end, d.message};
 }
 
 // Analyses the program of one representative root: the modules it reaches, moved out of the
 // shared program for the time of the analysis (file ids stay as they are) and moved back.
 void analyse_root(Program& shared, uint32_t root, const FrontEndOptions& options,
                   DiagnosticSink& out) {
+  // The modules in the order loading the root alone would load them (the root, then each
+  // import depth first, in the order written), so that what depends on the order, such as
+  // which of two duplicate declarations is the first, is as when the root is checked alone.
   std::vector<uint32_t> members;  // shared module id of each module of the root's program
   std::vector<int> local(shared.modules.size(), -1);
-  for (uint32_t m = 0; m < shared.modules.size(); ++m) {
-    if (!shared.visible[root][m]) continue;
-    local[m] = static_cast<int>(members.size());
-    members.push_back(m);
+  std::vector<std::pair<uint32_t, std::size_t>> stack{{root, 0}};
+  local[root] = 0;
+  members.push_back(root);
+  while (!stack.empty()) {
+    auto& [m, next] = stack.back();
+    if (next == shared.imports[m].size()) {
+      stack.pop_back();
+      continue;
+    }
+    uint32_t i = shared.imports[m][next++];
+    if (local[i] >= 0) continue;
+    local[i] = static_cast<int>(members.size());
+    members.push_back(i);
+    stack.emplace_back(i, 0);
   }
   std::vector<bool> member_file(shared.sources.size(), false);
   for (uint32_t m : members) member_file[shared.modules[m].file] = true;

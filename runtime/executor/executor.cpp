@@ -35,8 +35,11 @@ Executor::Executor(Plan plan, Backend& backend, EventLoop& loop, Trace& trace,
 
 void Executor::add_op_state(const Operator& o) {
   OpState s;
-  for (std::size_t k = 0; k < plan_.asks.size() && s.ask < 0; ++k) {
-    if (std::find(o.path.begin(), o.path.end(), plan_.asks[k].task) != o.path.end()) {
+  for (std::size_t k = 0; k < plan_.asks.size(); ++k) {
+    const AskPoint& a = plan_.asks[k];
+    if (a.op >= 0) {
+      if (a.op == o.id && s.variant_ask < 0) s.variant_ask = static_cast<int>(k);
+    } else if (s.ask < 0 && std::find(o.path.begin(), o.path.end(), a.task) != o.path.end()) {
       s.ask = static_cast<int>(k);
     }
   }
@@ -78,6 +81,7 @@ RunResult Executor::run() {
     handle(*event);
     if (!finished_) dispatch();
   }
+  if (result_.status == RunStatus::completed) confirm_choices();
   finish_summary(result_);
   return result_;
 }
@@ -145,8 +149,15 @@ bool Executor::preconditions_hold(const Operator& o) const {
   return true;
 }
 
+// An operator below a task's ask point, or with an ask point of its own variant, waits for the
+// answer (both questions are put at once).
 bool Executor::gate_on_ask(const Operator& o) {
-  int k = st(o.id).ask;
+  const bool task = ask_answered(st(o.id).ask);
+  const bool variant = ask_answered(st(o.id).variant_ask);
+  return task && variant;
+}
+
+bool Executor::ask_answered(int k) {
   if (k < 0) return true;
   AskPhase& phase = asks_[static_cast<std::size_t>(k)];
   if (phase == AskPhase::answered) return true;
@@ -154,11 +165,10 @@ bool Executor::gate_on_ask(const Operator& o) {
     const AskPoint& ask = plan_.asks[static_cast<std::size_t>(k)];
     phase = AskPhase::waiting;
     ++asks_waiting_;
-    trace_.add(line("ask")
-                   .str("task", ask.task)
-                   .str("network", ask.network)
-                   .str("node", ask.node)
-                   .str("chosen", ask.chosen));
+    TraceLine l = line("ask");
+    l.str("task", ask.task).str("network", ask.network).str("node", ask.node);
+    if (ask.op >= 0) l.num("op", ask.op);
+    trace_.add(std::move(l.str("chosen", ask.chosen)));
     backend_.ask(ask);
   }
   return false;
@@ -512,6 +522,7 @@ void Executor::on_error_button(const WorldEvent& w) {
   l.str("agent", w.agent).num("op", target);
   trace_.add(std::move(l));
   if (target < 0 || target >= static_cast<int>(ops_.size())) return;
+  st(target).pressed = true;
   if (st(target).phase == Phase::running) {
     backend_.cancel(target, st(target).attempt);
     end_running(target);
@@ -673,6 +684,58 @@ void Executor::on_world(const WorldEvent& w) {
   }
 }
 
+namespace {
+
+std::string given_text(const std::vector<std::pair<std::string, std::string>>& given) {
+  auto sorted = given;
+  std::sort(sorted.begin(), sorted.end());
+  std::string out;
+  for (const auto& [k, v] : sorted) out += (out.empty() ? "" : ",") + k + "=" + v;
+  return out;
+}
+
+}  // namespace
+
+// A completed run's confirmations (docs/runtime.md, "Preference models"): every task the plan's
+// networks chose whose operators all ran, none pressed on, that was not asked (its answer
+// counted) and that no preference feedback disagreed with; then every operator whose variant
+// the plan chose, likewise. Each adds the confirmation weight to its outcome in the row.
+void Executor::confirm_choices() {
+  if (!preferences_) return;
+  for (const Choice& c : plan_.choices) {
+    const std::string key = c.network + "|" + c.node + "|" + given_text(c.given);
+    if (std::find(disagreements_.begin(), disagreements_.end(), key) != disagreements_.end())
+      continue;
+    bool asked = false;
+    for (const AskPoint& a : plan_.asks) {
+      asked = asked || (a.op < 0 && a.task == c.task && a.path.size() < c.path.size() &&
+                        std::equal(a.path.begin(), a.path.end(), c.path.begin()));
+    }
+    bool ran = false, accepted = !asked;
+    for (std::size_t i = 0; i < plan_.ops.size() && accepted; ++i) {
+      const Operator& o = plan_.ops[i];
+      if (o.path.size() < c.path.size() ||
+          !std::equal(c.path.begin(), c.path.end(), o.path.begin()))
+        continue;
+      ran = true;
+      accepted = ops_[i].phase == Phase::done && !ops_[i].pressed;
+    }
+    if (ran && accepted)
+      learn("confirmation", c.network, c.node, c.given, c.value,
+            preferences_->confirmation_weight());
+  }
+  for (int id : done_order_) {
+    const Operator& o = op(id);
+    const OpState& s = st(id);
+    if (o.variant.empty() || o.variant_given.empty() || s.pressed || s.variant_ask >= 0) continue;
+    const std::string key = o.variant_network + "|" + o.variant_node + "|" + given_text(o.variant_given);
+    if (std::find(disagreements_.begin(), disagreements_.end(), key) != disagreements_.end())
+      continue;
+    learn("confirmation", o.variant_network, o.variant_node, o.variant_given, o.variant,
+          preferences_->confirmation_weight());
+  }
+}
+
 // The force interaction: the person's pull ("release") on an arm that is passing a part (a
 // running joint operation of the arm and the person) lets the backend open the gripper, and the
 // operator completes when the backend reports it. A pull on an arm that is not passing, twice in
@@ -707,6 +770,7 @@ void Executor::on_force(const WorldEvent& w) {
 }
 
 void Executor::on_preference(const WorldEvent& w) {
+  disagreements_.push_back(w.network + "|" + w.node + "|" + given_text(w.given));
   std::string given;
   for (const auto& [k, v] : w.given) given += (given.empty() ? "" : ",") + k + "=" + v;
   trace_.add(line("feedback")
@@ -725,6 +789,22 @@ void Executor::on_preference(const WorldEvent& w) {
   trace_.add(std::move(l));
 }
 
+// An answer or a confirmation counted into a network, traced as `bn_update` with `from`.
+void Executor::learn(const std::string& from, const std::string& network, const std::string& node,
+                     const std::vector<std::pair<std::string, std::string>>& given,
+                     const std::string& value, double weight) {
+  if (!preferences_) return;
+  PreferenceUpdate u = preferences_->learn(network, node, given, value, weight);
+  TraceLine l = line("bn_update");
+  l.str("network", network).str("node", node).num("row", u.row).flag("saved", u.saved);
+  l.str("from", from).str("value", value);
+  if (!u.error.empty()) l.str("error", u.error);
+  trace_.add(std::move(l));
+}
+
+// An answer is training data for the network that was asked (docs/runtime.md, "Preference
+// models"), whether or not it agrees with the plan. A variant's answer picks the variant of
+// its operator, which has not started; a task's answer other than the plan's re-plans the task.
 void Executor::on_answer(const WorldEvent& w) {
   for (std::size_t k = 0; k < plan_.asks.size(); ++k) {
     const AskPoint& ask = plan_.asks[k];
@@ -732,8 +812,23 @@ void Executor::on_answer(const WorldEvent& w) {
     asks_[k] = AskPhase::answered;
     --asks_waiting_;
     bool as_planned = w.value == ask.chosen;
+    const bool known = ask.candidates.count(w.value) > 0;
     trace_.add(
         line("answer").str("task", ask.task).str("value", w.value).flag("as_planned", as_planned));
+    if (!known) {
+      trace_.add(line("note").str("text", "answer '" + w.value + "' is not an outcome of " +
+                                              ask.task + "; the plan's choice stands"));
+      return;
+    }
+    const AskPoint asked = ask;  // replan_answer may add ask points
+    if (preferences_ && !asked.given.empty()) {
+      learn("answer", asked.network, asked.node, asked.given, w.value,
+            preferences_->answer_weight());
+    }
+    if (asked.op >= 0) {
+      if (!as_planned) plan_.ops[static_cast<std::size_t>(asked.op)].variant = w.value;
+      return;
+    }
     if (!as_planned) replan_answer(k, w.value);
     return;
   }

@@ -119,6 +119,8 @@ class Executor {
     int cause = -1;        // the retracted operator that sent it back to the list
     int ask = -1;          // ask point that must be answered first
     bool pulled = false;   // a pass: the person's pull released the part in this attempt
+    int variant_ask = -1;  // ask point of its own variant, answered before it starts
+    bool pressed = false;  // the person pressed the error button on it
     Micros started = 0;
     TimerId timeout;
     std::vector<int> supporters;   // writers of its preconditions when it started
@@ -134,6 +136,11 @@ class Executor {
   bool preconditions_hold(const Operator& op) const;
   bool waits_for_held_back(const Operator& op) const;
   bool gate_on_ask(const Operator& op);
+  bool ask_answered(int ask);
+  void confirm_choices();
+  void learn(const std::string& from, const std::string& network, const std::string& node,
+             const std::vector<std::pair<std::string, std::string>>& given,
+             const std::string& value, double weight);
   void start(int id);
   void handle(const Event& event);
   void on_completed(const Event& event);
@@ -195,6 +202,7 @@ class Executor {
   std::vector<AskPhase> asks_;
   int running_ = 0;
   int asks_waiting_ = 0;
+  std::vector<std::string> disagreements_;  // "network|node|given" of preference feedback
   bool finished_ = false;
   RunResult result_;
 };

@@ -87,7 +87,12 @@ std::optional<Operator> operator_from_node(Plan& plan, const ir::PlanGraph& grap
     op.effects.push_back({plan.intern_fact(f.fact), plan.intern_value(f.value)});
   }
   op.path = ir::path_of(graph, node.parent);
-  if (node.variant) op.variant = node.variant->value;
+  if (node.variant) {
+    op.variant = node.variant->value;
+    op.variant_network = node.variant->network;
+    op.variant_node = node.variant->node;
+    op.variant_given.assign(node.variant->given.begin(), node.variant->given.end());
+  }
   return op;
 }
 
@@ -107,9 +112,18 @@ Plan plan_from_graph(const ir::PlanGraph& g) {
   for (const ir::PlanEdge& e : g.edges)
     plan.ops[static_cast<std::size_t>(e.to)].deps.push_back(e.from);
   for (Operator& op : plan.ops) std::sort(op.deps.begin(), op.deps.end());
+  for (std::size_t e = 0; e < g.tree.size(); ++e) {
+    const ir::TaskEntry& t = g.tree[e];
+    if (t.choice_network.empty()) continue;
+    plan.choices.push_back({t.task, ir::path_of(g, static_cast<int>(e)), t.choice_network,
+                            t.choice_node, t.choice_value,
+                            {t.choice_given.begin(), t.choice_given.end()}});
+  }
   for (const ir::AskPoint& a : g.ask_points) {
-    plan.asks.push_back(
-        {a.task, a.network, a.node, a.chosen, a.candidates, ir::path_of(g, a.parent)});
+    plan.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates,
+                         ir::path_of(g, a.parent), a.action,
+                         std::vector<std::pair<std::string, std::string>>(a.given.begin(),
+                                                                          a.given.end())});
   }
   return plan;
 }

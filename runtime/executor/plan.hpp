@@ -40,6 +40,10 @@ struct Operator {
   std::vector<int> deps;          // operators that must be done first (plan edges)
   std::vector<std::string> path;  // decomposition path: task -> method -> ...
   std::string variant;            // chosen variant value, if any (e.g. "HoldSide")
+  // The variant's query, for learning from it: network, node and evidence (empty when the plan
+  // does not record them).
+  std::string variant_network = {}, variant_node = {};
+  std::vector<std::pair<std::string, std::string>> variant_given = {};
 };
 
 struct AskPoint {
@@ -47,6 +51,16 @@ struct AskPoint {
   std::string network, node, chosen;
   std::map<std::string, double> candidates;
   std::vector<std::string> path;  // decomposition path down to (not including) the task
+  int op = -1;  // a variant's ask point: the operator whose variant is asked; -1: a choose
+  std::vector<std::pair<std::string, std::string>> given = {};  // the query's evidence
+};
+
+// A task the plan's networks chose (its `choose` query): what a completed run confirms.
+struct Choice {
+  std::string task;               // e.g. "bring(LL)"
+  std::vector<std::string> path;  // down to the task and its method: the prefix of its operators'
+  std::string network, node, value;
+  std::vector<std::pair<std::string, std::string>> given;
 };
 
 struct Plan {
@@ -56,6 +70,7 @@ struct Plan {
   std::vector<Atom> initial;  // facts not listed start as "false"
   std::vector<Operator> ops;  // ids are indices
   std::vector<AskPoint> asks;
+  std::vector<Choice> choices;
 
   int intern_fact(std::string_view name);
   int intern_value(std::string_view name);

@@ -85,7 +85,9 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
     std::vector<std::string> path = above;
     std::vector<std::string> below = ir::path_of(*graph, a.parent);
     path.insert(path.end(), below.begin(), below.end());
-    r.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates, path});
+    r.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates, path,
+                      a.action >= 0 ? base + a.action : -1,
+                      {a.given.begin(), a.given.end()}});
   }
   return r;
 }

@@ -570,6 +570,32 @@ void SimBackend::ask(const exec::AskPoint& ask) {
       if (!outcomes_[i]) outcomes_[i] = it->second;
     } else if (const std::string* value = outcome(i)) {
       w.value = *value;
+  if (ask.op >= 0 && it == faults_.script.answers.end()) {
+    // The way an operator is done: the person answers from their own network, among the
+    // variants the question offers.
+    const bn::Network* net = person_network(ask.network);
+    auto node = net ? net->node_id(ask.node) : bn::Result<bn::NodeId>(bn::make_error("no network"));
+    auto evidence = net && node ? bn::make_evidence(*net, ask.given)
+                                : bn::Result<bn::Evidence>(bn::make_error("no node"));
+    if (net && node && evidence) {
+      auto post = bn::Engine(*net).posterior(*node, *evidence);
+      if (post) {
+        double total = 0;
+        for (const auto& [value, p] : ask.candidates) {
+          auto v = net->value_index(*node, value);
+          if (v) total += (*post)[static_cast<std::size_t>(*v)];
+        }
+        double u = human_uniform() * total, sum = 0;
+        for (const auto& [value, p] : ask.candidates) {
+          auto v = net->value_index(*node, value);
+          if (!v) continue;
+          sum += (*post)[static_cast<std::size_t>(*v)];
+          w.value = value;
+          if (u < sum) break;
+        }
+      }
+    }
+  }
     }
   }
   loop_->post_after(to_micros(faults_.script.answer_delay), exec::world_event(std::move(w)));

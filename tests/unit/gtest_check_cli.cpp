@@ -134,7 +134,7 @@ TEST_F(CheckCli, UnrelatedFilesDoNotSeeEachOthersNames) {
   auto c = file("c.task", "object screw : Part;\n");
   Result unknown = coplan("check --no-lints --color=never " + a.string() + " " + c.string());
   EXPECT_EQ(unknown.status, 1);
-  EXPECT_NE(unknown.err.find("c.task:1:15: error[E0102]"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("c.task:1:16: error[E0102]"), std::string::npos) << unknown.err;
 }
 
 // ---- conventions -------------------------------------------------------------------------
@@ -206,8 +206,8 @@ TEST_F(CheckCli, ColourFollowsTheFlagNoColorAndTerm) {
   Result always = coplan("check --no-lints --color=always " + bad.string());
   EXPECT_NE(always.err.find("\033[1;31merror[E0102]:\033[0m"), std::string::npos) << always.err;
   EXPECT_NE(always.err.find("\033[1;32m^^^^"), std::string::npos) << always.err;
-  EXPECT_NE(always.err.find("\033[1m" + bad.string() + ":2:20:\033[0m"), std::string::npos)
-      << always.err;
+  EXPECT_NE(always.err.find("bad.task:2:20:\033[0m \033[1;31m"), std::string::npos) << always.err;
+  EXPECT_EQ(always.err.rfind("\033[1m", 0), 0u) << always.err;
   Result never = coplan("check --no-lints --color=never " + bad.string());
   EXPECT_EQ(never.err.find('\033'), std::string::npos) << never.err;
   // auto colours a terminal only: run under script(1), which gives the command a terminal.
@@ -269,8 +269,10 @@ TEST_F(CheckCli, SarifRecordsTheInvocation) {
   // The artifact is a URI: the space is percent-encoded.
   std::string uri =
       j["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"];
-  EXPECT_EQ(uri.rfind("file://", 0), 0u) << uri;
+  EXPECT_EQ(uri.find(' '), std::string::npos) << uri;
   EXPECT_NE(uri.find("bad%20task.task"), std::string::npos) << uri;
+  // An absolute path is a file URI; a relative one (under the current directory) stays relative.
+  EXPECT_TRUE(uri.rfind("file:///", 0) == 0 || uri.find(':') == std::string::npos) << uri;
   // helpUri names a page that exists on this machine.
   std::string help = j["runs"][0]["tool"]["driver"]["rules"][0]["helpUri"];
   ASSERT_EQ(help.rfind("file://", 0), 0u) << help;

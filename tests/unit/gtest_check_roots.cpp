@@ -150,12 +150,28 @@ Case generate(const fs::path& dir, std::mt19937& rng) {
 // A diagnostic, with its file named by identity so that spellings of one file compare equal.
 using Key = std::tuple<std::string, uint32_t, uint32_t, std::string, std::string>;
 
+// Messages name files by the path they were first reached by, which depends on which root
+// reached them first: the paths in a message are replaced by the files' identities too.
 std::vector<Key> keys(const coplan::FrontEndResult& r) {
   std::vector<Key> out;
   const auto& sm = r.program->sources;
+  std::vector<std::pair<std::string, std::string>> names;
+  for (uint32_t f = 0; f < sm.size(); ++f) {
+    const std::string& p = sm.file(f).path;
+    if (!p.empty()) names.emplace_back(p, "<" + coplan::module_identity(p) + ">");
+  }
+  std::sort(names.begin(), names.end(),
+            [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
   for (const auto& d : r.diagnostics.diagnostics()) {
+    std::string message = d.message;
+    for (const auto& [path, id] : names) {
+      for (auto at = message.find(path); at != std::string::npos; at = message.find(path, at)) {
+        message.replace(at, path.size(), id);
+        at += id.size();
+      }
+    }
     out.emplace_back(coplan::module_identity(sm.file(d.range.file).path), d.range.begin,
-                     d.range.end, d.code, d.message);
+                     d.range.end, d.code, message);
   }
   return out;
 }

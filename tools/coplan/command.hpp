@@ -55,7 +55,7 @@ struct CommandRegistrar {
 // Prints "coplan NAME: message" and the usage line to stderr; returns kExitUsage.
 int usage_error(const Command& command, std::string_view message);
 
-// Levenshtein distance, for "did you mean" suggestions.
+// Edit distance (Levenshtein, with a swap of two neighbours as one edit), for "did you mean".
 std::size_t edit_distance(std::string_view a, std::string_view b);
 // The candidate closest to `word`, when it is close enough to be a likely misspelling.
 std::string_view closest_match(std::string_view word, std::span<const std::string_view> candidates);
