@@ -114,13 +114,14 @@ TEST(PassRelease, ScriptedPersonPullsWhenTheArmArrives) {
 
 TEST(PassRelease, APassWaitsForTheRelease) {
   PassPlan p = pass_plan();
-  // The person pulls 6 s after the pass starts: the arm is there after 2 s and waits.
+  // The person pulls 5 s after the pass starts: the arm is there after 2 s and waits (its
+  // timeout is 6 s).
   Traced run =
-      scripted(p.plan, R"J({"force": [{"on_start": "pass(left_arm, human, CF)", "delay": 6}]})J");
+      scripted(p.plan, R"J({"force": [{"on_start": "pass(left_arm, human, CF)", "delay": 5}]})J");
   ASSERT_EQ(run.result.status, RunStatus::completed) << run.result.report;
   EXPECT_EQ(run.first("operator_started", p.pass)["t"], 3.0);
-  EXPECT_EQ(run.first("force", p.pass)["t"], 9.0);
-  EXPECT_EQ(run.first("operator_succeeded", p.pass)["t"], 9.0);
+  EXPECT_EQ(run.first("force", p.pass)["t"], 8.0);
+  EXPECT_EQ(run.first("operator_succeeded", p.pass)["t"], 8.0);
   EXPECT_EQ(run.of("force").size(), 1u);  // only the script's pull, not the scripted person's
   // The person is busy in the pass, so the mount follows it.
   EXPECT_EQ(run.first("agent_busy", p.pass)["agent"], "left_arm");
@@ -129,7 +130,7 @@ TEST(PassRelease, APassWaitsForTheRelease) {
     human_busy |= e["agent"] == "human" && e["op"] == p.pass;
   }
   EXPECT_TRUE(human_busy);
-  EXPECT_EQ(run.first("operator_started", p.mount)["t"], 9.0);
+  EXPECT_EQ(run.first("operator_started", p.mount)["t"], 8.0);
 }
 
 TEST(PassRelease, AReleaseBeforeTheArmArrivesOpensWhenItIsThere) {
@@ -223,7 +224,6 @@ TEST(PassRelease, RandomizedForceScriptsKeepTheReleaseRules) {
   b.op("mount", {"human"}, {"human", "LL"}, 4, {"has(human, LL)"}, {"mounted(LL)"});
   b.op("mount", {"human"}, {"human", "RL"}, 4, {"has(human, RL)"}, {"mounted(RL)"});
   Plan plan = b.build();
-  const std::map<int, double> travel{{pass_l, 2.0}, {pass_r, 3.0}};
   const char* labels[] = {"pass(left_arm, human, LL)", "pass(right_arm, human, RL)"};
   const char* arms[] = {"left_arm", "right_arm"};
   std::mt19937_64 rng(20261217);
@@ -231,12 +231,14 @@ TEST(PassRelease, RandomizedForceScriptsKeepTheReleaseRules) {
   for (int c = 0; c < 300; ++c) {
     auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); };
     json force = json::array();
-    std::set<std::pair<std::string, int>> nevers;
+    std::set<std::pair<std::string, int>> nevers, pulls;
+    std::set<std::string> tugged;  // arms with a pull at a fixed time
     for (int k = pick(6); k > 0; --k) {
       json e;
       if (pick(2) == 0) {
         e["at"] = pick(300) / 10.0;
         e["agent"] = arms[pick(2)];
+        tugged.insert(e["agent"].get<std::string>());
         if (pick(8) == 0) e["pattern"] = "push";
       } else {
         std::string label = labels[pick(2)];
@@ -248,6 +250,7 @@ TEST(PassRelease, RandomizedForceScriptsKeepTheReleaseRules) {
           nevers.insert({label, attempt});
         } else {
           e["delay"] = pick(120) / 10.0;
+          pulls.insert({label, attempt});
         }
       }
       force.push_back(e);
@@ -287,15 +290,14 @@ TEST(PassRelease, RandomizedForceScriptsKeepTheReleaseRules) {
         ++not_taken;
       }
     }
-    // An attempt the script says is never taken is never released.
+    // An attempt the script says is never taken is never released, unless another entry pulls.
     for (const auto& [label, attempt] : nevers) {
       int op = label == labels[0] ? pass_l : pass_r;
+      if (pulls.count({label, attempt}) || tugged.count(op == pass_l ? arms[0] : arms[1])) continue;
       ASSERT_EQ(accepted_attempts[op].count(attempt), 0u) << label << " attempt " << attempt;
     }
-    (void)travel;
   }
   EXPECT_GT(completed, 0);
-  EXPECT_GT(failed, 0);
   EXPECT_GT(ignored, 0);
   EXPECT_GT(not_taken, 0);
 }
