@@ -1,6 +1,7 @@
 #include "runtime/session/replanner.hpp"
 
 #include <algorithm>
+#include <set>
 
 namespace coplan::session {
 
@@ -20,6 +21,67 @@ bool under(const std::vector<std::string>& path, const std::vector<std::string>&
 }
 
 }  // namespace
+
+std::string stuck_after(const exec::Plan& plan, const std::vector<int>& state,
+                        const std::vector<int>& pending, const exec::Replacement& r) {
+  const int base = static_cast<int>(plan.ops.size());
+  auto op_of = [&](int id) -> const exec::Operator& {
+    return id < base ? plan.ops[static_cast<std::size_t>(id)]
+                     : r.add[static_cast<std::size_t>(id - base)];
+  };
+  std::vector<int> list;
+  for (std::size_t k = 0; k < r.add.size(); ++k) list.push_back(base + static_cast<int>(k));
+  for (int id : pending) {
+    if (std::find(r.drop.begin(), r.drop.end(), id) == r.drop.end()) list.push_back(id);
+  }
+  std::vector<int> world = state;
+  auto value = [&](int fact) {
+    auto f = static_cast<std::size_t>(fact);
+    return f < world.size() ? world[f] : plan.false_value();
+  };
+  std::set<int> left(list.begin(), list.end());
+  while (!list.empty()) {
+    std::set<int> claimed;
+    auto ready = [&](const exec::Operator& o) {
+      for (int a : o.agents) {
+        if (claimed.count(a)) return false;
+      }
+      for (int d : o.deps) {
+        if (left.count(d)) return false;
+      }
+      return std::all_of(o.pre.begin(), o.pre.end(),
+                         [&](const exec::Atom& a) { return value(a.fact) == a.value; });
+    };
+    auto next = std::find_if(list.begin(), list.end(), [&](int id) {
+      const exec::Operator& o = op_of(id);
+      if (ready(o)) return true;
+      claimed.insert(o.agents.begin(), o.agents.end());
+      return false;
+    });
+    if (next == list.end()) break;
+    for (const exec::Atom& a : op_of(*next).effects) {
+      auto f = static_cast<std::size_t>(a.fact);
+      if (f >= world.size()) world.resize(f + 1, plan.false_value());
+      world[f] = a.value;
+    }
+    left.erase(*next);
+    list.erase(next);
+  }
+  if (list.empty()) return "";
+  const exec::Operator& o = op_of(list.front());
+  std::string out = (o.label.empty() ? exec::make_label(o.name, o.params) : o.label) + " waits for";
+  std::size_t shown = 0;
+  for (const exec::Atom& a : o.pre) {
+    if (value(a.fact) == a.value) continue;
+    out += std::string(shown++ ? "," : "") + " " + plan.facts[static_cast<std::size_t>(a.fact)] +
+           "=" + plan.values[static_cast<std::size_t>(a.value)];
+  }
+  for (int d : o.deps) {
+    if (left.count(d)) out += std::string(shown++ ? "," : "") + " " + op_of(d).label;
+  }
+  if (!shown) out += " an agent another waiting operator keeps";
+  return out;
+}
 
 PlannerReplanner::PlannerReplanner(planner::LoweredFiles files, planner::PlanOptions options)
     : files_(std::move(files)), options_(std::move(options)) {}
@@ -80,6 +142,14 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
   }
   for (const ir::PlanEdge& e : graph->edges) {
     r.add[static_cast<std::size_t>(e.to)].deps.push_back(base + e.from);
+  }
+  // The fragment was planned for the task alone; the rest of the list was planned for the world
+  // the old fragment would have left. Taken only when both fit together, else the enclosing task.
+  if (std::string stuck = require_fit_ ? stuck_after(plan, request.state, request.pending, r) : "";
+      !stuck.empty()) {
+    if (last_error_.empty())
+      last_error_ = task + ": the rest of the plan could not follow: " + stuck;
+    return std::nullopt;
   }
   for (const ir::AskPoint& a : graph->ask_points) {
     std::vector<std::string> path = above;

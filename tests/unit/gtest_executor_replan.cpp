@@ -13,10 +13,11 @@
 #include "runtime/planner/planner.hpp"
 
 #include "runtime/backends/scripted.hpp"
-#include "runtime/session/session.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/live_log.hpp"
 #include "runtime/executor/plan_builder.hpp"
+#include "runtime/session/replanner.hpp"
+#include "runtime/session/session.hpp"
 
 namespace coplan::exec {
 namespace {
@@ -232,6 +233,68 @@ TEST(ExecutorReplan, BrokenTaskFilesAreReportedBeforeTheRun) {
   auto r = session::run_session(config);
   EXPECT_NE(r.error.find("cannot load the task files for re-planning"), std::string::npos)
       << r.error;
+}
+
+// ---- a fragment must fit the rest of the plan ---------------------------------------------
+
+// The left arm gets the frame and hands it to the right arm, which holds it; then the left arm
+// gets the leg. The hand-over (op 1) was exhausted; ops 0 (get, retracted), 2 (hold) and 3 are
+// pending, and the re-planned task covers 0..2.
+Plan hand_over_plan() {
+  PlanBuilder b;
+  b.agent("left_arm").agent("right_arm");
+  b.init("hand_empty(left_arm)").init("hand_empty(right_arm)");
+  b.op("get", {"left_arm"}, {"left_arm", "CF"}, 2, {"hand_empty(left_arm)"},
+       {"holding(left_arm, CF)", "!hand_empty(left_arm)"});
+  b.op("hand_over", {"left_arm", "right_arm"}, {"left_arm", "right_arm", "CF"}, 2,
+       {"holding(left_arm, CF)"},
+       {"holding(right_arm, CF)", "!holding(left_arm, CF)", "hand_empty(left_arm)",
+        "!hand_empty(right_arm)"});
+  b.op("hold", {"right_arm"}, {"right_arm", "CF"}, 1, {"holding(right_arm, CF)"}, {"held(CF)"});
+  b.op("get", {"left_arm"}, {"left_arm", "LL"}, 2, {"hand_empty(left_arm)", "held(CF)"},
+       {"holding(left_arm, LL)", "!hand_empty(left_arm)"});
+  return b.build();
+}
+
+std::vector<int> initial_state(const Plan& plan) {
+  std::vector<int> s(plan.facts.size(), plan.false_value());
+  for (const Atom& a : plan.initial) s[static_cast<std::size_t>(a.fact)] = a.value;
+  return s;
+}
+
+TEST(ReplanFit, AFragmentThatKeepsTheArmTheRestNeedsDoesNotFit) {
+  Plan plan = hand_over_plan();
+  Replacement r;
+  r.drop = {0, 2};
+  Operator get =
+      make_operator(plan, "get", {"left_arm"}, {"left_arm", "CF"}, 2, {"hand_empty(left_arm)"},
+                    {"holding(left_arm, CF)", "!hand_empty(left_arm)"});
+  Operator hold = make_operator(plan, "hold", {"left_arm"}, {"left_arm", "CF"}, 1,
+                                {"holding(left_arm, CF)"}, {"held(CF)"});
+  hold.deps = {static_cast<int>(plan.ops.size())};
+  r.add = {get, hold};
+  EXPECT_EQ(session::stuck_after(plan, initial_state(plan), {0, 2, 3}, r),
+            "get(left_arm, LL) waits for hand_empty(left_arm)=true");
+}
+
+TEST(ReplanFit, AFragmentThatLeavesTheWorldAsPlannedFits) {
+  Plan plan = hand_over_plan();
+  Replacement r;
+  r.drop = {0, 2};
+  r.add = {plan.ops[0], plan.ops[1], plan.ops[2]};
+  for (Operator& o : r.add) o.deps.clear();
+  EXPECT_EQ(session::stuck_after(plan, initial_state(plan), {0, 2, 3}, r), "");
+}
+
+TEST(ReplanFit, AnOperatorWaitingForAnArmAnEarlierOneKeepsIsStuck) {
+  // The first operator in the list waits for a fact nothing makes and claims the left arm, so
+  // the get behind it can never start either: the executor's rule, not just preconditions.
+  Plan plan = hand_over_plan();
+  Replacement r;
+  r.drop = {0, 1, 2};
+  r.add = {make_operator(plan, "wave", {"left_arm"}, {"left_arm"}, 1, {"waved(right_arm)"}, {})};
+  EXPECT_EQ(session::stuck_after(plan, initial_state(plan), {0, 1, 2, 3}, r),
+            "wave(left_arm) waits for waved(right_arm)=true");
 }
 
 // ---- live log --------------------------------------------------------------------------------
