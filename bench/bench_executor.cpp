@@ -1,6 +1,7 @@
 // Executor benchmarks: dispatch latency under the real clock (completion event -> next operator
-// started), operator throughput under the virtual clock with the scripted backend, and the time
-// the planner-backed replanner takes to re-plan a task of the stool (Test 2 CASE II).
+// started), operator throughput under the virtual clock with the scripted backend, the time
+// the planner-backed replanner takes to re-plan a task of the stool (Test 2 CASE II), and the
+// fault campaign (runs per second and the count of each outcome).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -8,10 +9,11 @@
 #include <vector>
 
 #include "compiler/ir/plan_graph.hpp"
-#include "runtime/session/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/plan_builder.hpp"
+#include "runtime/session/replanner.hpp"
+#include "tests/support/fault_campaign.hpp"
 
 namespace {
 
@@ -116,5 +118,32 @@ void BM_ReplanStoolTask(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReplanStoolTask)->Unit(benchmark::kMicrosecond);
+
+// The fault campaign of tests/unit/gtest_executor_faults.cpp, one generated case per iteration
+// (each checked against the invariants; every eighth run twice, for the replay): 0 the stool on
+// the scripted and simulator backends, 1 the chair and kitting domains on the scripted backend,
+// 2 the process backend (real clock). Counters: runs/s, the count per outcome per backend and
+// domain, and violations (which must be 0). COPLAN_FAULT_CASES=N runs N cases (iterations):
+//   COPLAN_FAULT_CASES=20000 build/bench/bench_executor
+//   --benchmark_filter='BM_FaultCampaign/campaign:0'
+void BM_FaultCampaign(benchmark::State& state) {
+  namespace fc = coplan::exec::fault_campaign;
+  fc::Case (*const generators[])(std::uint64_t) = {fc::generate, fc::generate_domain,
+                                                   fc::generate_process};
+  auto* gen = generators[state.range(0)];
+  fc::Tally tally;
+  int next = 0;
+  for (auto _ : state) fc::run_cases(gen, next++, 1, tally);
+  state.counters["runs/s"] = benchmark::Counter(tally.cases, benchmark::Counter::kIsRate);
+  for (const auto& [outcome, n] : tally.outcomes) state.counters[outcome] = n;
+  state.counters["violations"] = tally.violations;
+  if (!tally.first_violations.empty()) state.SkipWithError(tally.first_violations[0].c_str());
+}
+[[maybe_unused]] benchmark::internal::Benchmark* const kFaultCampaign = [] {
+  auto* b = benchmark::RegisterBenchmark("BM_FaultCampaign", BM_FaultCampaign);
+  b->ArgName("campaign")->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+  if (const char* n = std::getenv("COPLAN_FAULT_CASES")) b->Iterations(std::atoi(n));
+  return b;
+}();
 
 BENCHMARK_MAIN();

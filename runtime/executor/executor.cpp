@@ -247,12 +247,17 @@ void Executor::on_completed(const Event& e) {
   end_running(e.op);
   if (e.ok) {
     succeeded(e.op);
-  } else {
-    // The backend left alone what this operator was changing when the retraction came; now
-    // that it has ended, those parts are brought into agreement too.
-    if (tainted) tell_backend({e.op});
-    failed(e.op, e.reason.empty() ? "failed" : e.reason);
+    return;
   }
+  std::string reason = e.reason.empty() ? "failed" : e.reason;
+  if (int grasp = reason == "grasp-lost" ? grasp_lost_by(e.op) : -1; grasp >= 0) {
+    lost_grasp(e.op, grasp, reason);
+    return;
+  }
+  // The backend left alone what this operator was changing when the retraction came; now
+  // that it has ended, those parts are brought into agreement too.
+  if (tainted) tell_backend({e.op});
+  failed(e.op, reason);
 }
 
 void Executor::on_timeout(const Event& e) {
@@ -548,27 +553,36 @@ int Executor::attribute_press(int agent) const {
 // writer of that one. -1 when the arm holds nothing.
 int Executor::grasp_of_held(int agent) const {
   const std::string prefix = "holding(" + plan_.agents[static_cast<std::size_t>(agent)] + ", ";
-  int writer = -1;
-  std::string part;
   for (std::size_t f = 0; f < state_.size() && f < plan_.facts.size(); ++f) {
     const std::string& name = plan_.facts[f];
-    if (state_[f] != plan_.true_value() || writer_[f] < 0 || !name.starts_with(prefix) ||
-        !name.ends_with(")")) {
-      continue;
+    if (state_[f] == plan_.true_value() && writer_[f] >= 0 && name.starts_with(prefix) &&
+        name.ends_with(")")) {
+      return grasp_of(static_cast<int>(f));
     }
-    writer = writer_[f];
-    part = name.substr(prefix.size(), name.size() - prefix.size() - 1);
-    break;
   }
-  const std::string suffix = ", " + part + ")";
+  return -1;
+}
+
+// The done operator that grasped the part of the true fact `holding(ARM, PART)`: its writer,
+// followed back while that writer itself needed a `holding(_, PART)` (a hand-over goes back to
+// the get before it). -1 when the fact is not true or the initial state wrote it.
+int Executor::grasp_of(int fact) const {
+  auto f = static_cast<std::size_t>(fact);
+  if (f >= state_.size() || state_[f] != plan_.true_value()) return -1;
+  const std::string& name = plan_.facts[f];
+  auto comma = name.find(", ");
+  if (!name.starts_with("holding(") || comma == std::string::npos) return -1;
+  const std::string suffix = name.substr(comma);  // ", PART)"
+  int writer = writer_[f];
   for (int guard = 0; writer >= 0 && guard <= static_cast<int>(ops_.size()); ++guard) {
+    if (st(writer).phase != Phase::done) return -1;
     const Operator& o = op(writer);
     const OpState& s = st(writer);
     int next = -1;
     for (std::size_t i = 0; i < o.pre.size() && i < s.pre_writers.size(); ++i) {
-      const std::string& name = plan_.facts[static_cast<std::size_t>(o.pre[i].fact)];
-      if (o.pre[i].value == plan_.true_value() && name.starts_with("holding(") &&
-          name.ends_with(suffix)) {
+      const std::string& pre = plan_.facts[static_cast<std::size_t>(o.pre[i].fact)];
+      if (o.pre[i].value == plan_.true_value() && pre.starts_with("holding(") &&
+          pre.ends_with(suffix)) {
         next = s.pre_writers[i];
       }
     }
@@ -576,6 +590,24 @@ int Executor::grasp_of_held(int agent) const {
     writer = next;
   }
   return writer;
+}
+
+// The grasp whose part an operator that failed with `grasp-lost` dropped: the operator needed
+// `holding(ARM, PART)` for one of its own arms, so the part was in that gripper when it started
+// and is not any more. -1 when it needed no part in a gripper (a `get` that lost its part left
+// the world as it was).
+int Executor::grasp_lost_by(int id) const {
+  const Operator& o = op(id);
+  for (const Atom& a : o.pre) {
+    if (a.value != plan_.true_value()) continue;
+    const std::string& name = plan_.facts[static_cast<std::size_t>(a.fact)];
+    for (int agent : o.agents) {
+      const std::string prefix = "holding(" + plan_.agents[static_cast<std::size_t>(agent)] + ", ";
+      if (!name.starts_with(prefix)) continue;
+      if (int g = grasp_of(a.fact); g >= 0) return g;
+    }
+  }
+  return -1;
 }
 
 int Executor::running_on(int agent) const {
@@ -617,6 +649,36 @@ std::vector<int> Executor::dependents_of(int id) const {
 }
 
 void Executor::late_failure(int id) {
+  std::vector<int> group = retract_with_dependents(id, id, "reported wrong");
+  // The dependents go back at the top in the order they ran (each ran after what it relied on),
+  // and the reported operator before them (failed() reschedules it).
+  pending_.insert(pending_.begin(), group.begin() + 1, group.end());
+  tell_backend(group);
+  failed(id, "human-error");
+}
+
+// An operator that failed with `grasp-lost` while it moved or held a part (a vacuum that opens
+// during `hold`): the part is not in the gripper any more, so the grasp that took it is undone
+// as after a late error -- it and what relied on it go back to the top of the list in the order
+// they ran, the failed operator behind them -- and the backend is told what was undone, the
+// failed attempt with it. The failure counts against the failed operator, not the grasp.
+void Executor::lost_grasp(int id, int grasp, const std::string& reason) {
+  std::vector<int> group =
+      retract_with_dependents(grasp, id, "its part was lost by " + op(id).label);
+  pending_.insert(pending_.begin(), group.begin(), group.end());
+  OpState& s = st(id);
+  s.after.insert(s.after.end(), group.begin(), group.end());
+  s.tainted = false;
+  group.push_back(id);
+  tell_backend(group);
+  failed(id, reason);
+}
+
+// Retracts the done operator `id` and every done operator that relied on it (the group, `id`
+// first, the rest in the order they ran): they become pending (not yet in the list), running
+// operators that relied on them are tainted, and the world is rebuilt without them. `cause` is
+// the operator traced as the cause of `id`'s retraction, `why` the reason.
+std::vector<int> Executor::retract_with_dependents(int id, int cause, const std::string& why) {
   std::vector<int> group = dependents_of(id);
   auto in_group = [&](int x) { return std::find(group.begin(), group.end(), x) != group.end(); };
   for (int r : group) {
@@ -626,8 +688,8 @@ void Executor::late_failure(int id) {
     trace_.add(line("operator_retracted")
                    .num("op", r)
                    .str("label", op(r).label)
-                   .num("cause", id)
-                   .str("why", r == id ? "reported wrong" : "relied on a retracted operator"));
+                   .num("cause", r == id ? cause : id)
+                   .str("why", r == id ? why : "relied on a retracted operator"));
   }
   for (std::size_t i = 0; i < ops_.size(); ++i) {
     OpState& s = ops_[i];
@@ -640,11 +702,7 @@ void Executor::late_failure(int id) {
   done_order_.erase(std::remove_if(done_order_.begin(), done_order_.end(), in_group),
                     done_order_.end());
   rebuild_world(id);
-  // The dependents go back at the top in the order they ran (each ran after what it relied on),
-  // and the reported operator before them (failed() reschedules it).
-  pending_.insert(pending_.begin(), group.begin() + 1, group.end());
-  tell_backend(group);
-  failed(id, "human-error");
+  return group;
 }
 
 void Executor::rebuild_world(int cause) {

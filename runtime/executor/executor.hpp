@@ -162,6 +162,8 @@ class Executor {
   void apply_replacement(Replacement r);
   std::vector<int> assumed_state() const;
   void late_failure(int id);
+  void lost_grasp(int id, int grasp, const std::string& reason);
+  std::vector<int> retract_with_dependents(int id, int cause, const std::string& why);
   std::vector<int> dependents_of(int id) const;
   bool relies_on(int id, const std::vector<int>& group) const;
   void rebuild_world(int cause);
@@ -171,6 +173,8 @@ class Executor {
   void tell_backend(std::vector<int> undone);
   int attribute_press(int agent) const;
   int grasp_of_held(int agent) const;
+  int grasp_of(int fact) const;
+  int grasp_lost_by(int id) const;
   int last_done_by(int agent) const;
   int running_on(int agent) const;
   void cancel_running(const std::string& why);

@@ -5,18 +5,32 @@
 //
 // FaultInvariants runs generated fault scripts (grasp and IK failures, hangs, broken parts, late
 // presses naming an operator or only an arm, at random moments) on the four stool problems, on
-// the scripted and the simulator backends, with and without re-planning, and checks: the run
-// ends; a completed run leaves the backend's world at the goal (every mounted part mounted,
-// nothing in a gripper or in the person's hands) and equal to the executor's; a failed run names
-// an operator whose attempts were all spent on injected faults; equal seeds give equal traces.
-// COPLAN_FAULT_CASES=N runs N cases instead of the suite's few hundred; cases that break an
-// invariant are kept, shrunk, under tests/data/executor/faults/ and replayed by FaultRegressions.
+// the scripted and the simulator backends, with and without re-planning; on the test domains
+// (tests/data/domains: the six-part chair, the kitting cell with two rovers and a person) on
+// the scripted backend; and on the process backend, played by this test program itself (run
+// with COPLAN_FAULT_ROBOT=SPEC, see fault_robot_main), which can also crash or write garbage at
+// a scripted moment. It checks: the run ends; a completed run leaves the backend's world at the
+// goal (every mounted part mounted, every fitted item fitted, nothing in a gripper or in the
+// person's hands) and equal to the executor's; a failed run names an operator whose attempts
+// were all spent on injected faults, or the lost backend that was injected; equal seeds give
+// equal traces (virtual clock). COPLAN_FAULT_CASES=N runs N cases of each campaign instead of
+// the suite's few hundred; cases that broke an invariant are kept, shrunk (shrink_faults) to
+// minimal fault scripts, under tests/data/executor/faults/ and replayed by FaultRegressions.
+#include "tests/support/fault_campaign.hpp"
+
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -24,194 +38,35 @@
 
 #include "compiler/ir/plan_graph.hpp"
 #include "runtime/backends/scripted.hpp"
-#include "runtime/session/session.hpp"
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/plan_builder.hpp"
 #include "runtime/planner/planner.hpp"
+#include "runtime/planner/replan.hpp"
+#include "runtime/session/replanner.hpp"
+#include "runtime/session/session.hpp"
 #include "runtime/sim/backend.hpp"
 
 namespace coplan::exec::fault_tests {
 namespace {
 
+using fault_campaign::Case;
+using fault_campaign::FaultRun;
+using fault_campaign::Tally;
+using fault_campaign::case_of;
+using fault_campaign::check;
+using fault_campaign::file_text;
+using fault_campaign::generate;
+using fault_campaign::generate_domain;
+using fault_campaign::generate_process;
+using fault_campaign::injected_of;
+using fault_campaign::kSource;
+using fault_campaign::run_and_check;
+using fault_campaign::run_case;
+using fault_campaign::run_cases;
+using fault_campaign::setup_of;
+using fault_campaign::shrink_faults;
+using fault_campaign::signature;
 using nlohmann::json;
-
-const std::string kSource = COPLAN_SOURCE_DIR;
-
-const bool kSimRegistered = [] {
-  session::register_backend("sim", [](const session::RunConfig& c, std::string& error) {
-    return sim::make_sim_backend(c.faults_text, c.seed, error);
-  });
-  return true;
-}();
-
-std::string file_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// --- one run through the session, with the backend's world captured at its end ---------------
-
-// The backend's final world as fact name -> value, read when the session closes it.
-class Capture : public Backend {
- public:
-  Capture(std::unique_ptr<Backend> inner, std::map<std::string, std::string>& out,
-          std::vector<std::string>& facts)
-      : inner_(std::move(inner)), out_(out), facts_(facts) {}
-  std::string name() const override { return inner_->name(); }
-  bool supports_virtual_clock() const override { return inner_->supports_virtual_clock(); }
-  std::string open(EventLoop& loop, const Plan& plan) override { return inner_->open(loop, plan); }
-  void start(const Operator& op, int attempt) override { inner_->start(op, attempt); }
-  void cancel(int op, int attempt) override { inner_->cancel(op, attempt); }
-  void ask(const AskPoint& ask) override { inner_->ask(ask); }
-  void retract(const Retraction& r) override { inner_->retract(r); }
-  std::vector<bn::Network> preference_models() const override {
-    return inner_->preference_models();
-  }
-  void close() override {
-    if (auto* s = dynamic_cast<sim::SimBackend*>(inner_.get())) {
-      out_ = s->facts();
-    } else if (auto* b = dynamic_cast<backends::ScriptedBackend*>(inner_.get())) {
-      const std::vector<int>& w = b->world();
-      for (std::size_t f = 0; f < w.size() && f < facts_.size(); ++f) {
-        out_[facts_[f]] = values_[static_cast<std::size_t>(w[f])];
-      }
-    }
-    inner_->close();
-  }
-  void set_names(const Plan& plan) {
-    facts_ = plan.facts;
-    values_ = plan.values;
-  }
-
- private:
-  std::unique_ptr<Backend> inner_;
-  std::map<std::string, std::string>& out_;
-  std::vector<std::string>& facts_;
-  std::vector<std::string> values_;
-};
-
-struct FaultRun {
-  RunResult result;
-  std::string trace;
-  std::string error;
-  std::map<std::string, std::string> backend_world;   // fact -> value
-  std::map<std::string, std::string> executor_world;  // fact -> value
-  std::vector<std::string> mounted;                   // parts the plan mounts
-};
-
-struct Problem {
-  std::string file;
-  std::string plan_text;
-};
-
-const Problem& problem(const std::string& file) {
-  static std::map<std::string, Problem> cache;
-  auto it = cache.find(file);
-  if (it != cache.end()) return it->second;
-  auto r = planner::compile_files({kSource + "/domains/stool/" + file});
-  EXPECT_TRUE(r.graph) << file;
-  Problem p{file, r.graph ? ir::write_plan_graph(*r.graph) : "{}"};
-  return cache.emplace(file, std::move(p)).first->second;
-}
-
-FaultRun run_case(const std::string& file, const std::string& backend, bool replan,
-                  const std::string& faults, std::uint64_t seed) {
-  session::RunConfig config;
-  config.plan_text = problem(file).plan_text;
-  config.faults_text = faults;
-  config.backend = backend;
-  config.seed = seed;
-  if (replan) {
-    config.options.on_exhausted = OnExhausted::replan;
-    config.task_files = {kSource + "/domains/stool/" + file};
-  }
-  FaultRun out;
-  std::vector<std::string> names;
-  Capture* capture = nullptr;
-  Executor* executor = nullptr;
-  auto wrap = [&](std::unique_ptr<Backend> inner) -> std::unique_ptr<Backend> {
-    auto c = std::make_unique<Capture>(std::move(inner), out.backend_world, names);
-    capture = c.get();
-    return c;
-  };
-  auto on_executor = [&](Executor* e) {
-    if (e) {
-      executor = e;
-      return;
-    }
-    // After the run, before the backend is closed: the executor's world and its names.
-    const Plan& plan = executor->plan();
-    for (std::size_t f = 0; f < executor->state().size(); ++f) {
-      out.executor_world[plan.facts[f]] =
-          plan.values[static_cast<std::size_t>(executor->state()[f])];
-    }
-    for (const Operator& o : plan.ops) {
-      if (o.name == "mount" && !o.params.empty()) out.mounted.push_back(o.params[1].second);
-    }
-    capture->set_names(plan);
-  };
-  session::SessionResult s = session::run_session(config, nullptr, on_executor, wrap);
-  out.error = s.error;
-  out.result = s.run;
-  out.trace = s.trace;
-  return out;
-}
-
-// --- the invariants -----------------------------------------------------------------------------
-
-// The reasons the case's faults can produce for an operator.
-struct Injected {
-  std::set<std::string> reasons{"timeout", "human-error"};
-};
-
-// Returns "" when the run keeps every invariant, else what is wrong.
-std::string check(const FaultRun& run, const Injected& injected, const std::string& backend) {
-  if (!run.error.empty()) return "did not start: " + run.error;
-  const std::string& report = run.result.report;
-  if (run.result.status == RunStatus::failed) {
-    if (report.starts_with("blocked") || report.starts_with("nothing can run")) {
-      return "blocked: " + report;
-    }
-    auto open = report.find(" attempts (");
-    if (open == std::string::npos || report.back() != ')') return "unexpected report: " + report;
-    std::string reasons = report.substr(open + 11, report.size() - open - 12);
-    std::stringstream in(reasons);
-    for (std::string r; std::getline(in, r, ',');) {
-      if (r.starts_with(" ")) r.erase(0, 1);
-      if (!injected.reasons.count(r))
-        return "failed on a reason no fault gave (" + r + "): " + report;
-    }
-    return "";
-  }
-  if (run.result.status != RunStatus::completed) return "status " + to_string(run.result.status);
-  const auto& world = run.backend_world;
-  auto value = [&](const std::string& fact) {
-    auto it = world.find(fact);
-    return it == world.end() ? std::string("false") : it->second;
-  };
-  for (const std::string& p : run.mounted) {
-    if (value("mounted(" + p + ")") != "true") return "completed but " + p + " is not mounted";
-  }
-  for (const auto& [fact, v] : world) {
-    if ((fact.starts_with("holding(") || fact.starts_with("has(")) && v == "true") {
-      auto it = run.executor_world.find(fact);
-      return "completed but " + fact + " in the " + backend +
-             " world (executor: " + (it == run.executor_world.end() ? "-" : it->second) + ")";
-    }
-  }
-  for (const auto& [fact, v] : world) {
-    auto it = run.executor_world.find(fact);
-    std::string mine = it == run.executor_world.end() ? "false" : it->second;
-    if (backend == "sim" && fact.starts_with("position(")) {
-      if (mine != v) return "position differs: " + fact + " executor " + mine + ", sim " + v;
-      continue;
-    }
-    if (mine != v) return "worlds differ: " + fact + " executor " + mine + ", backend " + v;
-  }
-  return "";
-}
 
 // --- the reported reproductions ------------------------------------------------------------
 
@@ -427,146 +282,200 @@ TEST(ExecutorFaults, ReplanningAssumesTheEffectsOfRunningOperators) {
   EXPECT_EQ(replanner.state[static_cast<std::size_t>(held)], plan.true_value());
 }
 
-// --- generated fault scripts ----------------------------------------------------------------
+// --- a part lost from the gripper while an operator holds it ----------------------------------
 
-struct Rng {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
+// The left arm (the vacuum gripper in the stool scene) gets the frame, holds it up for the
+// person, who orients it, and lets go.
+Plan left_hold_plan() {
+  PlanBuilder b;
+  b.agent("left_arm").agent("right_arm").agent("human", "human");
+  b.init("hand_empty(left_arm)").init("hand_empty(right_arm)").init("loose(CF)");
+  b.op("get", {"left_arm"}, {"left_arm", "CF"}, 6, {"hand_empty(left_arm)", "loose(CF)"},
+       {"holding(left_arm, CF)", "!hand_empty(left_arm)", "!loose(CF)"});
+  b.op("hold", {"left_arm"}, {"left_arm", "CF"}, 4, {"holding(left_arm, CF)"}, {"held(CF)"});
+  b.op("orient", {"human"}, {"human", "CF"}, 4, {"held(CF)"}, {"oriented(CF)"});
+  b.op("release", {"left_arm"}, {"left_arm", "CF"}, 3, {"holding(left_arm, CF)", "oriented(CF)"},
+       {"!holding(left_arm, CF)", "hand_empty(left_arm)", "!held(CF)"});
+  return b.build();
+}
+
+// Records what the executor tells the backend it undid.
+template <typename Inner>
+class Recording : public Inner {
+ public:
+  using Inner::Inner;
+  void retract(const Retraction& r) override {
+    retracted.push_back(r.ops);
+    Inner::retract(r);
   }
-  int below(int n) { return static_cast<int>(next() % static_cast<std::uint64_t>(n)); }
-  double uniform(double lo, double hi) {
-    return lo + (hi - lo) * static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0);
-  }
-  bool chance(double p) { return uniform(0, 1) < p; }
+  std::vector<std::vector<int>> retracted;
 };
 
-struct Case {
-  std::string problem;
-  std::string backend;
-  bool replan = false;
-  std::uint64_t seed = 1;
-  json faults;
-};
+std::vector<json> retractions_in(const std::string& trace) {
+  std::vector<json> out;
+  std::istringstream in(trace);
+  for (std::string l; std::getline(in, l);) {
+    json j = json::parse(l);
+    if (j.value("event", "") == "operator_retracted") out.push_back(j);
+  }
+  return out;
+}
 
-const std::vector<std::string> kProblems = {"test1_case1.task", "test1_case2.task",
-                                            "test2_case1.task", "test2_case2.task"};
-
-Case generate(std::uint64_t seed) {
-  Rng rng{seed * 0xA24BAED4963EE407ULL + 1};
-  Case c;
-  c.seed = seed;
-  c.problem = kProblems[static_cast<std::size_t>(rng.below(4))];
-  c.backend = rng.chance(0.5) ? "sim" : "scripted";
-  c.replan = rng.chance(0.5);
+TEST(ExecutorFaults, PartLostDuringHoldRetractsItsGraspAndTellsTheBackend) {
+  // The hold fails with grasp-lost: the frame is not in the gripper any more, so the get that
+  // took it is undone like a late error's retraction and the backend hears [get, hold].
+  Plan plan = left_hold_plan();
   std::string error;
-  auto plan = parse_plan(problem(c.problem).plan_text, error);
-  std::vector<std::string> labels, robot_labels;
-  for (const Operator& o : plan->ops) {
-    labels.push_back(o.label);
-    if (!plan->is_human(o.agents.front())) robot_labels.push_back(o.label);
-  }
-  auto pick = [&](const std::vector<std::string>& from) {
-    return from[static_cast<std::size_t>(rng.below(static_cast<int>(from.size())))];
-  };
-  auto attempts = [&] {
-    json a = json::array();
-    for (int k = 1; k <= 3; ++k) {
-      if (rng.chance(0.5)) a.push_back(k);
+  auto script = backends::parse_fault_script(
+      R"J({"failures":[{"operator":"hold","attempts":[1],"reason":"grasp-lost"}]})J", error);
+  ASSERT_TRUE(script) << error;
+  EventLoop loop(ClockMode::virtual_time);
+  Recording<backends::ScriptedBackend> backend(*script, 1);
+  ASSERT_EQ(backend.open(loop, plan), "");
+  Trace trace;
+  Executor executor(plan, backend, loop, trace, {});
+  RunResult r = executor.run();
+  ASSERT_EQ(r.status, RunStatus::completed) << r.report;
+  ASSERT_EQ(backend.retracted.size(), 1u);
+  EXPECT_EQ(backend.retracted[0], (std::vector<int>{0, 1}));
+  auto retracted = retractions_in(trace.text());
+  ASSERT_EQ(retracted.size(), 1u);
+  EXPECT_EQ(retracted[0]["op"], 0);
+  EXPECT_EQ(retracted[0]["cause"], 1);
+  EXPECT_EQ(retracted[0]["why"], "its part was lost by hold(left_arm, CF)");
+  EXPECT_EQ(starts_of(trace.text(), 0), 2);
+  EXPECT_EQ(r.summary.failures, 1);  // the hold's; the get is redone, not failed
+  std::vector<int> world = backend.world();
+  world.resize(executor.state().size(), 0);
+  EXPECT_EQ(world, executor.state());
+}
+
+TEST(ExecutorFaults, VacuumDropDuringHoldIsRetractedOnTheSimulator) {
+  // The vacuum opens half a second into the hold and the arm notices: the frame falls back on
+  // the table. The executor retracts the get with the hold, the simulator agrees, the get runs
+  // again and the run completes with both worlds equal.
+  Plan plan = left_hold_plan();
+  std::string error;
+  auto backend = sim::make_sim_backend(
+      R"J({"sim":{"vacuum_open":[{"arm":"left_arm","on_start":"hold(left_arm, CF)",
+                                  "attempts":[1],"delay":0.5,"detected":true}]}})J",
+      1, error);
+  ASSERT_TRUE(backend) << error;
+  std::vector<std::vector<int>> told;
+  struct Spy : Backend {
+    Backend& inner;
+    std::vector<std::vector<int>>& told;
+    Spy(Backend& b, std::vector<std::vector<int>>& t) : inner(b), told(t) {}
+    std::string name() const override { return inner.name(); }
+    bool supports_virtual_clock() const override { return true; }
+    std::string open(EventLoop& l, const Plan& p) override { return inner.open(l, p); }
+    void start(const Operator& o, int a) override { inner.start(o, a); }
+    void cancel(int o, int a) override { inner.cancel(o, a); }
+    void ask(const AskPoint& a) override { inner.ask(a); }
+    void retract(const Retraction& r) override {
+      told.push_back(r.ops);
+      inner.retract(r);
     }
-    if (a.empty()) a.push_back(1 + rng.below(3));
-    return a;
-  };
-  const char* reasons[] = {"grasp-lost", "ik-failed", "grasp-missed"};
-  json f = json::object();
-  int failures = rng.below(3);
-  for (int i = 0; i < failures; ++i) {
-    json e = {{"operator", pick(robot_labels)}, {"reason", reasons[rng.below(3)]}};
-    if (rng.chance(0.8)) e["attempts"] = attempts();
-    if (rng.chance(0.3)) e["after"] = rng.uniform(0.2, 2.0);
-    f["failures"].push_back(e);
+  } spy(*backend, told);
+  EventLoop loop(ClockMode::virtual_time);
+  ASSERT_EQ(spy.open(loop, plan), "");
+  Trace trace;
+  Executor executor(plan, spy, loop, trace, {});
+  RunResult r = executor.run();
+  ASSERT_EQ(r.status, RunStatus::completed) << r.report << "\n" << trace.text();
+  ASSERT_FALSE(told.empty());
+  EXPECT_EQ(told[0], (std::vector<int>{0, 1}));
+  EXPECT_EQ(starts_of(trace.text(), 0), 2);
+  auto* s = dynamic_cast<sim::SimBackend*>(backend.get());
+  ASSERT_NE(s, nullptr);
+  std::map<std::string, std::string> facts = s->facts();
+  for (std::size_t f = 0; f < plan.facts.size(); ++f) {
+    const std::string& fact = plan.facts[f];
+    if (!fact.starts_with("holding(") && !fact.starts_with("held(")) continue;
+    auto it = facts.find(fact);
+    std::string sim_value = it == facts.end() ? "false" : it->second;
+    EXPECT_EQ(sim_value, plan.values[static_cast<std::size_t>(executor.state()[f])]) << fact;
   }
-  if (rng.chance(0.3)) {
-    json a = json::array({1});
-    if (rng.chance(0.3)) a.push_back(2);
-    f["hangs"].push_back({{"operator", pick(labels)}, {"attempts", a}});
-  }
-  int presses = rng.below(3);
-  const char* arms[] = {"left_arm", "right_arm"};
-  for (int i = 0; i < presses; ++i) {
-    json e = {{"agent", arms[rng.below(2)]}};
-    if (rng.chance(0.6)) {
-      e["on_start"] = pick(labels);
-      e["delay"] = rng.uniform(0.0, 8.0);
-    } else {
-      e["at"] = rng.uniform(0.0, 60.0);
-    }
-    if (rng.chance(0.5)) e["operator"] = pick(robot_labels);
-    f["late_errors"].push_back(e);
-  }
-  if (c.backend == "sim" && rng.chance(0.3)) {
-    const char* parts[] = {"CF", "LL", "RL", "TO"};
-    f["sim"]["broken"].push_back(parts[rng.below(4)]);
-  }
-  c.faults = f;
-  return c;
 }
 
-Injected injected_of(const Case& c) {
-  Injected in;
-  for (const json& e : c.faults.value("failures", json::array())) in.reasons.insert(e["reason"]);
-  return in;
-}
-
-std::string describe(const Case& c) {
-  json j = {{"problem", c.problem},
-            {"backend", c.backend},
-            {"replan", c.replan},
-            {"seed", c.seed},
-            {"faults", c.faults}};
-  return j.dump();
-}
-
-std::string run_and_check(const Case& c, bool twice, std::string* outcome = nullptr) {
-  FaultRun run = run_case(c.problem, c.backend, c.replan, c.faults.dump(), c.seed);
-  std::string why = check(run, injected_of(c), c.backend);
-  if (outcome) {
-    *outcome = run.result.status == RunStatus::completed ? "completed"
-               : run.result.report.starts_with("operator")
-                   ? "failed: attempts exhausted"
-                   : "failed: " + run.result.report.substr(0, 20);
-  }
-  if (why.empty() && twice) {
-    FaultRun again = run_case(c.problem, c.backend, c.replan, c.faults.dump(), c.seed);
-    if (again.trace != run.trace) why = "the same seed gave another trace";
-  }
-  return why;
+// Runs a campaign: COPLAN_FAULT_CASES=N cases (default `suite`) from COPLAN_FAULT_FIRST=K.
+void campaign(const char* name, int suite, Case (*gen)(std::uint64_t)) {
+  int cases = suite;
+  if (const char* n = std::getenv("COPLAN_FAULT_CASES")) cases = std::atoi(n);
+  int first = 0;
+  if (const char* n = std::getenv("COPLAN_FAULT_FIRST")) first = std::atoi(n);
+  auto t0 = std::chrono::steady_clock::now();
+  Tally t;
+  run_cases(gen, first, cases, t);
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const std::string& v : t.first_violations) ADD_FAILURE() << v;
+  std::ostringstream summary;
+  summary << name << ": " << cases << " cases in " << s << " s (" << cases / s << " runs/s), "
+          << t.violations << " violations";
+  for (const auto& [k, n] : t.outcomes) summary << "\n  " << k << ": " << n;
+  std::cout << summary.str() << "\n";
+  EXPECT_EQ(t.violations, 0);
 }
 
 TEST(FaultInvariants, GeneratedFaultScriptsKeepTheInvariants) {
-  int cases = 240;
-  if (const char* n = std::getenv("COPLAN_FAULT_CASES")) cases = std::atoi(n);
-  std::map<std::string, int> outcomes;
-  auto t0 = std::chrono::steady_clock::now();
-  int bad = 0;
-  int first = 0;
-  if (const char* n = std::getenv("COPLAN_FAULT_FIRST")) first = std::atoi(n);
-  for (int i = first; i < first + cases; ++i) {
-    Case c = generate(static_cast<std::uint64_t>(i) + 1);
-    std::string outcome;
-    std::string why = run_and_check(c, i % 8 == 0, &outcome);
-    ++outcomes[c.backend + (c.replan ? "+replan " : " ") + outcome];
-    if (!why.empty() && ++bad <= 5) ADD_FAILURE() << why << "\n  case " << describe(c);
-  }
-  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::ostringstream summary;
-  summary << cases << " cases in " << s << " s (" << cases / s << " runs/s)";
-  for (const auto& [k, n] : outcomes) summary << "\n  " << k << ": " << n;
-  std::cout << summary.str() << "\n";
-  EXPECT_EQ(bad, 0);
+  campaign("stool", 240, generate);
+}
+
+TEST(FaultInvariants, TestDomainsKeepTheInvariants) {
+  campaign("chair and kitting", 120, generate_domain);
+}
+
+TEST(FaultInvariants, ProcessBackendKeepsTheInvariants) {
+  campaign("process", 30, generate_process);
+}
+
+TEST(FaultShrink, ShrinksToTheEntriesThatMatter) {
+  // A generated case with many entries, and a failure that needs exactly one of them (the
+  // press naming the get) and its agent.
+  json faults = generate(41).faults;
+  faults["late_errors"].push_back(
+      {{"agent", "left_arm"}, {"at", 12.3456}, {"operator", "get(left_arm, CF)"}});
+  faults["failures"].push_back({{"operator", "get"}, {"reason", "ik-failed"}, {"after", 0.5}});
+  int tries = 0;
+  json shrunk = shrink_faults(faults, [&](const json& f) {
+    ++tries;
+    for (const json& e : f.value("late_errors", json::array())) {
+      if (e.value("operator", "") == "get(left_arm, CF)" && e.contains("agent") &&
+          e.value("at", 0.0) > 10) {
+        return true;
+      }
+    }
+    return false;
+  });
+  EXPECT_EQ(shrunk.dump(),
+            R"J({"late_errors":[{"agent":"left_arm","at":12.3,"operator":"get(left_arm, CF)"}]})J");
+  EXPECT_GT(tries, 5);
+}
+
+// By hand: COPLAN_FAULT_SHRINK=CASE.json prints the case with its fault script shrunk, keeping
+// its violation of the invariants (with "pre_fix" in the file: on that code path, e.g. the
+// replanner without the fit check) or else everything its trace shows (signature).
+TEST(FaultShrink, ShrinkAGivenCase) {
+  const char* path = std::getenv("COPLAN_FAULT_SHRINK");
+  if (!path) GTEST_SKIP() << "set COPLAN_FAULT_SHRINK=CASE.json to shrink a kept case";
+  json j = json::parse(file_text(path));
+  Case c = case_of(j);
+  bool fit = !j.contains("pre_fix") || j["pre_fix"].value("fit", true);
+  std::string violation = j.contains("pre_fix") ? j["pre_fix"].value("violation", "") : "";
+  std::set<std::string> want = signature(run_case(setup_of(c)));
+  json shrunk = shrink_faults(c.faults, [&](const json& f) {
+    Case t = c;
+    t.faults = f;
+    if (!violation.empty()) {
+      return run_and_check(t, false, nullptr, fit).starts_with(violation);
+    }
+    FaultRun run = run_case(setup_of(t));
+    if (!check(run, injected_of(t), t.backend).empty()) return false;
+    std::set<std::string> got = signature(run);
+    return std::includes(got.begin(), got.end(), want.begin(), want.end());
+  });
+  j["faults"] = shrunk;
+  std::cout << j.dump(1) << "\n";
 }
 
 TEST(FaultRegressions, KeptCasesKeepTheInvariants) {
@@ -575,18 +484,19 @@ TEST(FaultRegressions, KeptCasesKeepTheInvariants) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     json j = json::parse(file_text(entry.path().string()));
-    Case c;
-    c.problem = j.at("problem");
-    c.backend = j.at("backend");
-    c.replan = j.value("replan", false);
-    c.seed = j.value("seed", 1);
-    c.faults = j.at("faults");
+    Case c = case_of(j);
     std::string why = run_and_check(c, true);
     EXPECT_EQ(why, "") << entry.path().filename();
     if (j.contains("expect")) {
-      FaultRun run = run_case(c.problem, c.backend, c.replan, c.faults.dump(), c.seed);
+      FaultRun run = run_case(setup_of(c));
       EXPECT_EQ(to_string(run.result.status), j["expect"].get<std::string>())
           << entry.path().filename() << ": " << run.result.report;
+    }
+    // The case still shows its violation on the code path it was kept for.
+    if (j.contains("pre_fix")) {
+      std::string before = run_and_check(c, false, nullptr, j["pre_fix"].value("fit", true));
+      EXPECT_TRUE(before.starts_with(j["pre_fix"].value("violation", "?")))
+          << entry.path().filename() << ": " << before;
     }
     ++n;
   }
