@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A random network: `n` nodes of 2–4 values, each with up to `max_parents` earlier nodes (in a
+// A random network: `n` nodes of 1–4 values, each with up to `max_parents` earlier nodes (in a
 // shuffled order) as parents, tables with some zeros; sometimes several components.
 Network random_network(std::mt19937_64& rng, int n, int max_parents) {
   auto uniform = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
@@ -31,7 +31,9 @@ Network random_network(std::mt19937_64& rng, int n, int max_parents) {
   std::shuffle(rank.begin(), rank.end(), rng);
   for (int i = 0; i < n; ++i) {
     std::vector<std::string> values;
-    for (int v = uniform(2, 4); v-- > 0;) values.push_back("v" + std::to_string(values.size()));
+    // Mostly 2–4 values; now and then a node with a single value.
+    for (int v = uniform(0, 9) == 0 ? 1 : uniform(2, 4); v-- > 0;)
+      values.push_back("v" + std::to_string(values.size()));
     EXPECT_TRUE(net.add_node("N" + std::to_string(i), values).ok());
   }
   std::uniform_real_distribution<double> weight(0.0, 1.0);
