@@ -485,7 +485,10 @@ std::string pass_plan_graph() {
             {"edges",
              {{{"from", 0}, {"to", 1}, {"kinds", {"causal"}}},
               {{"from", 1}, {"to", 2}, {"kinds", {"causal"}}}}},
-            {"ask_points", json::array()}};
+            {"ask_points", json::array()},
+            {"makespan", 0.6},
+            {"critical_path", {0, 1, 2}},
+            {"parallelism", 1.0}};
   return g.dump(2);
 }
 
