@@ -137,7 +137,7 @@ TEST(PlannerStool, VariantsComeFromTheRobotModel) {
 
 TEST(PlannerStool, PreferenceChangeChangesOnlyTheVariant) {
   auto base = compile_ok({kStool + "test1_case1.task"});
-  auto path = edited_copy("CF, Held: 1, 1, 1, 1, 1, 14, 4;", "CF, Held: 1, 1, 1, 1, 1, 4, 14;",
+  auto path = edited_copy("CF, Held: 2, 3, 4, 0, 3, 23, 10;", "CF, Held: 2, 3, 4, 0, 3, 10, 23;",
                           "test1_case1.task");
   auto changed = compile_ok({path});
   ASSERT_EQ(base.nodes.size(), changed.nodes.size());
@@ -154,7 +154,7 @@ TEST(PlannerStool, PreferenceChangeChangesOnlyTheVariant) {
 }
 
 TEST(PlannerStool, AmbiguousHumanModelGivesAnAskPoint) {
-  auto path = edited_copy("LL, table, Got: 2, 18;", "LL, table, Got: 9, 10;", "test1_case1.task");
+  auto path = edited_copy("LL, table, Got: 2, 45;", "LL, table, Got: 9, 10;", "test1_case1.task");
   auto g = compile_ok({path});
   ASSERT_EQ(g.ask_points.size(), 1u);
   EXPECT_EQ(g.ask_points[0].task, "bring(LL)");
@@ -281,7 +281,7 @@ TEST(PlannerStool, AnOutcomeThatCannotBeDoneFallsBackToTheNextOne) {
 
 TEST(PlannerStool, WhenNoOutcomeCanBeDoneTheReportNamesThemInOrder) {
   // Neither the person nor an arm can bring a part that is nowhere: every outcome fails.
-  auto path = edited_copy("LL, table, Got: 2, 18;", "LL, table, Got: 18, 2;", "test1_case1.task");
+  auto path = edited_copy("LL, table, Got: 2, 45;", "LL, table, Got: 18, 2;", "test1_case1.task");
   std::string problem = read(path);
   auto at = problem.find("loose(LL);");
   ASSERT_NE(at, std::string::npos);
