@@ -22,7 +22,7 @@
 #include "runtime/sim/scene.hpp"
 #include "runtime/sim/world.hpp"
 
-namespace coplan::sim {
+namespace coplan::sim::discard_tests {
 namespace {
 
 using nlohmann::json;
@@ -344,4 +344,4 @@ TEST(SimDiscard, DiscardInvariants) {
 }
 
 }  // namespace
-}  // namespace coplan::sim
+}  // namespace coplan::sim::discard_tests
