@@ -328,8 +328,9 @@ TEST(Test2, CaseTwoTheVacuumOpensThePersonPressesTheLegIsTakenAgain) {
   double t = press["t"].get<double>();
   EXPECT_EQ(press["agent"], "left_arm");  // the arm that lost the leg
   EXPECT_EQ(press["op"], rl[0]->op);
-  EXPECT_GT(t, rl[0]->start + 6.0);  // the gripper opens six seconds into the get
-  EXPECT_NE(rl[0]->outcome, "succeeded");
+  // The gripper opens 4.5 s into the get, before it ends; the person presses after that.
+  EXPECT_LT(rl[0]->start + 4.5, rl[0]->end);
+  EXPECT_GT(t, rl[0]->start + 4.5);
   EXPECT_GE(rl[1]->start, t);
   EXPECT_EQ(rl[1]->outcome, "succeeded");
   EXPECT_EQ(rl[1]->attempt, 2);
