@@ -7,6 +7,8 @@
 #include <cstring>
 #include <set>
 
+#include "compiler/support/json_text.hpp"
+
 namespace coplan::backends {
 
 using nlohmann::json;
@@ -50,7 +52,7 @@ class Locator {
   void run() {
     skip();
     out_.emplace("", i_);
-    value("");
+    (void)value("");
   }
 
  private:
@@ -60,7 +62,8 @@ class Locator {
       if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
         ++i_;
       } else if (c == '/' && i_ + 1 < t_.size() && t_[i_ + 1] == '/') {
-        while (i_ < t_.size() && t_[i_] != '\n') ++i_;
+        // As the JSON library reads it: a line comment ends at a line feed or a carriage return.
+        while (i_ < t_.size() && t_[i_] != '\n' && t_[i_] != '\r') ++i_;
       } else if (c == '/' && i_ + 1 < t_.size() && t_[i_ + 1] == '*') {
         std::size_t end = t_.find("*/", i_ + 2);
         i_ = end == std::string_view::npos ? t_.size() : end + 2;
@@ -78,9 +81,12 @@ class Locator {
     return s.is_string() ? s.get<std::string>() : std::string();
   }
 
-  void value(const std::string& path) {
+  // Reads one value; false when it could not move on (text the JSON library reads otherwise),
+  // so that locating stops there instead of looping on the same byte.
+  bool value(const std::string& path) {
     skip();
-    if (i_ >= t_.size()) return;
+    if (i_ >= t_.size()) return true;
+    const std::size_t start = i_;
     char c = t_[i_];
     if (c == '{') {
       ++i_;
@@ -106,7 +112,7 @@ class Locator {
         out_.emplace(p, at);
         skip();
         if (i_ < t_.size() && t_[i_] == ':') ++i_;
-        value(p);
+        if (!value(p)) return false;
       }
       ++i_;
     } else if (c == '[') {
@@ -121,14 +127,18 @@ class Locator {
         }
         std::string p = element(path, n++);
         out_.emplace(p, i_);
-        value(p);
+        if (!value(p)) return false;
       }
       ++i_;
     } else if (c == '"') {
       string_token();
     } else {
-      while (i_ < t_.size() && !std::strchr(",]} \t\r\n/", t_[i_])) ++i_;
+      while (i_ < t_.size() &&
+             std::string_view(",]} \t\r\n/").find(t_[i_]) == std::string_view::npos) {
+        ++i_;
+      }
     }
+    return i_ > start;
   }
 
   std::string_view t_;
@@ -192,6 +202,11 @@ const json* find(const json& j, std::string_view key) {
 }  // namespace
 
 JsonInput::JsonInput(std::string_view text) : text_(text) {
+  if (std::size_t nul = json_nul_offset(text_); nul != std::string_view::npos) {
+    InputError err("", json_nul_message());
+    err.offset = nul;
+    throw err;
+  }
   try {
     root_ = json::parse(text_, nullptr, true, true);
   } catch (const json::parse_error& e) {

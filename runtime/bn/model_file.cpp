@@ -4,6 +4,7 @@
 
 #include "compiler/support/file_io.hpp"
 #include "compiler/support/file_reader.hpp"
+#include "compiler/support/json_text.hpp"
 
 namespace coplan::bn {
 
@@ -112,6 +113,7 @@ Status save_model(const Network& net, const std::string& path) {
 }
 
 Status overlay_model(Network& net, std::string_view text, std::string_view file) {
+  if (json_nul_offset(text) != std::string_view::npos) return file_error(file, json_nul_message());
   json doc = json::parse(text.begin(), text.end(), nullptr, false);
   if (doc.is_discarded())
     return file_error(file, "not valid JSON (the file is corrupt or truncated)");
@@ -146,6 +148,7 @@ Status load_model(Network& net, const std::string& path) {
 }
 
 Result<Network> network_from_model(std::string_view text, std::string_view file) {
+  if (json_nul_offset(text) != std::string_view::npos) return file_error(file, json_nul_message());
   json doc = json::parse(text.begin(), text.end(), nullptr, false);
   if (doc.is_discarded())
     return file_error(file, "not valid JSON (the file is corrupt or truncated)");

@@ -1,5 +1,6 @@
 #include "tools/lsp/server.hpp"
 
+#include "compiler/support/json_text.hpp"
 #include "tools/lsp/text.hpp"
 
 namespace coplan::lsp {
@@ -100,6 +101,10 @@ void Server::handle(const std::string& body) {
     } else {
       reply_error(head.id, kInvalidRequest, problem);
     }
+    return;
+  }
+  if (json_nul_offset(body) != std::string_view::npos) {
+    reply_error(nullptr, kParseError, "invalid JSON: " + json_nul_message());
     return;
   }
   json message;
