@@ -23,6 +23,7 @@
 #include "runtime/executor/executor.hpp"
 #include "runtime/executor/plan_builder.hpp"
 #include "tests/support/cli_fixture.hpp"
+#include "tests/support/sanitizers.hpp"
 
 namespace coplan::backends::hostile_test {
 
@@ -354,7 +355,7 @@ TEST(BackendProcessHostile, ANonexistentProgramIsLostBeforeReady) {
   InProcessRun r = run_program("/nonexistent/robot");
   EXPECT_EQ(r.result.status, exec::RunStatus::failed);
   EXPECT_NE(r.trace.find("exited with status 127 before it said"), std::string::npos) << r.trace;
-  EXPECT_LT(r.seconds, 5);
+  EXPECT_LT(r.seconds, 5 * coplan::testing_support::kSlowdown);
 }
 
 TEST(BackendProcessHostile, CloseKillsAStubbornProgramAndItsChildrenAfterTheGrace) {
@@ -434,7 +435,7 @@ class HostileRun : public coplan::testing_cli::CliTest {
   // Bounded, failed, traced to its summary, and the loss named as `what`, in the trace and on
   // the terminal.
   void expect_lost(const Run& run, const std::string& what, double seconds = 10) {
-    EXPECT_LT(run.seconds, seconds) << run.r.out << run.r.err;
+    EXPECT_LT(run.seconds, seconds * coplan::testing_support::kSlowdown) << run.r.out << run.r.err;
     EXPECT_EQ(run.r.status, 1) << run.r.out << run.r.err;
     ASSERT_GE(run.trace.size(), 2u) << run.r.out << run.r.err;
     EXPECT_EQ(run.trace.front()["event"], "run");
@@ -486,7 +487,7 @@ TEST_F(HostileRun, ASlowStartIsWaitedFor) {
   Run r = run("slow-ready", "", 5, 0.5);
   EXPECT_EQ(r.r.status, 0) << r.r.out << r.r.err;
   EXPECT_TRUE(r.lost.empty()) << r.lost;
-  EXPECT_LT(r.seconds, 10);
+  EXPECT_LT(r.seconds, 10 * coplan::testing_support::kSlowdown);
 }
 
 TEST_F(HostileRun, CtrlCIsObeyedWhileWaitingForReady) {

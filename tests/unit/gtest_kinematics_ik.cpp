@@ -24,8 +24,11 @@ std::vector<double> random_joints(const Chain& chain, std::mt19937_64& rng) {
 TEST(KinematicsIk, SolvesRandomReachableTargets) {
   const UrdfModel model = load_urdf(kBaxterUrdf);
   for (Side side : {Side::Left, Side::Right}) {
+    // The simulator's budget: an iteration cap decides, not the wall clock, so the count of
+    // solved targets is the same on any machine and under the sanitizers.
     IkOptions options;
-    options.timeout_ms = 20;  // generous: tests may share the machine
+    options.timeout_ms = 1e7;
+    options.max_iterations = 1500;
     const IkSolver solver(baxter_arm(model, side), options);
     std::mt19937_64 rng(side == Side::Left ? 11 : 12);
     int solved = 0;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "tests/support/cli_fixture.hpp"
+#include "tests/support/sanitizers.hpp"
 #include "tools/lsp/client.hpp"
 #include "tools/lsp/server.hpp"
 #include "tools/lsp/transport.hpp"
@@ -435,7 +436,12 @@ TEST_F(LspHostileFiles, TheServerProcessSurvivesAHostileClient) {
 TEST_F(LspHostileFiles, AHugeContentLengthDoesNotAllocateIt) {
   coplan::testing_cli::spit(dir_ / "in",
                             initialize() + "Content-Length: 1073741823\r\n\r\n" + request(1));
-  std::string cmd = "ulimit -v 1048576; timeout 60 " + std::string(COPLAN_BINARY) + " lsp < " +
+  // At most 1 GiB of address space; under ASan (which reserves its shadow memory up front) the
+  // same bound is its allocator's largest allocation.
+  const std::string bound = coplan::testing_support::kAddressSanitizer
+                                ? "ASAN_OPTIONS=max_allocation_size_mb=1024 "
+                                : "ulimit -v 1048576; ";
+  std::string cmd = bound + "timeout 60 " + std::string(COPLAN_BINARY) + " lsp < " +
                     (dir_ / "in").string() + " > " + (dir_ / "out").string() + " 2> " +
                     (dir_ / "err").string();
   int raw = std::system(cmd.c_str());
