@@ -54,15 +54,15 @@ TEST_F(RunInputs, ABadFaultScriptStopsTheRunWithItsLocation) {
 }
 
 TEST_F(RunInputs, TheOldTestTwoScriptNamesAnOperatorThePlannersPlanLacks) {
-  // What domains/stool/faults/test2_case1.json used to say: with the planner's plan it never
-  // fired, and the run reported no failure at all.
+  // A script written for the Test 1 cell (the left arm takes the legs): in Test 2 CASE I's cell
+  // the right arm takes them, so it would never fire and the run would report no failure.
   std::string old = file("old.json", R"J({"late_errors": [
-  {"on_start": "get(right_arm, LL)", "delay": 1.0, "agent": "left_arm", "operator": "get(left_arm, CF)"}]})J")
+  {"on_start": "get(left_arm, LL)", "delay": 1.0, "agent": "left_arm", "operator": "get(left_arm, CF)"}]})J")
                         .string();
   Result r = coplan("run " + kCase1Task + " --faults " + old);
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.err.find(old + ":2:4: error: late_errors[0].on_start: no operator of the plan is "
-                             "get(right_arm, LL); did you mean 'get(left_arm, LL)'?"),
+                             "get(left_arm, LL); did you mean 'get(right_arm, LL)'?"),
             std::string::npos)
       << r.err;
 }
