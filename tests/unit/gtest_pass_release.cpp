@@ -406,12 +406,13 @@ TEST(PassReleaseSim, APassOutOfThePersonsReachIsNeverTaken) {
 
 TEST(PassReleaseSim, AfterAVacuumDropNobodyPullsAndAPullIsIgnored) {
   // The vacuum opens unnoticed 0.5 s into the pass: the person does not pull an empty gripper,
-  // and a scripted tug 3 s in is ignored.
+  // and a scripted tug 1.5 s in (before the person's button, which ends this
+  // one-attempt run) is ignored.
   Traced quiet = simulated(sim_pass_plan(), R"J({"sim": {"vacuum_open": [{"arm": "left_arm",
       "on_start": "pass", "delay": 0.5, "detected": false}]}})J");
   EXPECT_TRUE(quiet.first("operator_succeeded", 1).is_null());
   for (const json& f : quiet.of("force")) EXPECT_TRUE(f.contains("ignored")) << f;
-  Traced tug = simulated(sim_pass_plan(), R"J({"force": [{"on_start": "pass", "delay": 3}],
+  Traced tug = simulated(sim_pass_plan(), R"J({"force": [{"on_start": "pass", "delay": 1.5}],
       "sim": {"vacuum_open": [{"arm": "left_arm", "on_start": "pass", "delay": 0.5,
       "detected": false}]}})J");
   json pull = tug.first("force", 1);
