@@ -436,10 +436,11 @@ TEST_F(LspHostileFiles, TheServerProcessSurvivesAHostileClient) {
 TEST_F(LspHostileFiles, AHugeContentLengthDoesNotAllocateIt) {
   coplan::testing_cli::spit(dir_ / "in",
                             initialize() + "Content-Length: 1073741823\r\n\r\n" + request(1));
-  // At most 1 GiB of address space; under ASan (which reserves its shadow memory up front) the
+  // At most 1 GiB of address space; under a sanitizer (which maps its shadow memory up front) the
   // same bound is its allocator's largest allocation.
-  const std::string bound = coplan::testing_support::kAddressSanitizer
+  const std::string bound = coplan::testing_support::kReservesAddressSpace
                                 ? "ASAN_OPTIONS=max_allocation_size_mb=1024 "
+                                  "TSAN_OPTIONS=max_allocation_size_mb=1024 "
                                 : "ulimit -v 1048576; ";
   std::string cmd = bound + "timeout 60 " + std::string(COPLAN_BINARY) + " lsp < " +
                     (dir_ / "in").string() + " > " + (dir_ / "out").string() + " 2> " +
