@@ -564,12 +564,6 @@ void SimBackend::ask(const exec::AskPoint& ask) {
   // A scripted answer is the person's outcome; otherwise they answer with their own draw.
   auto it = faults_.script.answers.find(ask.task);
   w.value = it != faults_.script.answers.end() ? it->second : ask.chosen;
-  for (std::size_t i = 0; i < human_.choices.size(); ++i) {
-    if (human_.choices[i].task != ask.task || human_.choices[i].node != ask.node) continue;
-    if (it != faults_.script.answers.end()) {
-      if (!outcomes_[i]) outcomes_[i] = it->second;
-    } else if (const std::string* value = outcome(i)) {
-      w.value = *value;
   if (ask.op >= 0 && it == faults_.script.answers.end()) {
     // The way an operator is done: the person answers from their own network, among the
     // variants the question offers.
@@ -596,6 +590,12 @@ void SimBackend::ask(const exec::AskPoint& ask) {
       }
     }
   }
+  for (std::size_t i = 0; i < human_.choices.size(); ++i) {
+    if (human_.choices[i].task != ask.task || human_.choices[i].node != ask.node) continue;
+    if (it != faults_.script.answers.end()) {
+      if (!outcomes_[i]) outcomes_[i] = it->second;
+    } else if (const std::string* value = outcome(i)) {
+      w.value = *value;
     }
   }
   loop_->post_after(to_micros(faults_.script.answer_delay), exec::world_event(std::move(w)));
