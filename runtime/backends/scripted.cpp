@@ -137,11 +137,16 @@ std::string ScriptedBackend::release(const exec::Operator& op, int attempt) {
   if (it == passes_.end() || it->second.attempt != attempt) {
     return "the backend is not passing with " + op.label;
   }
-  const std::string& arm = plan_->agents[static_cast<std::size_t>(exec::release_arm(*plan_, op))];
+  const int arm_id = exec::release_arm(*plan_, op);
+  if (arm_id < 0 || static_cast<std::size_t>(arm_id) >= plan_->agents.size()) {
+    return op.label + " has no arm that lets go of the part";
+  }
+  const std::string& arm = plan_->agents[static_cast<std::size_t>(arm_id)];
   const std::vector<int>& now_world = world();
   for (const exec::Atom& a : op.pre) {
-    const std::string& fact = plan_->facts[static_cast<std::size_t>(a.fact)];
     auto f = static_cast<std::size_t>(a.fact);
+    if (a.fact < 0 || f >= plan_->facts.size()) continue;
+    const std::string& fact = plan_->facts[f];
     int value = f < now_world.size() ? now_world[f] : plan_->false_value();
     if (fact.starts_with("holding(" + arm + ",") && value != a.value) {
       return arm + " holds nothing to pass (" + fact + " is " +

@@ -132,7 +132,8 @@ bool Executor::waits_for_held_back(const Operator& o) const {
   for (int r : agent_op_) {
     if (r < 0 || !st(r).tainted) continue;
     for (const auto& param : op(r).params) {
-      const std::string& object = param.second;  // a named reference: clang 14 cannot capture a binding
+      const std::string& object =
+          param.second;  // a named reference: clang 14 cannot capture a binding
       auto same = [&](const auto& p) { return p.second == object; };
       if (std::any_of(o.params.begin(), o.params.end(), same)) return true;
     }
@@ -250,7 +251,10 @@ void Executor::on_completed(const Event& e) {
     return;
   }
   std::string reason = e.reason.empty() ? "failed" : e.reason;
-  if (int grasp = reason == "grasp-lost" ? grasp_lost_by(e.op) : -1; grasp >= 0) {
+  // `not-holding`: the backend found the gripper empty when the operator began (a part dropped
+  // without anyone noticing); the part is lost as surely as with `grasp-lost`.
+  const bool part_lost = reason == "grasp-lost" || reason == "not-holding";
+  if (int grasp = part_lost ? grasp_lost_by(e.op) : -1; grasp >= 0) {
     lost_grasp(e.op, grasp, reason);
     return;
   }
@@ -786,7 +790,8 @@ void Executor::confirm_choices() {
     const Operator& o = op(id);
     const OpState& s = st(id);
     if (o.variant.empty() || o.variant_given.empty() || s.pressed || s.variant_ask >= 0) continue;
-    const std::string key = o.variant_network + "|" + o.variant_node + "|" + given_text(o.variant_given);
+    const std::string key =
+        o.variant_network + "|" + o.variant_node + "|" + given_text(o.variant_given);
     if (std::find(disagreements_.begin(), disagreements_.end(), key) != disagreements_.end())
       continue;
     learn("confirmation", o.variant_network, o.variant_node, o.variant_given, o.variant,
