@@ -176,7 +176,7 @@ inline int fault_robot_main(const char* spec_path) {
         for (std::size_t k = 0; k < plan->facts.size() && f < 0; ++k) {
           if (plan->facts[k] == fact) f = static_cast<int>(k);
         }
-        if (f < 0 || busy.count(fact)) continue;
+        if (f < 0 || busy.count(fact) || !value.is_string()) continue;
         for (std::size_t v = 0; v < plan->values.size(); ++v) {
           if (plan->values[v] == value.get<std::string>()) {
             world[static_cast<std::size_t>(f)] = static_cast<int>(v);
@@ -243,7 +243,7 @@ class Capture : public Backend {
       known_ = !w.is_discarded() && w.value("unknown_ops", 1) == 0;
       if (!w.is_discarded()) {
         for (const auto& [fact, value] : w.value("facts", json::object()).items()) {
-          out_[fact] = value.get<std::string>();
+          if (value.is_string()) out_[fact] = value.get<std::string>();
         }
       }
     }
@@ -340,8 +340,7 @@ inline FaultRun run_case(const RunSetup& setup) {
     spec["plan"] = stem + ".plan.json";
     spec["world"] = world_file = stem + ".world.json";
     std::ofstream(stem + ".spec.json") << spec.dump();
-    config.process_command =
-        "COPLAN_FAULT_ROBOT='" + stem + ".spec.json' exec '" + self_exe() + "'";
+    config.process_command = "env COPLAN_FAULT_ROBOT='" + stem + ".spec.json' '" + self_exe() + "'";
     config.clock = ClockMode::real_time;
     // The robot answers at once: timeouts of a tenth of the nominal duration are ample, and
     // a hang costs little wall time.
@@ -819,6 +818,7 @@ struct Tally {
   int violations = 0;
   std::map<std::string, int> outcomes;
   std::vector<std::string> first_violations;
+  std::map<int, std::string> violating;  // case -> what broke
 };
 
 inline void run_cases(Case (*gen)(std::uint64_t), int first, int n, Tally& t) {
@@ -834,6 +834,7 @@ inline void run_cases(Case (*gen)(std::uint64_t), int first, int n, Tally& t) {
     ++t.outcomes[where + outcome];
     if (!why.empty()) {
       ++t.violations;
+      t.violating[i] = why;
       if (t.first_violations.size() < 5) {
         t.first_violations.push_back(why + "\n  case " + std::to_string(i) + " " + describe(c));
       }
