@@ -504,8 +504,12 @@ TEST(SimulatedHuman, APersonWhoTakesTheLegsThemselvesTeachesTheSavedModel) {
     EXPECT_EQ((*f)["preferred"], "Act");
     EXPECT_NE((*f)["given"].get<std::string>().find("ObjectPosition=table"), std::string::npos);
   }
-  auto updates = first.events("bn_update");
-  ASSERT_EQ(updates.size(), 2u);
+  // One update per disagreement; the run's confirmations (from: confirmation) come at its end.
+  std::vector<const json*> updates;
+  for (const json* u : first.events("bn_update")) {
+    if (u->value("from", "") != "confirmation") updates.push_back(u);
+  }
+  ASSERT_EQ(updates.size(), 2u) << first.trace_text;
   for (const json* u : updates) {
     EXPECT_TRUE((*u)["saved"].get<bool>()) << u->dump();
     EXPECT_FALSE(u->contains("error")) << u->dump();

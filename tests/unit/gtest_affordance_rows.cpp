@@ -137,7 +137,7 @@ TEST(AffordanceRows, TheHandedOverRowsChooseTheHandOverVariant) {
   ASSERT_TRUE(h->variant.has_value());
   EXPECT_EQ(h->variant->network, "Robot");
   EXPECT_EQ(h->variant->value, "PassLeft");
-  EXPECT_NEAR(h->variant->posterior.at("PassLeft"), 12.0 / 22.0, 1e-9);
+  EXPECT_NEAR(h->variant->posterior.at("PassLeft"), 12.0 / 21.0, 1e-9);  // 12 of the row's 21
   auto flipped =
       plan_of(copy_with({{"CF, HandedOver", "1, 1, 1, 4, 12, 1, 1"}}, "test1_case1.task"));
   const ir::PlanNode* f = node(flipped, "hand_over(left_arm,right_arm,CF)");

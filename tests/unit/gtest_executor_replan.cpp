@@ -177,7 +177,7 @@ TEST(ExecutorReplan, StoolReplansTheRightLegAndCompletes) {
   EXPECT_EQ(r.run.summary.failures, 3);
   // Three grabs at the right end, then the planner's next best variant.
   EXPECT_EQ(started_gets_of_rl(r.trace),
-            (std::vector<std::string>{"GrabRight", "GrabRight", "GrabRight", "GrabLeft"}));
+            (std::vector<std::string>{"GrabRight", "GrabRight", "GrabRight", "GrabCenter"}));
   auto replanned = events_of(r.trace, "replanned");
   ASSERT_EQ(replanned.size(), 1u);
   EXPECT_EQ(replanned[0]["task"], "bring(RL)");

@@ -70,11 +70,12 @@ TEST_F(PlannerReplan, AnExcludedVariantGivesTheNextBestOne) {
   auto g = run(q);
   ASSERT_TRUE(g);
   EXPECT_EQ(labels(*g)[0], "get(left_arm, RL)");
-  EXPECT_EQ(g->nodes[0].variant->value, "GrabLeft");
-  q.hooks.exclude.push_back({"get(left_arm, RL)", "GrabLeft"});
+  // The RL, Got row of the shipped data: GrabRight 31, GrabCenter 12, GrabLeft 4.
+  EXPECT_EQ(g->nodes[0].variant->value, "GrabCenter");
+  q.hooks.exclude.push_back({"get(left_arm, RL)", "GrabCenter"});
   g = run(q);
   ASSERT_TRUE(g);
-  EXPECT_EQ(g->nodes[0].variant->value, "GrabCenter");
+  EXPECT_EQ(g->nodes[0].variant->value, "GrabLeft");
 }
 
 TEST_F(PlannerReplan, AnExcludedInstanceLeavesNoWayWhenOnlyThatArmReaches) {

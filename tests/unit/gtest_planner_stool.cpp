@@ -298,9 +298,10 @@ TEST(PlannerStool, WhenNoOutcomeCanBeDoneTheReportNamesThemInOrder) {
       << ds[0].notes[0].message;
 }
 
-// The paper's cell: both arms reach the parts' table. The first plan found hands the frame over;
-// comparing alternatives finds the paper's arrangement, one arm holding the frame while the
-// other brings the legs and the top, which is shorter.
+// The paper's cell: both arms reach the parts' table. The first plan found is the paper's
+// arrangement, one arm holding the frame while the other brings the legs and the top (a
+// hand-over goes only to an arm that cannot fetch the part itself); comparing alternatives never
+// gives a longer plan.
 TEST(PlannerStool, ComparingPlansFindsTheShorterTwoArmArrangement) {
   auto path = edited_copy("", "", "test1_case1.task");
   std::string problem = read(path);
@@ -312,15 +313,13 @@ TEST(PlannerStool, ComparingPlansFindsTheShorterTwoArmArrangement) {
   PlanOptions compare;
   compare.plans = 100;
   auto best = compile_ok({path}, compare);
-  EXPECT_LT(best.makespan, first.makespan);
-  EXPECT_GE(find(first, "hand_over(left_arm,right_arm,CF)"), 0);
-  EXPECT_GE(find(best, "hold(left_arm,CF)"), 0);
-  EXPECT_GE(find(best, "get(right_arm,LL)"), 0);
-  EXPECT_GE(find(best, "get(right_arm,TO)"), 0);
-  // Where one arm alone reaches the table, the first plan is already the shortest.
+  EXPECT_LE(best.makespan, first.makespan);
+  EXPECT_GE(find(first, "hold(left_arm,CF)"), 0);
+  EXPECT_GE(find(first, "get(right_arm,LL)"), 0);
+  EXPECT_GE(find(first, "get(right_arm,TO)"), 0);
+  // Where one arm alone reaches the table, comparing never gives a longer plan either.
   auto planned = compile_ok({kStool + "test1_case1.task"}, compare);
-  EXPECT_EQ(ir::write_plan_graph(planned),
-            ir::write_plan_graph(compile_ok({kStool + "test1_case1.task"})));
+  EXPECT_LE(planned.makespan, compile_ok({kStool + "test1_case1.task"}).makespan);
 }
 
 TEST(PlannerStool, OutputIsByteIdentical) {

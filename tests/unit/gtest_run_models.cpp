@@ -4,7 +4,9 @@
 // starts and is never overwritten; saved models get the usual file mode and leave no
 // temporaries. Also a seeded randomized check over corrupted model files.
 #include <gtest/gtest.h>
+
 #include <sys/stat.h>
+#include <map>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -33,12 +35,16 @@ const json kFeedback = {{"at", 1},
 
 // A process backend that finishes every operator at once and, at the first start, sends the
 // feedback above.
-const char* const kRobotScript = R"(#!/usr/bin/env bash
+const char* const kRobotScript = R"sh(#!/usr/bin/env bash
 echo '{"type":"ready","protocol":1}'
 sent=0
 while IFS= read -r line; do
   case "$line" in
     *'"type":"shutdown"'*) exit 0 ;;
+    *'"type":"release"'*)
+      op=$(sed -E 's/.*"op":([0-9]+).*/\1/' <<<"$line")
+      attempt=$(sed -E 's/.*"attempt":([0-9]+).*/\1/' <<<"$line")
+      echo "{\"type\":\"done\",\"op\":$op,\"attempt\":$attempt,\"ok\":true}" ;;
     *'"type":"start"'*)
       op=$(sed -E 's/.*"op":([0-9]+).*/\1/' <<<"$line")
       attempt=$(sed -E 's/.*"attempt":([0-9]+).*/\1/' <<<"$line")
@@ -46,10 +52,15 @@ while IFS= read -r line; do
         sent=1
         echo '{"type":"feedback","network":"Robot","node":"Action","given":{"ObjectId":"CF","Effect":"Held"},"preferred":"HoldCenter"}'
       fi
-      echo "{\"type\":\"done\",\"op\":$op,\"attempt\":$attempt,\"ok\":true}" ;;
+      case "$line" in
+        *'"operator":"pass"'*)  # the person pulls at once; done follows the release
+          arm=$(sed -E 's/.*"agents":\["([^"]+)".*/\1/' <<<"$line")
+          echo "{\"type\":\"force\",\"agent\":\"$arm\",\"pattern\":\"release\"}" ;;
+        *) echo "{\"type\":\"done\",\"op\":$op,\"attempt\":$attempt,\"ok\":true}" ;;
+      esac ;;
   esac
 done
-)";
+)sh";
 
 std::vector<std::string> temporaries(const fs::path& dir) {
   std::vector<std::string> out;
@@ -88,7 +99,9 @@ class RunModels : public coplan::testing_cli::CliTest {
     std::istringstream in(slurp(trace));
     for (std::string line; std::getline(in, line);) {
       json j = json::parse(line, nullptr, false);
-      if (j.is_object() && j.value("event", "") == "bn_update") out.push_back(j);
+      if (j.is_object() && j.value("event", "") == "bn_update" &&
+          j.value("from", "") != "confirmation")
+        out.push_back(j);
     }
     return out;
   }
@@ -231,15 +244,17 @@ TEST_F(RunModels, ReplayingALearningRunLeavesTheModelsAsTheyAre) {
   Result seed =
       coplan("run " + kTask + " --quiet --faults " + faults + " --models " + models.string());
   ASSERT_EQ(seed.status, 0) << seed.err << seed.out;
-  const std::string before = slurp(robot);
+  // Every model file of the directory (the run's confirmations also teach the human network).
+  std::map<fs::path, std::string> before;
+  for (const auto& e : fs::directory_iterator(models)) before[e.path()] = slurp(e.path());
   Result r = coplan("run " + kTask + " --quiet --faults " + faults + " --models " +
                     models.string() + " --trace " + (dir_ / "t.jsonl").string());
   ASSERT_EQ(r.status, 0) << r.err << r.out;
-  ASSERT_NE(slurp(robot), before);
-  spit(robot, before);  // the models as the run found them
+  ASSERT_NE(slurp(robot), before[robot]);
+  for (const auto& [path, text] : before) spit(path, text);  // the models as the run found them
   Result replay = coplan("replay " + (dir_ / "t.jsonl").string());
   EXPECT_EQ(replay.status, 0) << replay.err << replay.out;
-  EXPECT_EQ(slurp(robot), before);
+  for (const auto& [path, text] : before) EXPECT_EQ(slurp(path), text) << path;
   EXPECT_TRUE(temporaries(models).empty());
 }
 

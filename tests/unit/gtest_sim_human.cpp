@@ -68,7 +68,10 @@ TEST(SimHumanModel, ChoicePointsOfTestOneCaseOne) {
     EXPECT_EQ(c->node, "Action");
     EXPECT_EQ(c->planned, "Support") << task;
     EXPECT_EQ(given(*c, "ObjectPosition"), "table") << task;
-    EXPECT_EQ(given(*c, "Effect"), "Got");
+    // Whether the frame is held up is asked of the Mounted rows; the parts are brought (Got).
+    EXPECT_EQ(given(*c, "Effect"),
+              std::string(task) == "orient_central_frame(CF)" ? "Mounted" : "Got")
+        << task;
   }
   const HumanChoice* ll = choice(p.human, "bring(LL)");
   EXPECT_EQ(given(*ll, "ObjectId"), "LL");

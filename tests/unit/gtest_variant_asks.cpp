@@ -275,7 +275,7 @@ TEST_F(VariantAsks, AFinishedRunConfirmsTheChoicesItMade) {
   EXPECT_DOUBLE_EQ(count(dir_ / "models", "robot", "Action", {"CF", "Got"}, "GrabCenter"),
                    shipped("CF, Got", 2) + 0.25);
   EXPECT_DOUBLE_EQ(count(dir_ / "models", "robot", "Action", {"CF", "HandedOver"}, "PassLeft"),
-                   12.25);
+                   20.25);  // the row set above
   EXPECT_DOUBLE_EQ(count(dir_ / "models", "robot", "Action", {"CF", "Held"}, "HoldSide"),
                    shipped("CF, Held", 5) + 0.25);
   EXPECT_DOUBLE_EQ(count(dir_ / "models", "robot", "Action", {"LL", "Got"}, "GrabLeft"),
