@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "compiler/ir/limits.hpp"
+#include "compiler/support/json_text.hpp"
 
 namespace coplan::ir {
 
@@ -469,9 +470,9 @@ PlanNode read_node(const json& j, const std::string& at) {
   if (j.contains("variant")) {
     const json& v = j["variant"];
     std::string p = at + ".variant";
-    n.variant = Variant{get_string(v, "network", p), get_string(v, "node", p),
-                        get_string(v, "value", p), get_distribution(v, "posterior", p),
-                        get_given(v, p)};
+    n.variant =
+        Variant{get_string(v, "network", p), get_string(v, "node", p), get_string(v, "value", p),
+                get_distribution(v, "posterior", p), get_given(v, p)};
   }
   return n;
 }
@@ -756,6 +757,19 @@ class LocatingParser {
 }  // namespace
 
 std::optional<PlanGraph> read_plan_graph(const std::string& text, std::string& error) {
+  if (std::size_t nul = json_nul_offset(text); nul != std::string::npos) {
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i < nul; ++i) {
+      if (text[i] == '\n') {
+        ++line, column = 1;
+      } else if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) {
+        ++column;
+      }
+    }
+    error = json_nul_message() + " at line " + std::to_string(line) + ", column " +
+            std::to_string(column);
+    return std::nullopt;
+  }
   json j;
   LocatingParser parser(j, text);
   if (!json::sax_parse(text, &parser) || !parser.error.empty()) {

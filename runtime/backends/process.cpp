@@ -1,4 +1,5 @@
 #include "runtime/backends/process.hpp"
+#include "compiler/support/json_text.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -194,8 +195,9 @@ class MessageReader {
 
 DecodedMessage decode_backend_message(std::string_view line, const exec::Plan& plan, int op_count) {
   if (op_count < 0) op_count = static_cast<int>(std::min<std::size_t>(plan.ops.size(), INT_MAX));
-  json j = json::parse(line.begin(), line.end(), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) {
+  const bool nul = json_nul_offset(line) != std::string_view::npos;
+  json j = nul ? json() : json::parse(line.begin(), line.end(), nullptr, false);
+  if (nul || j.is_discarded() || !j.is_object()) {
     DecodedMessage d;
     d.field = "line";
     d.error = "malformed (expected one JSON object per line): " + process_excerpt(line);

@@ -4,10 +4,14 @@
 // refuses a document with a NUL anywhere, naming it, and never reads a shorter document instead.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 
+#include "compiler/ir/plan_graph.hpp"
 #include "runtime/backends/fault_script.hpp"
+#include "runtime/backends/process.hpp"
 #include "runtime/bn/model_file.hpp"
 #include "runtime/bn/paper_models.hpp"
 
@@ -63,6 +67,34 @@ TEST(JsonNul, AModelFileWithANulAnywhereIsRefused) {
     EXPECT_NE(overlaid.error().message.find("NUL"), std::string::npos);
     auto whole = bn::network_from_model(with_nul_at(text, at), "human.json");
     ASSERT_FALSE(whole) << "NUL at " << at << " was accepted";
+  }
+}
+
+TEST(JsonNul, APlanFileWithANulAnywhereIsRefusedAtItsPlace) {
+  std::ifstream in(std::string(COPLAN_SOURCE_DIR) +
+                   "/tests/golden/compile/stool_test1_case1.expected.json");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  ASSERT_FALSE(text.empty());
+  std::string error;
+  ASSERT_TRUE(ir::read_plan_graph(text, error)) << error;
+  std::mt19937 rng(11);
+  for (int i = 0; i < 200; ++i) {
+    std::size_t at = std::uniform_int_distribution<std::size_t>(0, text.size())(rng);
+    ASSERT_FALSE(ir::read_plan_graph(with_nul_at(text, at), error)) << "NUL at " << at;
+    EXPECT_NE(error.find("NUL"), std::string::npos) << error;
+    EXPECT_NE(error.find("at line "), std::string::npos) << error;
+  }
+}
+
+TEST(JsonNul, ABackendMessageWithANulIsMalformed) {
+  exec::Plan plan;
+  const std::string ready = R"js({"type":"ready","protocol":1})js";
+  EXPECT_TRUE(backends::decode_backend_message(ready, plan, 0).error.empty());
+  for (std::size_t at = 0; at <= ready.size(); ++at) {
+    EXPECT_FALSE(backends::decode_backend_message(with_nul_at(ready, at), plan, 0).error.empty())
+        << "NUL at " << at;
   }
 }
 
