@@ -1,7 +1,5 @@
 #include "runtime/bn/bif.hpp"
 
-#include "compiler/support/file_reader.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -11,6 +9,8 @@
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
+
+#include "runtime/bn/text_input.hpp"
 
 namespace coplan::bn {
 
@@ -455,13 +455,9 @@ class Parser {
       const Token t = peek();
       if (t.kind != Token::word)
         return error_at(t, "expected a probability or ';', found " + shown(t));
-      double x = 0;
-      auto [p, ec] = std::from_chars(t.text.data(), t.text.data() + t.text.size(), x);
-      if (ec != std::errc() || p != t.text.data() + t.text.size())
-        return error_at(t, "'" + std::string(t.text) + "' is not a number");
-      if (!std::isfinite(x) || x < 0 || x > 1)
-        return error_at(t, "probability " + std::string(t.text) + " is not in [0, 1]");
-      numbers_.push_back(x);
+      auto x = parse_probability(t.text);
+      if (!x) return error_at(t, x.error().message);
+      numbers_.push_back(*x);
       next();
       if (is(",")) next();
     }
@@ -507,12 +503,17 @@ Status Parser::check_row(const Network& net, NodeId id, std::span<const double> 
   }
   double sum = 0;
   for (double x : row) sum += x;
-  if (std::fabs(sum - 1) > 1e-5)
-    return error_at(at, label() + " sums to " + format_double(sum) + ", not 1");
-  if (std::fabs(sum - 1) > 1e-9 && warnings_) {
-    warnings_->push_back(std::string(file_) + ":" + std::to_string(line) + ":" +
-                         std::to_string(column) + ": " + label() + " sums to " +
-                         format_double(sum) + "; values kept as written");
+  switch (judge_row_sum(sum)) {
+    case RowSum::error:
+      return error_at(at, row_sum_error(label(), sum));
+    case RowSum::warning:
+      if (warnings_) {
+        warnings_->push_back(std::string(file_) + ":" + std::to_string(line) + ":" +
+                             std::to_string(column) + ": " + row_sum_warning(label(), sum));
+      }
+      break;
+    case RowSum::ok:
+      break;
   }
   return ok_status();
 }
@@ -589,7 +590,7 @@ Status Parser::fill_block(Network& net, const Block& b, NodeId id) {
                                  row_key(net, id, r) +
                                  "); add the row, or a 'default' row for every row not listed");
   }
-  auto s = net.set_probabilities(id, std::move(table), 1e-5);
+  auto s = net.set_probabilities(id, std::move(table), kRowSumError);
   return s ? s : Status(error_at(b.where, s.error().message));
 }
 
@@ -667,13 +668,8 @@ Result<Network> read_bif(std::string_view text, std::string_view file_name,
 }
 
 Result<Network> read_bif_file(const std::string& path, std::vector<std::string>* warnings) {
-  FileReadError failure;
-  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
-  if (!text) {
-    Error e = make_error("cannot open file: " + read_error_reason(failure));
-    e.file = path;
-    return e;
-  }
+  auto text = read_network_text(path);
+  if (!text) return text.error();
   return read_bif(*text, path, warnings);
 }
 

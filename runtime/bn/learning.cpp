@@ -1,6 +1,6 @@
 #include "runtime/bn/learning.hpp"
 
-#include "compiler/support/file_reader.hpp"
+#include "runtime/bn/text_input.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -228,13 +228,8 @@ Result<LearnReport> learn_from_csv(Network& net, std::string_view csv, const Lea
 
 Result<LearnReport> learn_from_csv_file(Network& net, const std::string& path,
                                         const LearnOptions& options) {
-  FileReadError failure;
-  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
-  if (!text) {
-    Error e = make_error("cannot open file: " + read_error_reason(failure));
-    e.file = path;
-    return e;
-  }
+  auto text = read_network_text(path);
+  if (!text) return text.error();
   return learn_from_csv(net, *text, options, path);
 }
 

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "runtime/bn/bif.hpp"
+#include "runtime/bn/uai.hpp"
 
 namespace coplan::bn {
 
@@ -20,6 +21,17 @@ Result<Network> load_bif(const std::string& path, const std::string& name,
   return net;
 }
 
+Result<Network> load_uai(const std::string& path, const std::string& name,
+                         std::vector<std::string>& warnings) {
+  auto net = read_uai_file(path, &warnings);
+  if (net && !name.empty()) {
+    Error e = make_error("--bn " + name + ": a UAI file holds one unnamed network");
+    e.file = path;
+    return e;
+  }
+  return net;
+}
+
 Result<Network> task_files_not_supported(const std::string& path, const std::string&,
                                          std::vector<std::string>&) {
   Error e = make_error("task-file networks are not supported yet");
@@ -28,8 +40,8 @@ Result<Network> task_files_not_supported(const std::string& path, const std::str
 }
 
 std::map<std::string, NetworkLoader>& loaders() {
-  static std::map<std::string, NetworkLoader> table = {{".bif", load_bif},
-                                                       {".task", task_files_not_supported}};
+  static std::map<std::string, NetworkLoader> table = {
+      {".bif", load_bif}, {".uai", load_uai}, {".task", task_files_not_supported}};
   return table;
 }
 
@@ -44,8 +56,12 @@ Result<Network> load_network(const std::string& path, const std::string& name,
   const std::string ext = std::filesystem::path(path).extension().string();
   auto it = loaders().find(ext);
   if (it == loaders().end()) {
-    Error e = make_error("unknown network file type '" + ext + "' (known: .bif" +
-                         std::string(loaders().count(".task") ? ", .task" : "") + ")");
+    std::string known;
+    for (const auto& [extension, loader] : loaders())
+      known += (known.empty() ? "" : ", ") + extension;
+    Error e = make_error((ext.empty() ? std::string("a network file needs an extension")
+                                      : "unknown network file type '" + ext + "'") +
+                         " (known: " + known + "); give a file ending in one of them");
     e.file = path;
     return e;
   }

@@ -1,5 +1,5 @@
 // Network loaders by file extension, so that front ends (task files, BIF, ...) can supply networks
-// without this library depending on them. ".bif" is built in.
+// without this library depending on them. ".bif" and ".uai" are built in.
 #pragma once
 
 #include <string>

@@ -3,8 +3,8 @@
 #include <charconv>
 #include <cmath>
 
-#include "compiler/support/file_reader.hpp"
 #include "runtime/bn/bif.hpp"
+#include "runtime/bn/text_input.hpp"
 
 namespace coplan::bn {
 
@@ -198,30 +198,26 @@ Result<Network> read_uai(std::string_view text, std::string_view file_name,
         row_start = w;
         sum = 0;
       }
-      double x = 0;
-      auto [p, ec] = std::from_chars(w.text.data(), w.text.data() + w.text.size(), x);
       if (w.text.empty())
         return in.error_at(w, "function " + std::to_string(f) + " ends after " + std::to_string(e) +
                                   " of its " + std::to_string(want) + " entries");
-      if (ec != std::errc() || p != w.text.data() + w.text.size())
-        return in.error_at(w, "'" + std::string(w.text) + "' is not a number");
-      if (!std::isfinite(x) || x < 0 || x > 1)
-        return in.error_at(w, "probability " + std::string(w.text) + " is not in [0, 1]");
-      table.push_back(x);
-      sum += x;
+      auto x = parse_probability(w.text);
+      if (!x) return in.error_at(w, x.error().message);
+      table.push_back(*x);
+      sum += *x;
       if ((e + 1) % static_cast<std::uint64_t>(card) == 0) {
+        const RowSum judged = judge_row_sum(sum);
+        if (judged == RowSum::ok) continue;
         const std::string row = "row " + std::to_string(e / static_cast<std::uint64_t>(card)) +
                                 " of function " + std::to_string(f);
-        if (std::fabs(sum - 1) > 1e-5)
-          return in.error_at(row_start, row + " sums to " + format_double(sum) + ", not 1");
-        if (std::fabs(sum - 1) > 1e-9 && warnings) {
+        if (judged == RowSum::error) return in.error_at(row_start, row_sum_error(row, sum));
+        if (warnings) {
           warnings->push_back(std::string(file_name) + ":" + std::to_string(row_start.line) + ":" +
-                              std::to_string(row_start.column) + ": " + row + " sums to " +
-                              format_double(sum) + "; values kept as written");
+                              std::to_string(row_start.column) + ": " + row_sum_warning(row, sum));
         }
       }
     }
-    if (auto s = net.set_probabilities(child, std::move(table), 1e-5); !s)
+    if (auto s = net.set_probabilities(child, std::move(table), kRowSumError); !s)
       return in.error_at(count, s.error().message);
   }
   if (!in.at_end()) {
@@ -240,13 +236,8 @@ Result<Network> read_uai(std::string_view text, std::string_view file_name,
 }
 
 Result<Network> read_uai_file(const std::string& path, std::vector<std::string>* warnings) {
-  FileReadError failure;
-  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
-  if (!text) {
-    Error e = make_error("cannot open file: " + read_error_reason(failure));
-    e.file = path;
-    return e;
-  }
+  auto text = read_network_text(path);
+  if (!text) return text.error();
   return read_uai(*text, path, warnings);
 }
 
@@ -285,7 +276,11 @@ Result<Evidence> read_uai_evidence(const Network& net, std::string_view text,
     }
   }
   Words in(text, file_name);
-  if (in.at_end()) return Evidence{};
+  if (in.at_end()) {
+    return in.error_at(in.peek(),
+                       "the evidence file is empty; write 0 for no evidence, or the number of "
+                       "observed variables followed by a variable and a value for each");
+  }
   const Word first = in.peek();
   auto leading = in.integer("the number of observed variables", words);
   if (!leading) return leading.error();
@@ -344,13 +339,8 @@ Result<Evidence> read_uai_evidence(const Network& net, std::string_view text,
 }
 
 Result<Evidence> read_uai_evidence_file(const Network& net, const std::string& path) {
-  FileReadError failure;
-  auto text = read_regular_file(path, kDefaultMaxFileBytes, failure);
-  if (!text) {
-    Error e = make_error("cannot open file: " + read_error_reason(failure));
-    e.file = path;
-    return e;
-  }
+  auto text = read_network_text(path);
+  if (!text) return text.error();
   return read_uai_evidence(net, *text, path);
 }
 

@@ -165,7 +165,8 @@ TEST(BnUai, EvidenceFilesInBothForms) {
     ASSERT_TRUE(again.ok());
     EXPECT_EQ(again->size(), 2u);
   }
-  EXPECT_TRUE(read_uai_evidence(*net, "", "empty.evid")->empty());
+  EXPECT_FALSE(read_uai_evidence(*net, "", "empty.evid").ok());
+  EXPECT_TRUE(read_uai_evidence(*net, "0\n", "none.evid")->empty());
   const BadCase bad[] = {
       {"3 0 1", "e.evid:1:1: the evidence names 3 variables but holds 2 numbers after the count"},
       {"1 5 0", "e.evid:1:3: evidence names variable 5; the model has variables 0 to 1"},
