@@ -4,7 +4,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 packages=(build-essential cmake ninja-build pkg-config tao-pegtl-dev nlohmann-json3-dev libeigen3-dev
-          libgtest-dev libbenchmark-dev libtinyxml2-dev python3)
+          libgtest-dev libbenchmark-dev libtinyxml2-dev libgraphviz-dev python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -111,7 +111,6 @@ std::optional<PlanGraph> read_plan_graph(const std::string& text, std::string& e
 // Structural checks: ids, edge ends, acyclicity, agents. Empty string when valid.
 std::string validate(const PlanGraph& g);
 
-// Graphviz: one cluster (swim lane) per agent, nodes of multi-agent actions outside.
-std::string to_dot(const PlanGraph& g);
+// Drawing the graph for Graphviz: compiler/ir/plan_graph_dot.hpp.
 
 }  // namespace coplan::ir

@@ -5,6 +5,7 @@
 #include <functional>
 #include <unordered_map>
 
+#include "compiler/ast/dump.hpp"
 #include "compiler/support/sizes.hpp"
 #include "compiler/ir/limits.hpp"
 #include "compiler/sema/analyzer.hpp"
