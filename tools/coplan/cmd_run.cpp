@@ -17,6 +17,7 @@
 #include "runtime/backends/terminal_human.hpp"
 #include "runtime/executor/file_io.hpp"
 #include "runtime/planner/planner.hpp"
+#include "runtime/report/html_report.hpp"
 #include "runtime/sim/backend.hpp"
 #include "tools/coplan/options.hpp"
 #include "tools/coplan/run_checks.hpp"
@@ -27,7 +28,7 @@ namespace {
 
 constexpr std::string_view kUsage =
     "coplan run (PLAN.json | DOMAIN PROBLEM) [--backend scripted|process|sim] [--process CMD] "
-    "[--seed N] [--faults F] [--trace OUT.jsonl] [--clock virtual|real] "
+    "[--seed N] [--faults F] [--trace OUT.jsonl] [--report OUT.html] [--clock virtual|real] "
     "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
     "[--max-attempts N] [--models DIR] [--plans N] [--human scripted|terminal] "
     "[--process-ready-timeout SECONDS] [--process-grace SECONDS] [--quiet]";
@@ -213,6 +214,7 @@ int run_run(Args args) {
   bool ok = parse_options(opts, config, terminal, error);
   std::string faults = opts.value("--faults").value_or("");
   std::string trace_path = opts.value("--trace").value_or("");
+  std::string report_path = opts.value("--report").value_or("");
   std::string plans = opts.value("--plans").value_or("1");
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kRun, opts.error());
@@ -298,6 +300,14 @@ int run_run(Args args) {
   if (!trace_error.empty()) {
     std::cerr << "coplan run: the trace was not written: " << trace_error << "\n";
     return kExitUsage;
+  }
+  if (!report_path.empty()) {
+    if (std::string e = report::write_report(result.trace, trace_path.empty() ? "run" : trace_path,
+                                             report_path);
+        !e.empty()) {
+      std::cerr << "coplan run: the report was not written: " << e << "\n";
+      return kExitUsage;
+    }
   }
   if (result.run.status == exec::RunStatus::interrupted) return 130;
   return result.run.status == exec::RunStatus::completed ? kExitOk : kExitErrors;
