@@ -10,7 +10,7 @@ target_compile_definitions(coplan_unit_tests PRIVATE
 add_dependencies(coplan_unit_tests coplan)
 gtest_discover_tests(coplan_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-foreach(sub golden scenario fuzz)
+foreach(sub golden scenario fuzz report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -12,6 +12,11 @@ done
 # Tools for the editor tests, by command: a machine may have node and npm from elsewhere.
 command -v npm >/dev/null || missing+=(nodejs npm)
 command -v nvim >/dev/null || missing+=(neovim)
+# The report's browser test (tests/report): headless Chromium. Not for the demo
+# (COPLAN_BOOTSTRAP=demo), which only writes the report.
+if [ "${COPLAN_BOOTSTRAP:-}" != demo ]; then
+  command -v chromium >/dev/null || missing+=(chromium)
+fi
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -ne 0 ]; then
     echo "bootstrap: missing packages: ${missing[*]}; run as root or install them with apt-get" >&2
