@@ -22,6 +22,7 @@
 #include "runtime/bn/inference.hpp"
 #include "runtime/bn/junction_tree.hpp"
 #include "runtime/bn/learning.hpp"
+#include "runtime/bn/marginals.hpp"
 #include "runtime/bn/paper_models.hpp"
 #include "runtime/bn/uai.hpp"
 
@@ -286,9 +287,10 @@ std::string read_text(const std::filesystem::path& path) {
   return ss.str();
 }
 
-// Every posterior without evidence from nothing: read the file, plan (a junction tree when it
-// fits, else variable elimination per node, as `coplan bn query --all` does), answer.
-void BM_ColdAllMarginals(benchmark::State& state, std::filesystem::path path) {
+// Every posterior without evidence from nothing: read the file, plan, answer, as `coplan bn query
+// --all` does (posteriors(): per-node elimination or a junction tree, whichever costs less;
+// counter `tree` = 1 when the tree answered). range: 1 forces the junction tree, for comparison.
+void BM_ColdAllMarginals(benchmark::State& state, std::filesystem::path path, bool force_tree) {
   const std::string text = read_text(path);
   Percentiles p;
   for (auto _ : state) {
@@ -298,20 +300,30 @@ void BM_ColdAllMarginals(benchmark::State& state, std::filesystem::path path) {
       state.SkipWithError(net.error().describe().c_str());
       return;
     }
-    std::vector<double> out;
-    if (auto tree = bn::JunctionTree::compile(*net); tree && tree->calibrate({})) {
-      for (bn::NodeId n = 0; n < net->size(); ++n) {
+    std::vector<bn::NodeId> nodes;
+    for (bn::NodeId n = 0; n < net->size(); ++n) nodes.push_back(n);
+    if (force_tree) {
+      auto tree = bn::JunctionTree::compile(*net);
+      if (!tree || !tree->calibrate({})) {
+        state.SkipWithError("no junction tree within its budget");
+        return;
+      }
+      std::vector<double> out;
+      for (bn::NodeId n : nodes) {
         out.resize(static_cast<std::size_t>(net->cardinality(n)));
         tree->posterior(n, out);
       }
+      benchmark::DoNotOptimize(out.data());
       state.counters["tree"] = 1;
     } else {
-      bn::Engine engine(*net);
-      for (bn::NodeId n = 0; n < net->size(); ++n)
-        benchmark::DoNotOptimize(engine.posterior(n, {}));
-      state.counters["tree"] = 0;
+      auto answers = bn::posteriors(*net, nodes, {});
+      if (!answers) {
+        state.SkipWithError(answers.error().describe().c_str());
+        return;
+      }
+      benchmark::DoNotOptimize(answers->posteriors.data());
+      state.counters["tree"] = answers->method == bn::MarginalMethod::junction_tree;
     }
-    benchmark::DoNotOptimize(out.data());
     p.stop();
   }
   p.report(state);
@@ -349,7 +361,11 @@ void register_network_benchmarks() {
   });
   for (const auto& f : files) {
     const std::string name = f.stem().string();
-    benchmark::RegisterBenchmark(("BM_ColdAllMarginals/" + name).c_str(), BM_ColdAllMarginals, f)
+    benchmark::RegisterBenchmark(("BM_ColdAllMarginals/" + name).c_str(), BM_ColdAllMarginals, f,
+                                 false)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_ColdAllMarginalsTree/" + name).c_str(), BM_ColdAllMarginals,
+                                 f, true)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_ReadBif/" + name).c_str(), BM_ReadBif, f)
         ->Unit(benchmark::kMicrosecond);

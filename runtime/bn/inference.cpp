@@ -1,46 +1,44 @@
 #include "runtime/bn/inference.hpp"
 
 #include <algorithm>
+#include <array>
 #include <limits>
-#include <set>
-#include <tuple>
+
+#include "runtime/bn/elimination.hpp"
 
 namespace coplan::bn {
 
-namespace {
-
-// A factor being planned: its variables (sorted NodeIds) and where its values live.
-struct PlanFactor {
-  std::vector<NodeId> scope;
-  int offset = 0;
+// One product of factors followed by an optional sum over one variable, executed without index
+// maps: the loop runs over the product's variables (outer to inner) as an odometer that keeps one
+// offset per input and one for the output up to date, and skips every entry below a digit at
+// which a completed input, and so the product, is zero.
+struct Step {
+  std::vector<int> inputs;       // factor ids, ordered by the depth at which they are complete
+  std::vector<int> level_begin;  // inputs complete at depth d: [level_begin[d], level_begin[d+1])
+  int constants = 0;             // inputs[0, constants) have no variable in the loop
+  std::vector<int> cards;        // loop variables, outer to inner (cardinality 1 left out)
+  std::vector<int> strides;      // per variable: inputs.size() input strides, then the output's
+  int out_offset = 0;            // in the workspace
+  int out_size = 1;
+  std::uint64_t product = 1;  // entries of the product
 };
 
-}  // namespace
-
-struct InitFactor {
+// A CPT restricted to the evidence, read in place: base offset from the evidence values.
+struct CptSource {
   NodeId node = 0;
-  int offset = 0;
-  std::vector<int> cpt_index;                       // CPT position per entry, evidence at value 0
   std::vector<std::pair<int, int>> evidence_terms;  // (evidence slot, CPT stride)
 };
 
-// One product of factors followed by an optional sum over one variable.
-struct Step {
-  std::vector<int> inputs;  // workspace offsets
-  std::vector<int> maps;    // inputs.size() blocks of product_size indices
-  int product_size = 1;
-  int out_offset = 0;
-  int out_size = 1;
-  std::vector<int> out_map;  // product entry -> output entry
-};
-
 struct Plan {
-  std::vector<InitFactor> factors;
-  std::vector<Step> steps;
+  std::vector<CptSource> cpts;  // factors 0 .. cpts.size() - 1
+  std::vector<Step> steps;      // step j writes factor cpts.size() + j
   int result_offset = 0;
   int result_size = 1;
-  int scratch_offset = 0;
   int workspace_size = 0;
+  int max_inputs = 0;
+  // The work of the plan: its variables squared (planning) plus Σ product entries × (inputs + 1)
+  // (one run, before zeros are skipped).
+  std::uint64_t cost = 0;
 };
 
 Argmax argmax_of(std::span<const double> distribution, double threshold) {
@@ -57,6 +55,13 @@ Argmax argmax_of(std::span<const double> distribution, double threshold) {
 
 namespace {
 
+// A factor being planned: its variables (sorted NodeIds) with their strides in its table.
+struct PlanFactor {
+  std::vector<NodeId> scope;
+  std::vector<int> strides;
+  std::uint64_t entries = 1;
+};
+
 class PlanBuilder {
  public:
   PlanBuilder(const Network& net, const std::vector<NodeId>& kept,
@@ -69,6 +74,8 @@ class PlanBuilder {
   Result<std::unique_ptr<Plan>> build() {
     plan_ = std::make_unique<Plan>();
     std::vector<NodeId> relevant = relevant_nodes();
+    // Planning itself: the graph work grows with the square of the variables taking part.
+    plan_->cost = saturating_multiply(relevant.size(), relevant.size());
     for (NodeId n : relevant) {
       if (auto s = add_cpt_factor(n); !s) return s.error();
     }
@@ -77,14 +84,12 @@ class PlanBuilder {
     for (NodeId v : *order) {
       if (auto s = eliminate(v); !s) return s.error();
     }
-    std::vector<int> all(factors_.size());
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    auto result = combine(all, kept_, -1);
-    if (!result) return result.error();
-    plan_->result_offset = factors_[static_cast<std::size_t>(*result)].offset;
-    plan_->result_size = size_of(kept_);
-    plan_->scratch_offset = offset_;
-    plan_->workspace_size = offset_ + max_product_;
+    std::vector<int> all;
+    for (std::size_t i = 0; i < live_.size(); ++i) all.push_back(static_cast<int>(i));
+    if (auto s = combine(all, kept_, -1); !s) return s.error();
+    plan_->result_offset = plan_->steps.back().out_offset;
+    plan_->result_size = plan_->steps.back().out_size;
+    plan_->workspace_size = offset_;
     return std::move(plan_);
   }
 
@@ -97,10 +102,6 @@ class PlanBuilder {
     for (NodeId v : scope)
       size = saturating_multiply(size, static_cast<std::uint64_t>(net_.cardinality(v)));
     return size;
-  }
-  // For scopes already checked against kMaxFactorEntries.
-  int size_of(const std::vector<NodeId>& scope) const {
-    return static_cast<int>(entries_of(scope));
   }
 
   std::string scope_text(const std::vector<NodeId>& scope) const {
@@ -127,7 +128,7 @@ class PlanBuilder {
                       " entries; give evidence on more variables or query fewer nodes at once");
   }
 
-  // Ancestors of the kept and observed nodes (others are barren and sum to one).
+  // Ancestors of the kept and observed nodes (others are barren and sum to one), sorted.
   std::vector<NodeId> relevant_nodes() const {
     std::vector<char> mark(static_cast<std::size_t>(net_.size()), 0);
     std::vector<NodeId> stack = kept_;
@@ -147,13 +148,8 @@ class PlanBuilder {
     return out;
   }
 
-  int allocate(int size) {
-    int at = offset_;
-    offset_ += size;
-    return at;
-  }
-
-  // The CPT of `n` restricted to the evidence, as a factor over the unobserved family members.
+  // The CPT of `n` restricted to the evidence: a factor over the unobserved family members, read
+  // in place from the CPT.
   Status add_cpt_factor(NodeId n) {
     const Node& node = net_.node(n);
     std::vector<std::pair<NodeId, int>> family;  // (variable, CPT stride)
@@ -164,61 +160,27 @@ class PlanBuilder {
       stride *= net_.cardinality(*p);
     }
     std::sort(family.begin(), family.end());
-    InitFactor init;
-    init.node = n;
+    CptSource source;
+    source.node = n;
     PlanFactor f;
-    std::vector<int> strides;
     for (auto [v, s] : family) {
       if (observed(v)) {
-        init.evidence_terms.emplace_back(slot_[static_cast<std::size_t>(v)], s);
+        source.evidence_terms.emplace_back(slot_[static_cast<std::size_t>(v)], s);
       } else {
         f.scope.push_back(v);
-        strides.push_back(s);
+        f.strides.push_back(s);
       }
     }
-    // A restricted CPT is no larger than the CPT (at most kMaxTableEntries entries).
-    if (auto s = charge(2 * entries_of(f.scope)); !s) return s;
-    const int size = size_of(f.scope);
-    init.cpt_index.resize(static_cast<std::size_t>(size));
-    fill_maps(f.scope, {&strides, 1}, {init.cpt_index.data()});
-    f.offset = init.offset = allocate(size);
-    plan_->factors.push_back(std::move(init));
+    f.entries = entries_of(f.scope);
+    plan_->cpts.push_back(std::move(source));
+    live_.push_back(static_cast<int>(factors_.size()));
     factors_.push_back(std::move(f));
     return ok_status();
   }
 
-  // For every entry e of a table over `scope` (last variable fastest) and every map k,
-  // outs[k][e] = Σ_i digit_i(e) · strides[k][i], kept up to date as the digits count up rather
-  // than recomputed per entry.
-  void fill_maps(const std::vector<NodeId>& scope, std::span<const std::vector<int>> strides,
-                 std::initializer_list<int*> out_list) {
-    outs_.assign(out_list.begin(), out_list.end());
-    fill_maps(scope, strides);
-  }
-  void fill_maps(const std::vector<NodeId>& scope, std::span<const std::vector<int>> strides) {
-    const std::size_t vars = scope.size(), maps = outs_.size();
-    digits_.assign(vars, 0);
-    at_.assign(maps, 0);
-    const int size = size_of(scope);
-    for (int e = 0; e < size; ++e) {
-      for (std::size_t k = 0; k < maps; ++k) outs_[k][e] = at_[k];
-      for (std::size_t i = vars; i-- > 0;) {
-        const int card = net_.cardinality(scope[i]);
-        if (++digits_[i] < card) {
-          for (std::size_t k = 0; k < maps; ++k) at_[k] += strides[k][i];
-          break;
-        }
-        digits_[i] = 0;
-        for (std::size_t k = 0; k < maps; ++k) at_[k] -= (card - 1) * strides[k][i];
-      }
-    }
-  }
-
-  // Min-fill greedy order (ties: smallest clique weight, then lowest NodeId) over the unobserved,
-  // not kept relevant variables. The interaction graph is kept as sorted adjacency lists over the
-  // relevant variables and only the scores that an elimination can change are recomputed. A
-  // variable whose clique would exceed kMaxFactorEntries is chosen last; when it has to be chosen,
-  // the elimination needs a factor that large and planning stops before building it.
+  // Min-fill order (see elimination.hpp) over the unobserved, not kept relevant variables, on
+  // the interaction graph of the restricted factors. When a variable whose clique exceeds
+  // kMaxFactorEntries has to be chosen, planning stops before building anything that large.
   Result<std::vector<NodeId>> elimination_order(const std::vector<NodeId>& relevant) const {
     const std::size_t n = relevant.size();
     auto local = [&](NodeId v) {
@@ -228,8 +190,9 @@ class PlanBuilder {
     std::vector<std::vector<int>> adj(n);
     for (const PlanFactor& f : factors_) {
       for (NodeId a : f.scope) {
+        auto& list = adj[static_cast<std::size_t>(local(a))];
         for (NodeId b : f.scope) {
-          if (a != b) adj[static_cast<std::size_t>(local(a))].push_back(local(b));
+          if (a != b) list.push_back(local(b));
         }
       }
     }
@@ -237,87 +200,24 @@ class PlanBuilder {
       std::sort(list.begin(), list.end());
       list.erase(std::unique(list.begin(), list.end()), list.end());
     }
-    auto adjacent = [&](int a, int b) {
-      const auto& list = adj[static_cast<std::size_t>(a)];
-      return std::binary_search(list.begin(), list.end(), b);
-    };
-    auto card = [&](int i) {
-      return static_cast<std::uint64_t>(net_.cardinality(relevant[static_cast<std::size_t>(i)]));
-    };
-    using Score = std::tuple<std::uint64_t, std::uint64_t, int>;  // (fill, weight, variable)
-    auto score = [&](int i) {
-      const auto& nb = adj[static_cast<std::size_t>(i)];
-      std::uint64_t weight = card(i);
-      for (int u : nb) weight = saturating_multiply(weight, card(u));
-      if (weight > kMaxFactorEntries) return Score{UINT64_MAX, weight, i};
-      std::uint64_t fill = 0;
-      for (std::size_t a = 0; a < nb.size(); ++a) {
-        for (std::size_t b = a + 1; b < nb.size(); ++b) fill += !adjacent(nb[a], nb[b]);
-      }
-      return Score{fill, weight, i};
-    };
-    // The best score: a scan over the candidates when there are few (no allocation), else an
-    // ordered set.
-    const bool scan = n <= 128;
-    std::vector<char> todo(n, 0);
-    std::vector<Score> current(n);
-    std::set<Score> queue;
-    std::size_t left = 0;
+    std::vector<std::uint64_t> cards(n);
+    std::vector<char> candidate(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
-      NodeId v = relevant[i];
-      if (observed(v) || std::find(kept_.begin(), kept_.end(), v) != kept_.end()) continue;
-      todo[i] = 1;
-      current[i] = score(static_cast<int>(i));
-      if (!scan) queue.insert(current[i]);
-      ++left;
+      const NodeId v = relevant[i];
+      cards[i] = static_cast<std::uint64_t>(net_.cardinality(v));
+      candidate[i] = !observed(v) && std::find(kept_.begin(), kept_.end(), v) == kept_.end();
     }
+    MinFill minfill(std::move(adj), std::move(cards), std::move(candidate));
     std::vector<NodeId> order;
-    std::vector<int> affected;
-    for (; left > 0; --left) {
-      Score best;
-      if (scan) {
-        std::size_t at = n;
-        for (std::size_t c = 0; c < n; ++c) {
-          if (todo[c] && (at == n || current[c] < current[at])) at = c;
-        }
-        best = current[at];
-      } else {
-        best = *queue.begin();
-        queue.erase(queue.begin());
-      }
-      const auto [fill, weight, i] = best;
-      const std::vector<int> nb = std::move(adj[static_cast<std::size_t>(i)]);
-      if (weight > kMaxFactorEntries) {
-        std::vector<NodeId> scope{relevant[static_cast<std::size_t>(i)]};
-        for (int u : nb) scope.push_back(relevant[static_cast<std::size_t>(u)]);
+    while (!minfill.done()) {
+      MinFill::Choice c = minfill.next();
+      if (c.weight > kMaxFactorEntries) {
+        std::vector<NodeId> scope{relevant[static_cast<std::size_t>(c.variable)]};
+        for (int u : c.neighbours) scope.push_back(relevant[static_cast<std::size_t>(u)]);
         std::sort(scope.begin(), scope.end());
-        return factor_too_large(weight, scope);
+        return factor_too_large(c.weight, scope);
       }
-      todo[static_cast<std::size_t>(i)] = 0;
-      adj[static_cast<std::size_t>(i)].clear();
-      for (int a : nb) {
-        auto& list = adj[static_cast<std::size_t>(a)];
-        list.erase(std::lower_bound(list.begin(), list.end(), i));
-        for (int b : nb) {
-          if (a == b) continue;
-          auto at = std::lower_bound(list.begin(), list.end(), b);
-          if (at == list.end() || *at != b) list.insert(at, b);
-        }
-      }
-      affected.clear();
-      for (int a : nb) {
-        affected.push_back(a);
-        for (int b : adj[static_cast<std::size_t>(a)]) affected.push_back(b);
-      }
-      std::sort(affected.begin(), affected.end());
-      affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
-      for (int a : affected) {
-        if (!todo[static_cast<std::size_t>(a)]) continue;
-        if (!scan) queue.erase(current[static_cast<std::size_t>(a)]);
-        current[static_cast<std::size_t>(a)] = score(a);
-        if (!scan) queue.insert(current[static_cast<std::size_t>(a)]);
-      }
-      order.push_back(relevant[static_cast<std::size_t>(i)]);
+      order.push_back(relevant[static_cast<std::size_t>(c.variable)]);
     }
     return order;
   }
@@ -325,8 +225,8 @@ class PlanBuilder {
   Status eliminate(NodeId v) {
     std::vector<int> inputs;
     std::vector<NodeId> scope;
-    for (std::size_t i = 0; i < factors_.size(); ++i) {
-      const auto& s = factors_[i].scope;
+    for (std::size_t i = 0; i < live_.size(); ++i) {
+      const auto& s = factors_[static_cast<std::size_t>(live_[i])].scope;
       if (!std::binary_search(s.begin(), s.end(), v)) continue;
       inputs.push_back(static_cast<int>(i));
       scope.insert(scope.end(), s.begin(), s.end());
@@ -334,99 +234,182 @@ class PlanBuilder {
     std::sort(scope.begin(), scope.end());
     scope.erase(std::unique(scope.begin(), scope.end()), scope.end());
     scope.erase(std::find(scope.begin(), scope.end(), v));
-    auto out = combine(inputs, scope, v);
-    return out ? ok_status() : Status(out.error());
+    return combine(inputs, scope, v);
   }
 
-  // Multiplies factors `inputs` (indices into factors_), sums out `summed` (-1: none) and
-  // replaces the inputs by the result over `out_scope`. Returns the result's index.
-  Result<int> combine(const std::vector<int>& inputs, const std::vector<NodeId>& out_scope,
-                      NodeId summed) {
+  // Multiplies the live factors at positions `inputs`, sums out `summed` (-1: none) and replaces
+  // the inputs by the result over `out_scope` (sorted).
+  Status combine(const std::vector<int>& inputs, const std::vector<NodeId>& out_scope,
+                 NodeId summed) {
     std::vector<NodeId> scope = out_scope;
     if (summed >= 0) scope.insert(std::upper_bound(scope.begin(), scope.end(), summed), summed);
     const std::uint64_t product = entries_of(scope);
     if (product > kMaxFactorEntries) return factor_too_large(product, scope);
-    // The product's entries, one index map per input and one for the output, and the output.
-    if (auto s = charge(saturating_multiply(product, inputs.size() + 1) + entries_of(out_scope));
-        !s)
-      return s.error();
+    const std::uint64_t out_entries = entries_of(out_scope);
+    if (auto s = charge(out_entries); !s) return s;
+    // Inputs by size, smallest first, so that a zero is met as early as possible; the loop
+    // takes each input's variables when it is its turn, so that it completes at that depth.
+    std::vector<int> ids;
+    for (int i : inputs) ids.push_back(live_[static_cast<std::size_t>(i)]);
+    std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) {
+      return factors_[static_cast<std::size_t>(a)].entries <
+             factors_[static_cast<std::size_t>(b)].entries;
+    });
+    std::vector<NodeId> loop;
+    std::vector<int> depth;
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      int d = -1;
+      for (NodeId v : factors_[static_cast<std::size_t>(ids[k])].scope) {
+        if (net_.cardinality(v) == 1) continue;
+        auto at = std::find(loop.begin(), loop.end(), v);
+        if (at == loop.end()) at = loop.insert(loop.end(), v);
+        d = std::max(d, static_cast<int>(at - loop.begin()));
+      }
+      depth.push_back(d);
+    }
+    // Every variable of the product is in the loop unless it has one value.
+    for (NodeId v : out_scope) {
+      if (net_.cardinality(v) > 1 && std::find(loop.begin(), loop.end(), v) == loop.end())
+        loop.push_back(v);
+    }
+    std::vector<std::size_t> by_depth(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) by_depth[k] = k;
+    std::stable_sort(by_depth.begin(), by_depth.end(),
+                     [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
     Step step;
-    step.product_size = static_cast<int>(product);
-    step.out_size = size_of(out_scope);
-    std::vector<std::vector<int>> strides;
-    for (int i : inputs) {
-      step.inputs.push_back(factors_[static_cast<std::size_t>(i)].offset);
-      strides.push_back(strides_within(scope, factors_[static_cast<std::size_t>(i)].scope));
+    const std::size_t m = loop.size(), width = ids.size() + 1;
+    step.product = product;
+    step.out_size = static_cast<int>(out_entries);
+    step.cards.resize(m);
+    step.strides.assign(m * width, 0);
+    for (std::size_t j = 0; j < m; ++j) step.cards[j] = net_.cardinality(loop[j]);
+    step.level_begin.assign(m + 1, 0);
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      for (std::size_t d = 0; d <= m; ++d) step.level_begin[d] += depth[k] < static_cast<int>(d);
     }
-    strides.push_back(strides_within(scope, out_scope));
-    step.maps.resize(inputs.size() * static_cast<std::size_t>(product));
-    step.out_map.resize(static_cast<std::size_t>(product));
-    outs_.clear();
-    for (std::size_t k = 0; k < inputs.size(); ++k)
-      outs_.push_back(step.maps.data() + k * static_cast<std::size_t>(product));
-    outs_.push_back(step.out_map.data());
-    fill_maps(scope, strides);
-    PlanFactor out{out_scope, allocate(step.out_size)};
-    step.out_offset = out.offset;
-    max_product_ = std::max(max_product_, step.product_size);
-    plan_->steps.push_back(std::move(step));
-    // Remove the inputs (in place, keeping the others' order) and append the result.
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < factors_.size(); ++i) {
-      if (std::find(inputs.begin(), inputs.end(), static_cast<int>(i)) != inputs.end()) continue;
-      if (kept != i) factors_[kept] = std::move(factors_[i]);
-      ++kept;
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const std::size_t at = by_depth[k];
+      const PlanFactor& f = factors_[static_cast<std::size_t>(ids[at])];
+      step.inputs.push_back(ids[at]);
+      if (depth[at] < 0) ++step.constants;
+      for (std::size_t i = 0; i < f.scope.size(); ++i) {
+        auto pos = std::find(loop.begin(), loop.end(), f.scope[i]);
+        if (pos == loop.end()) continue;
+        step.strides[static_cast<std::size_t>(pos - loop.begin()) * width + k] = f.strides[i];
+      }
     }
-    factors_.resize(kept);
-    factors_.push_back(std::move(out));
-    return static_cast<int>(factors_.size()) - 1;
-  }
-
-  // For each variable of `outer`, its stride in a factor over `inner` (0 if absent).
-  std::vector<int> strides_within(const std::vector<NodeId>& outer,
-                                  const std::vector<NodeId>& inner) const {
-    std::vector<int> out(outer.size(), 0);
+    PlanFactor out;
+    out.scope = out_scope;
+    out.strides.assign(out_scope.size(), 0);
+    out.entries = out_entries;
     int stride = 1;
-    for (std::size_t i = inner.size(); i-- > 0;) {
-      auto at = std::find(outer.begin(), outer.end(), inner[i]) - outer.begin();
-      out[static_cast<std::size_t>(at)] = stride;
-      stride *= net_.cardinality(inner[i]);
+    for (std::size_t i = out_scope.size(); i-- > 0;) {
+      out.strides[i] = stride;
+      auto pos = std::find(loop.begin(), loop.end(), out_scope[i]);
+      if (pos != loop.end())
+        step.strides[static_cast<std::size_t>(pos - loop.begin()) * width + ids.size()] = stride;
+      stride *= net_.cardinality(out_scope[i]);
     }
-    return out;
+    step.out_offset = offset_;
+    offset_ += step.out_size;
+    plan_->cost =
+        std::min<std::uint64_t>(UINT64_MAX / 2, plan_->cost) + saturating_multiply(product, width);
+    plan_->max_inputs = std::max(plan_->max_inputs, static_cast<int>(ids.size()));
+    plan_->steps.push_back(std::move(step));
+    // Remove the inputs (keeping the others' order) and append the result.
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < live_.size(); ++i) {
+      if (std::find(inputs.begin(), inputs.end(), static_cast<int>(i)) != inputs.end()) continue;
+      live_[kept++] = live_[i];
+    }
+    live_.resize(kept);
+    live_.push_back(static_cast<int>(factors_.size()));
+    factors_.push_back(std::move(out));
+    return ok_status();
   }
 
   const Network& net_;
   std::vector<NodeId> kept_;
   std::vector<int> slot_;
-  std::vector<PlanFactor> factors_;
+  std::vector<PlanFactor> factors_;  // every factor: the CPTs, then each step's output
+  std::vector<int> live_;            // factors not yet multiplied into a step
   std::unique_ptr<Plan> plan_;
   int offset_ = 0;
-  int max_product_ = 1;
   std::uint64_t plan_entries_ = 0;
-  std::vector<int*> outs_;  // fill_maps scratch
-  std::vector<int> digits_, at_;
 };
 
-void execute(const Network& net, const Plan& plan, const int* values, double* ws) {
-  for (const InitFactor& f : plan.factors) {
-    int base = 0;
-    for (auto [slot, stride] : f.evidence_terms) base += values[slot] * stride;
-    const double* cpt = net.cpt(f.node) + base;
-    double* out = ws + f.offset;
-    for (std::size_t e = 0; e < f.cpt_index.size(); ++e) out[e] = cpt[f.cpt_index[e]];
+// Runs one step; `in[f]` is where factor f's table starts, `off` has room for the inputs and
+// the output.
+void run_step(const Step& s, const double* const* in, double* out, int* off) {
+  std::fill(out, out + s.out_size, 0.0);
+  const int k = static_cast<int>(s.inputs.size()), width = k + 1;
+  const int* input = s.inputs.data();
+  double base = 1;
+  for (int i = 0; i < s.constants; ++i) base *= in[input[i]][0];
+  const int m = static_cast<int>(s.cards.size());
+  if (m == 0 || base == 0) {
+    out[0] += m == 0 ? base : 0.0;
+    return;
   }
-  double* scratch = ws + plan.scratch_offset;
-  for (const Step& s : plan.steps) {
-    const std::size_t n = static_cast<std::size_t>(s.product_size);
-    std::fill(scratch, scratch + n, 1.0);
-    for (std::size_t k = 0; k < s.inputs.size(); ++k) {
-      const double* in = ws + s.inputs[k];
-      const int* map = s.maps.data() + k * n;
-      for (std::size_t e = 0; e < n; ++e) scratch[e] *= in[map[e]];
+  for (int i = 0; i <= k; ++i) off[i] = 0;
+  std::array<int, 64> digit{};
+  std::array<double, 64> prod{};
+  const int* card = s.cards.data();
+  const int* stride = s.strides.data();
+  const int* level = s.level_begin.data();
+  const int last = m - 1;
+  const int* inner = stride + last * width;
+  int j = 0;
+  while (true) {
+    if (j < last) {
+      double p = j ? prod[static_cast<std::size_t>(j - 1)] : base;
+      for (int i = level[j]; i < level[j + 1]; ++i) p *= in[input[i]][off[i]];
+      if (p != 0) {
+        prod[static_cast<std::size_t>(j)] = p;
+        ++j;
+        continue;
+      }
+    } else {
+      // The innermost variable: one run over its values.
+      const double p0 = j ? prod[static_cast<std::size_t>(j - 1)] : base;
+      const int n = card[last], lo = level[last], hi = level[last + 1];
+      for (int d = 0; d < n; ++d) {
+        double p = p0;
+        for (int i = lo; i < hi; ++i) p *= in[input[i]][off[i] + d * inner[i]];
+        out[off[k] + d * inner[k]] += p;
+      }
+      if (j == 0) return;
+      --j;
     }
-    double* out = ws + s.out_offset;
-    std::fill(out, out + s.out_size, 0.0);
-    for (std::size_t e = 0; e < n; ++e) out[s.out_map[e]] += scratch[e];
+    // Next value of digit j; at its end, back to the digit above.
+    while (true) {
+      const int* st = stride + j * width;
+      if (++digit[static_cast<std::size_t>(j)] < card[j]) {
+        for (int i = 0; i <= k; ++i) off[i] += st[i];
+        break;
+      }
+      const int back = card[j] - 1;
+      for (int i = 0; i <= k; ++i) off[i] -= back * st[i];
+      digit[static_cast<std::size_t>(j)] = 0;
+      if (j == 0) return;
+      --j;
+    }
+  }
+}
+
+void execute(const Network& net, const Plan& plan, const int* values, double* ws,
+             std::vector<const double*>& in, std::vector<int>& off) {
+  in.resize(plan.cpts.size() + plan.steps.size());
+  off.resize(static_cast<std::size_t>(plan.max_inputs) + 1);
+  for (std::size_t f = 0; f < plan.cpts.size(); ++f) {
+    int base = 0;
+    for (auto [slot, stride] : plan.cpts[f].evidence_terms) base += values[slot] * stride;
+    in[f] = net.cpt(plan.cpts[f].node) + base;
+  }
+  for (std::size_t j = 0; j < plan.steps.size(); ++j) {
+    const Step& s = plan.steps[j];
+    run_step(s, in.data(), ws + s.out_offset, off.data());
+    in[plan.cpts.size() + j] = ws + s.out_offset;
   }
 }
 
@@ -471,7 +454,7 @@ Result<double> Engine::run(const std::vector<NodeId>& kept, const Evidence& evid
   const Plan& p = **plan;
   if (work_.size() < static_cast<std::size_t>(p.workspace_size))
     work_.resize(static_cast<std::size_t>(p.workspace_size));
-  execute(net_, p, values_.data(), work_.data());
+  execute(net_, p, values_.data(), work_.data(), inputs_, offsets_);
   double total = 0;
   for (int i = 0; i < p.result_size; ++i) {
     out[static_cast<std::size_t>(i)] = work_[static_cast<std::size_t>(p.result_offset + i)];
@@ -501,6 +484,17 @@ Result<double> Engine::posterior(NodeId query, const Evidence& evidence, std::sp
     for (double& x : out) x /= *total;
   }
   return *total;
+}
+
+Result<std::uint64_t> Engine::plan_cost(NodeId query, const Evidence& evidence) {
+  if (query < 0 || query >= net_.size())
+    return make_error("query names node id " + std::to_string(query) + ", which does not exist");
+  std::vector<NodeId> kept;
+  if (std::none_of(evidence.begin(), evidence.end(), [&](auto o) { return o.node == query; }))
+    kept.push_back(query);
+  auto plan = plan_for(kept, evidence);
+  if (!plan) return plan.error();
+  return (*plan)->cost;
 }
 
 Result<std::vector<double>> Engine::posterior(NodeId query, const Evidence& evidence) {

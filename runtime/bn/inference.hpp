@@ -49,6 +49,11 @@ class Engine {
   // over `kept` sorted by NodeId, last fastest. Used to precompile queries.
   Result<std::vector<double>> joint(std::vector<NodeId> kept, const Evidence& evidence);
 
+  // The work of one posterior(query, evidence) from cold: the square of the variables taking
+  // part (planning) plus Σ over the plan's steps of product entries × (inputs + 1) (one run,
+  // before zeros are skipped). Plans and caches the query.
+  Result<std::uint64_t> plan_cost(NodeId query, const Evidence& evidence);
+
   std::size_t cached_plans() const { return plans_.size(); }
   void clear_cache();
 
@@ -62,6 +67,8 @@ class Engine {
   std::vector<int> key_;
   std::vector<int> values_;
   std::vector<double> work_;
+  std::vector<const double*> inputs_;
+  std::vector<int> offsets_;
 };
 
 // Brute-force enumeration of the full joint; exponential, for tests on small networks.

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <set>
-#include <tuple>
+
+#include "runtime/bn/elimination.hpp"
 
 namespace coplan::bn {
 
@@ -48,69 +48,22 @@ Result<Triangulation> triangulate(const Network& net) {
     std::sort(list.begin(), list.end());
     list.erase(std::unique(list.begin(), list.end()), list.end());
   }
-  auto adjacent = [&](int a, int b) {
-    const auto& list = adj[static_cast<std::size_t>(a)];
-    return std::binary_search(list.begin(), list.end(), b);
-  };
-  auto card = [&](int i) { return static_cast<std::uint64_t>(net.cardinality(i)); };
-  using Score = std::tuple<std::uint64_t, std::uint64_t, int>;  // (fill, weight, variable)
-  auto score = [&](int i) {
-    const auto& nb = adj[static_cast<std::size_t>(i)];
-    std::uint64_t weight = card(i);
-    for (int u : nb) weight = saturating_multiply(weight, card(u));
-    if (weight > kMaxFactorEntries) return Score{UINT64_MAX, weight, i};
-    std::uint64_t fill = 0;
-    for (std::size_t a = 0; a < nb.size(); ++a) {
-      for (std::size_t b = a + 1; b < nb.size(); ++b) fill += !adjacent(nb[a], nb[b]);
-    }
-    return Score{fill, weight, i};
-  };
-  std::vector<char> done(n, 0);
-  std::vector<Score> current(n);
-  std::set<Score> queue;
-  for (std::size_t i = 0; i < n; ++i) {
-    current[i] = score(static_cast<int>(i));
-    queue.insert(current[i]);
-  }
+  std::vector<std::uint64_t> cards(n);
+  for (std::size_t i = 0; i < n; ++i)
+    cards[i] = static_cast<std::uint64_t>(net.cardinality(static_cast<NodeId>(i)));
+  MinFill order(std::move(adj), std::move(cards), std::vector<char>(n, 1));
   Triangulation t;
-  std::vector<int> affected;
-  while (!queue.empty()) {
-    const auto [fill, weight, i] = *queue.begin();
-    queue.erase(queue.begin());
-    std::vector<int> nb = std::move(adj[static_cast<std::size_t>(i)]);
-    std::vector<NodeId> clique = nb;
-    clique.insert(std::upper_bound(clique.begin(), clique.end(), i), i);
-    if (weight > kMaxFactorEntries) {
-      return make_error("a junction tree needs a clique of " + describe_size(weight) +
+  while (!order.done()) {
+    MinFill::Choice c = order.next();
+    std::vector<NodeId> clique = std::move(c.neighbours);
+    clique.insert(std::upper_bound(clique.begin(), clique.end(), c.variable), c.variable);
+    if (c.weight > kMaxFactorEntries) {
+      return make_error("a junction tree needs a clique of " + describe_size(c.weight) +
                         " entries over " + vars_text(net, clique) + ", over the limit of " +
                         describe_size(kMaxFactorEntries));
     }
-    done[static_cast<std::size_t>(i)] = 1;
-    adj[static_cast<std::size_t>(i)].clear();
-    for (int a : nb) {
-      auto& list = adj[static_cast<std::size_t>(a)];
-      list.erase(std::lower_bound(list.begin(), list.end(), i));
-      for (int b : nb) {
-        if (a == b) continue;
-        auto at = std::lower_bound(list.begin(), list.end(), b);
-        if (at == list.end() || *at != b) list.insert(at, b);
-      }
-    }
-    affected.clear();
-    for (int a : nb) {
-      affected.push_back(a);
-      for (int b : adj[static_cast<std::size_t>(a)]) affected.push_back(b);
-    }
-    std::sort(affected.begin(), affected.end());
-    affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
-    for (int a : affected) {
-      if (done[static_cast<std::size_t>(a)]) continue;
-      queue.erase(current[static_cast<std::size_t>(a)]);
-      current[static_cast<std::size_t>(a)] = score(a);
-      queue.insert(current[static_cast<std::size_t>(a)]);
-    }
-    t.order.push_back(i);
-    t.sizes.push_back(weight);
+    t.order.push_back(c.variable);
+    t.sizes.push_back(c.weight);
     t.cliques.push_back(std::move(clique));
   }
   return t;

@@ -11,8 +11,8 @@
 #include "compiler/support/file_reader.hpp"
 #include "runtime/bn/bif.hpp"
 #include "runtime/bn/inference.hpp"
-#include "runtime/bn/junction_tree.hpp"
 #include "runtime/bn/loader.hpp"
+#include "runtime/bn/marginals.hpp"
 #include "runtime/bn/sampling.hpp"
 #include "runtime/bn/table_rules.hpp"
 #include "runtime/bn/uai.hpp"
@@ -177,34 +177,20 @@ int query(const Options& o, const bn::Network& net) {
   if (o.all) {
     for (bn::NodeId id = 0; id < net.size(); ++id) ids.push_back(id);
   }
-  // Several posteriors: one junction tree calibrated once answers them all, when the network's
-  // tree fits its budget; otherwise (and for one node) variable elimination per node, which
-  // prunes the nodes the query does not depend on.
-  std::optional<bn::JunctionTree> tree;
-  if (ids.size() > 1) {
-    if (auto jt = bn::JunctionTree::compile(net)) {
-      auto pe = jt->calibrate(*evidence);
-      if (!pe) {
-        std::cerr << "coplan bn: " << pe.error().describe() << "\n";
-        return kExitErrors;
-      }
-      tree.emplace(std::move(*jt));
-    }
+  // The method that costs least for the network: see runtime/bn/marginals.hpp.
+  auto answers = bn::posteriors(net, ids, *evidence);
+  if (!answers) {
+    std::cerr << "coplan bn: " << answers.error().describe() << "\n";
+    return kExitErrors;
   }
-  bn::Engine engine(net);
   std::string json = "{";
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    auto post = tree ? bn::Result<std::vector<double>>(tree->posterior(ids[i]))
-                     : engine.posterior(ids[i], *evidence);
-    if (!post) {
-      std::cerr << "coplan bn: " << post.error().describe() << "\n";
-      return kExitErrors;
-    }
-    if (o.format == "table") print_table(net, ids[i], *post);
+    const std::vector<double>& post = answers->posteriors[i];
+    if (o.format == "table") print_table(net, ids[i], post);
     json += std::string(i ? ", " : "") + json_string(net.node(ids[i]).name) + ": {";
-    for (std::size_t v = 0; v < post->size(); ++v) {
+    for (std::size_t v = 0; v < post.size(); ++v) {
       json += std::string(v ? ", " : "") + json_string(net.node(ids[i]).values[v]) + ": " +
-              number((*post)[v]);
+              number(post[v]);
     }
     json += "}";
   }
@@ -260,16 +246,6 @@ int convert(const Options& o, const bn::Network& net) {
 }
 
 int run_bn(Args args) {
-  bn::register_network_loader(".uai", [](const std::string& path, const std::string& name,
-                                         std::vector<std::string>& warnings) {
-    auto net = bn::read_uai_file(path, &warnings);
-    if (net && !name.empty()) {
-      bn::Error e = bn::make_error("--bn " + name + ": a UAI file holds one unnamed network");
-      e.file = path;
-      return bn::Result<bn::Network>(e);
-    }
-    return net;
-  });
   Options o;
   if (std::string message = parse(args, o); !message.empty()) return usage_error(kBn, message);
   if (FileReadError failure; !o.rules.empty() && !check_regular_file(o.rules, failure)) {
