@@ -13,12 +13,14 @@ namespace coplan::bn {
 // offset per input and one for the output up to date, and skips every entry below a digit at
 // which a completed input, and so the product, is zero.
 struct Step {
-  std::vector<int> inputs;       // factor ids, ordered by the depth at which they are complete
-  std::vector<int> level_begin;  // inputs complete at depth d: [level_begin[d], level_begin[d+1])
-  int constants = 0;             // inputs[0, constants) have no variable in the loop
-  std::vector<int> cards;        // loop variables, outer to inner (cardinality 1 left out)
-  std::vector<int> strides;      // per variable: inputs.size() input strides, then the output's
-  int out_offset = 0;            // in the workspace
+  // Ranges of Plan::ints.
+  int inputs_at = 0, input_count = 0;  // factor ids, ordered by the depth they complete at
+  int levels_at = 0;   // vars + 1 entries: inputs complete at depth d are [level[d], level[d + 1])
+  int constants = 0;   // inputs[0, constants) have no variable in the loop
+  int vars = 0;        // loop variables, outer to inner (cardinality 1 left out)
+  int cards_at = 0;    // their cardinalities
+  int strides_at = 0;  // per variable: input_count input strides, then the output's
+  int out_offset = 0;  // in the workspace
   int out_size = 1;
   std::uint64_t product = 1;  // entries of the product
 };
@@ -26,12 +28,14 @@ struct Step {
 // A CPT restricted to the evidence, read in place: base offset from the evidence values.
 struct CptSource {
   NodeId node = 0;
-  std::vector<std::pair<int, int>> evidence_terms;  // (evidence slot, CPT stride)
+  int terms_at = 0, term_count = 0;  // (evidence slot, CPT stride) pairs in Plan::terms
 };
 
 struct Plan {
   std::vector<CptSource> cpts;  // factors 0 .. cpts.size() - 1
   std::vector<Step> steps;      // step j writes factor cpts.size() + j
+  std::vector<int> ints;        // the steps' arrays
+  std::vector<std::pair<int, int>> terms;
   int result_offset = 0;
   int result_size = 1;
   int workspace_size = 0;
@@ -57,8 +61,7 @@ namespace {
 
 // A factor being planned: its variables (sorted NodeIds) with their strides in its table.
 struct PlanFactor {
-  std::vector<NodeId> scope;
-  std::vector<int> strides;
+  int at = 0, count = 0;  // its (variable, stride) pairs in PlanBuilder::pairs_, variables sorted
   std::uint64_t entries = 1;
 };
 
@@ -86,7 +89,8 @@ class PlanBuilder {
     }
     std::vector<int> all;
     for (std::size_t i = 0; i < live_.size(); ++i) all.push_back(static_cast<int>(i));
-    if (auto s = combine(all, kept_, -1); !s) return s.error();
+    std::vector<NodeId> kept = kept_;
+    if (auto s = combine(all, kept, -1); !s) return s.error();
     plan_->result_offset = plan_->steps.back().out_offset;
     plan_->result_size = plan_->steps.back().out_size;
     plan_->workspace_size = offset_;
@@ -152,30 +156,44 @@ class PlanBuilder {
   // in place from the CPT.
   Status add_cpt_factor(NodeId n) {
     const Node& node = net_.node(n);
-    std::vector<std::pair<NodeId, int>> family;  // (variable, CPT stride)
+    family_.clear();  // (variable, CPT stride)
     int stride = net_.cardinality(n);
-    family.emplace_back(n, 1);
+    family_.emplace_back(n, 1);
     for (auto p = node.parents.rbegin(); p != node.parents.rend(); ++p) {
-      family.emplace_back(*p, stride);
+      family_.emplace_back(*p, stride);
       stride *= net_.cardinality(*p);
     }
-    std::sort(family.begin(), family.end());
+    std::sort(family_.begin(), family_.end());
     CptSource source;
     source.node = n;
+    source.terms_at = static_cast<int>(plan_->terms.size());
     PlanFactor f;
-    for (auto [v, s] : family) {
+    f.at = static_cast<int>(pairs_.size());
+    for (auto [v, s] : family_) {
       if (observed(v)) {
-        source.evidence_terms.emplace_back(slot_[static_cast<std::size_t>(v)], s);
+        plan_->terms.emplace_back(slot_[static_cast<std::size_t>(v)], s);
+        ++source.term_count;
       } else {
-        f.scope.push_back(v);
-        f.strides.push_back(s);
+        pairs_.emplace_back(v, s);
+        ++f.count;
+        f.entries *= static_cast<std::uint64_t>(net_.cardinality(v));
       }
     }
-    f.entries = entries_of(f.scope);
-    plan_->cpts.push_back(std::move(source));
+    plan_->cpts.push_back(source);
     live_.push_back(static_cast<int>(factors_.size()));
-    factors_.push_back(std::move(f));
+    factors_.push_back(f);
     return ok_status();
+  }
+
+  std::span<const std::pair<NodeId, int>> pairs_of(int factor) const {
+    const PlanFactor& f = factors_[static_cast<std::size_t>(factor)];
+    return {pairs_.data() + f.at, static_cast<std::size_t>(f.count)};
+  }
+  bool holds(int factor, NodeId v) const {
+    for (auto [u, s] : pairs_of(factor)) {
+      if (u == v) return true;
+    }
+    return false;
   }
 
   // Min-fill order (see elimination.hpp) over the unobserved, not kept relevant variables, on
@@ -188,10 +206,11 @@ class PlanBuilder {
                               relevant.begin());
     };
     std::vector<std::vector<int>> adj(n);
-    for (const PlanFactor& f : factors_) {
-      for (NodeId a : f.scope) {
+    for (std::size_t f = 0; f < factors_.size(); ++f) {
+      const auto scope = pairs_of(static_cast<int>(f));
+      for (auto [a, sa] : scope) {
         auto& list = adj[static_cast<std::size_t>(local(a))];
-        for (NodeId b : f.scope) {
+        for (auto [b, sb] : scope) {
           if (a != b) list.push_back(local(b));
         }
       }
@@ -223,25 +242,25 @@ class PlanBuilder {
   }
 
   Status eliminate(NodeId v) {
-    std::vector<int> inputs;
-    std::vector<NodeId> scope;
+    inputs_.clear();
+    scope_.clear();
     for (std::size_t i = 0; i < live_.size(); ++i) {
-      const auto& s = factors_[static_cast<std::size_t>(live_[i])].scope;
-      if (!std::binary_search(s.begin(), s.end(), v)) continue;
-      inputs.push_back(static_cast<int>(i));
-      scope.insert(scope.end(), s.begin(), s.end());
+      if (!holds(live_[i], v)) continue;
+      inputs_.push_back(static_cast<int>(i));
+      for (auto [u, st] : pairs_of(live_[i])) scope_.push_back(u);
     }
-    std::sort(scope.begin(), scope.end());
-    scope.erase(std::unique(scope.begin(), scope.end()), scope.end());
-    scope.erase(std::find(scope.begin(), scope.end(), v));
-    return combine(inputs, scope, v);
+    std::sort(scope_.begin(), scope_.end());
+    scope_.erase(std::unique(scope_.begin(), scope_.end()), scope_.end());
+    scope_.erase(std::find(scope_.begin(), scope_.end(), v));
+    return combine(inputs_, scope_, v);
   }
 
   // Multiplies the live factors at positions `inputs`, sums out `summed` (-1: none) and replaces
   // the inputs by the result over `out_scope` (sorted).
   Status combine(const std::vector<int>& inputs, const std::vector<NodeId>& out_scope,
                  NodeId summed) {
-    std::vector<NodeId> scope = out_scope;
+    std::vector<NodeId>& scope = product_scope_;
+    scope = out_scope;
     if (summed >= 0) scope.insert(std::upper_bound(scope.begin(), scope.end(), summed), summed);
     const std::uint64_t product = entries_of(scope);
     if (product > kMaxFactorEntries) return factor_too_large(product, scope);
@@ -249,82 +268,93 @@ class PlanBuilder {
     if (auto s = charge(out_entries); !s) return s;
     // Inputs by size, smallest first, so that a zero is met as early as possible; the loop
     // takes each input's variables when it is its turn, so that it completes at that depth.
-    std::vector<int> ids;
+    std::vector<int>& ids = ids_;
+    ids.clear();
     for (int i : inputs) ids.push_back(live_[static_cast<std::size_t>(i)]);
     std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) {
       return factors_[static_cast<std::size_t>(a)].entries <
              factors_[static_cast<std::size_t>(b)].entries;
     });
-    std::vector<NodeId> loop;
-    std::vector<int> depth;
+    std::vector<NodeId>& loop = loop_;
+    loop.clear();
+    std::vector<std::pair<int, int>>& order = depth_;  // (depth, position in ids)
+    order.clear();
     for (std::size_t k = 0; k < ids.size(); ++k) {
       int d = -1;
-      for (NodeId v : factors_[static_cast<std::size_t>(ids[k])].scope) {
+      for (auto [v, st] : pairs_of(ids[k])) {
         if (net_.cardinality(v) == 1) continue;
         auto at = std::find(loop.begin(), loop.end(), v);
         if (at == loop.end()) at = loop.insert(loop.end(), v);
         d = std::max(d, static_cast<int>(at - loop.begin()));
       }
-      depth.push_back(d);
+      order.emplace_back(d, static_cast<int>(k));
     }
     // Every variable of the product is in the loop unless it has one value.
     for (NodeId v : out_scope) {
       if (net_.cardinality(v) > 1 && std::find(loop.begin(), loop.end(), v) == loop.end())
         loop.push_back(v);
     }
-    std::vector<std::size_t> by_depth(ids.size());
-    for (std::size_t k = 0; k < ids.size(); ++k) by_depth[k] = k;
-    std::stable_sort(by_depth.begin(), by_depth.end(),
-                     [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+    std::sort(order.begin(), order.end());
+    std::vector<int>& ints = plan_->ints;
     Step step;
-    const std::size_t m = loop.size(), width = ids.size() + 1;
+    const std::size_t m = loop.size(), k_count = ids.size(), width = k_count + 1;
     step.product = product;
     step.out_size = static_cast<int>(out_entries);
-    step.cards.resize(m);
-    step.strides.assign(m * width, 0);
-    for (std::size_t j = 0; j < m; ++j) step.cards[j] = net_.cardinality(loop[j]);
-    step.level_begin.assign(m + 1, 0);
-    for (std::size_t k = 0; k < ids.size(); ++k) {
-      for (std::size_t d = 0; d <= m; ++d) step.level_begin[d] += depth[k] < static_cast<int>(d);
+    step.vars = static_cast<int>(m);
+    step.input_count = static_cast<int>(k_count);
+    step.inputs_at = static_cast<int>(ints.size());
+    for (auto [d, at] : order) {
+      ints.push_back(ids[static_cast<std::size_t>(at)]);
+      if (d < 0) ++step.constants;
     }
-    for (std::size_t k = 0; k < ids.size(); ++k) {
-      const std::size_t at = by_depth[k];
-      const PlanFactor& f = factors_[static_cast<std::size_t>(ids[at])];
-      step.inputs.push_back(ids[at]);
-      if (depth[at] < 0) ++step.constants;
-      for (std::size_t i = 0; i < f.scope.size(); ++i) {
-        auto pos = std::find(loop.begin(), loop.end(), f.scope[i]);
+    step.levels_at = static_cast<int>(ints.size());
+    for (std::size_t d = 0, k = 0; d <= m; ++d) {
+      while (k < k_count && order[k].first < static_cast<int>(d)) ++k;
+      ints.push_back(static_cast<int>(k));
+    }
+    step.cards_at = static_cast<int>(ints.size());
+    for (std::size_t j = 0; j < m; ++j) ints.push_back(net_.cardinality(loop[j]));
+    step.strides_at = static_cast<int>(ints.size());
+    ints.resize(ints.size() + m * width, 0);
+    int* strides = ints.data() + step.strides_at;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      for (auto [v, st] : pairs_of(ids[static_cast<std::size_t>(order[k].second)])) {
+        auto pos = std::find(loop.begin(), loop.end(), v);
         if (pos == loop.end()) continue;
-        step.strides[static_cast<std::size_t>(pos - loop.begin()) * width + k] = f.strides[i];
+        strides[static_cast<std::size_t>(pos - loop.begin()) * width + k] = st;
       }
     }
     PlanFactor out;
-    out.scope = out_scope;
-    out.strides.assign(out_scope.size(), 0);
+    out.at = static_cast<int>(pairs_.size());
+    out.count = static_cast<int>(out_scope.size());
     out.entries = out_entries;
+    pairs_.resize(pairs_.size() + out_scope.size());
     int stride = 1;
     for (std::size_t i = out_scope.size(); i-- > 0;) {
-      out.strides[i] = stride;
+      pairs_[static_cast<std::size_t>(out.at) + i] = {out_scope[i], stride};
       auto pos = std::find(loop.begin(), loop.end(), out_scope[i]);
       if (pos != loop.end())
-        step.strides[static_cast<std::size_t>(pos - loop.begin()) * width + ids.size()] = stride;
+        strides[static_cast<std::size_t>(pos - loop.begin()) * width + k_count] = stride;
       stride *= net_.cardinality(out_scope[i]);
     }
     step.out_offset = offset_;
     offset_ += step.out_size;
     plan_->cost =
         std::min<std::uint64_t>(UINT64_MAX / 2, plan_->cost) + saturating_multiply(product, width);
-    plan_->max_inputs = std::max(plan_->max_inputs, static_cast<int>(ids.size()));
-    plan_->steps.push_back(std::move(step));
+    plan_->max_inputs = std::max(plan_->max_inputs, static_cast<int>(k_count));
+    plan_->steps.push_back(step);
     // Remove the inputs (keeping the others' order) and append the result.
     std::size_t kept = 0;
-    for (std::size_t i = 0; i < live_.size(); ++i) {
-      if (std::find(inputs.begin(), inputs.end(), static_cast<int>(i)) != inputs.end()) continue;
+    for (std::size_t i = 0, next = 0; i < live_.size(); ++i) {
+      if (next < inputs.size() && inputs[next] == static_cast<int>(i)) {
+        ++next;
+        continue;
+      }
       live_[kept++] = live_[i];
     }
     live_.resize(kept);
     live_.push_back(static_cast<int>(factors_.size()));
-    factors_.push_back(std::move(out));
+    factors_.push_back(out);
     return ok_status();
   }
 
@@ -333,6 +363,10 @@ class PlanBuilder {
   std::vector<int> slot_;
   std::vector<PlanFactor> factors_;  // every factor: the CPTs, then each step's output
   std::vector<int> live_;            // factors not yet multiplied into a step
+  std::vector<std::pair<NodeId, int>> pairs_, family_;
+  std::vector<int> inputs_, ids_;
+  std::vector<NodeId> scope_, loop_, product_scope_;
+  std::vector<std::pair<int, int>> depth_;
   std::unique_ptr<Plan> plan_;
   int offset_ = 0;
   std::uint64_t plan_entries_ = 0;
@@ -340,13 +374,13 @@ class PlanBuilder {
 
 // Runs one step; `in[f]` is where factor f's table starts, `off` has room for the inputs and
 // the output.
-void run_step(const Step& s, const double* const* in, double* out, int* off) {
+void run_step(const Step& s, const int* ints, const double* const* in, double* out, int* off) {
   std::fill(out, out + s.out_size, 0.0);
-  const int k = static_cast<int>(s.inputs.size()), width = k + 1;
-  const int* input = s.inputs.data();
+  const int k = s.input_count, width = k + 1;
+  const int* input = ints + s.inputs_at;
   double base = 1;
   for (int i = 0; i < s.constants; ++i) base *= in[input[i]][0];
-  const int m = static_cast<int>(s.cards.size());
+  const int m = s.vars;
   if (m == 0 || base == 0) {
     out[0] += m == 0 ? base : 0.0;
     return;
@@ -354,9 +388,9 @@ void run_step(const Step& s, const double* const* in, double* out, int* off) {
   for (int i = 0; i <= k; ++i) off[i] = 0;
   std::array<int, 64> digit{};
   std::array<double, 64> prod{};
-  const int* card = s.cards.data();
-  const int* stride = s.strides.data();
-  const int* level = s.level_begin.data();
+  const int* card = ints + s.cards_at;
+  const int* stride = ints + s.strides_at;
+  const int* level = ints + s.levels_at;
   const int last = m - 1;
   const int* inner = stride + last * width;
   int j = 0;
@@ -403,12 +437,16 @@ void execute(const Network& net, const Plan& plan, const int* values, double* ws
   off.resize(static_cast<std::size_t>(plan.max_inputs) + 1);
   for (std::size_t f = 0; f < plan.cpts.size(); ++f) {
     int base = 0;
-    for (auto [slot, stride] : plan.cpts[f].evidence_terms) base += values[slot] * stride;
-    in[f] = net.cpt(plan.cpts[f].node) + base;
+    const CptSource& c = plan.cpts[f];
+    for (int t = c.terms_at; t < c.terms_at + c.term_count; ++t) {
+      const auto [slot, stride] = plan.terms[static_cast<std::size_t>(t)];
+      base += values[slot] * stride;
+    }
+    in[f] = net.cpt(c.node) + base;
   }
   for (std::size_t j = 0; j < plan.steps.size(); ++j) {
     const Step& s = plan.steps[j];
-    run_step(s, in.data(), ws + s.out_offset, off.data());
+    run_step(s, plan.ints.data(), in.data(), ws + s.out_offset, off.data());
     in[plan.cpts.size() + j] = ws + s.out_offset;
   }
 }
