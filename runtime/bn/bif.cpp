@@ -1,6 +1,7 @@
 #include "runtime/bn/bif.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -42,13 +43,23 @@ struct Token {
   int column = 0;
 };
 
-bool is_punct(char c) {
-  return c == '{' || c == '}' || c == '[' || c == ']' || c == '(' || c == ')' || c == '|' ||
-         c == ',' || c == ';';
-}
+// Character classes, by table: a word runs up to a space, a punctuation mark or a quote.
+enum CharClass : unsigned char { kWordChar, kSpace, kNewline, kPunct, kQuote };
 
-bool is_space(char c) {
-  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+constexpr std::array<unsigned char, 256> kCharClass = [] {
+  std::array<unsigned char, 256> t{};
+  for (unsigned char c : std::string_view(" \t\r\v\f")) t[c] = kSpace;
+  t[static_cast<unsigned char>('\n')] = kNewline;
+  for (unsigned char c : std::string_view("{}[]()|,;")) t[c] = kPunct;
+  t[static_cast<unsigned char>('"')] = kQuote;
+  return t;
+}();
+
+inline unsigned char char_class(char c) {
+  return kCharClass[static_cast<unsigned char>(c)];
+}
+bool is_punct(char c) {
+  return char_class(c) == kPunct;
 }
 
 // Produces one token at a time, so that reading needs no token list. An unterminated comment or
@@ -77,9 +88,7 @@ class Lexer {
     } else {
       t.kind = Token::word;
       const std::size_t begin = at_;
-      while (at_ < text_.size() && !is_punct(text_[at_]) && !is_space(text_[at_]) &&
-             text_[at_] != '"')
-        ++at_;
+      while (at_ < text_.size() && char_class(text_[at_]) == kWordChar) ++at_;
       column_ += static_cast<int>(at_ - begin);
       t.text = text_.substr(begin, at_ - begin);
     }
@@ -125,13 +134,16 @@ class Lexer {
   Status skip_space() {
     while (at_ < text_.size()) {
       const char c = text_[at_];
-      if (c == '\n') {
+      const unsigned char k = char_class(c);
+      if (k == kNewline) {
         ++line_;
         column_ = 1;
         ++at_;
-      } else if (is_space(c)) {
+      } else if (k == kSpace) {
         ++column_;
         ++at_;
+      } else if (k != kWordChar) {
+        break;
       } else if (c == '/' && at_ + 1 < text_.size() && text_[at_ + 1] == '/') {
         const std::size_t eol = text_.find('\n', at_);
         advance_to(eol == std::string_view::npos ? text_.size() : eol);
@@ -228,7 +240,11 @@ class Parser {
     e.file = std::string(file_);
     return e;
   }
-  bool is(std::string_view text) const { return peek().text == text && peek().kind != Token::end; }
+  bool is(std::string_view text) const {
+    const Token& t = peek();
+    if (t.kind == Token::end || t.text.size() != text.size()) return false;
+    return text.size() == 1 ? t.text[0] == text[0] : t.text == text;
+  }
 
   Error error_at(const Token& t, std::string message) const {
     Error e = make_error(std::move(message));
