@@ -3,7 +3,9 @@
 #include <graphviz/cgraph.h>
 #include <graphviz/gvc.h>
 
+#include <algorithm>
 #include <mutex>
+#include <vector>
 
 namespace coplan::report {
 
@@ -32,6 +34,46 @@ GVC_t* context() {
     return gvContext();
   }();
   return gvc;
+}
+
+// Graphviz 2.42 writes the clusters of a graph in an order that varies between layouts in one
+// process (their drawing is the same): they are put back in the order of their ids here, so that
+// equal DOT gives equal SVG. The cluster groups come first in the page's group, one after the
+// other.
+std::string clusters_in_order(const std::string& svg) {
+  const std::string open = "<g id=\"", cluster = "class=\"cluster";
+  std::size_t first = std::string::npos, end = 0;
+  std::vector<std::pair<std::string, std::string>> blocks;  // sort key, text
+  for (std::size_t at = svg.find(open); at != std::string::npos; at = svg.find(open, end)) {
+    const std::size_t tag_end = svg.find('>', at);
+    if (tag_end == std::string::npos ||
+        svg.compare(svg.find(' ', at + 3) + 1, cluster.size(), cluster) != 0) {
+      if (first != std::string::npos) break;  // past the clusters
+      end = tag_end == std::string::npos ? svg.size() : tag_end;
+      continue;
+    }
+    if (first != std::string::npos && at != end) break;  // not contiguous: leave the rest
+    const std::size_t close = svg.find("</g>\n", at);
+    if (close == std::string::npos || svg.find(open, at + 1) < close) return svg;  // nested: as is
+    if (first == std::string::npos) first = at;
+    end = close + 5;
+    const std::string id =
+        svg.substr(at + open.size(), svg.find('"', at + open.size()) - at - open.size());
+    std::size_t digits = id.find_first_of("0123456789");
+    std::string key =
+        digits == std::string::npos
+            ? id
+            : id.substr(0, digits) +
+                  std::string(12 - std::min<std::size_t>(12, id.size() - digits), '0') +
+                  id.substr(digits);
+    blocks.emplace_back(key, svg.substr(at, end - at));
+  }
+  if (blocks.size() < 2) return svg;
+  std::stable_sort(blocks.begin(), blocks.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string out = svg.substr(0, first);
+  for (const auto& b : blocks) out += b.second;
+  return out + svg.substr(end);
 }
 
 std::string trimmed(std::string s) {
@@ -70,7 +112,8 @@ std::optional<std::string> render_dot(const std::string& dot, std::string_view f
       error = "Graphviz could not render " + name + " (is its plugin for " + name +
               " installed?): " + trimmed(graphviz_messages());
     } else {
-      out.emplace(data, length);
+      out = std::string(data, length);
+      if (format == "svg") out = clusters_in_order(*out);
     }
     if (data) gvFreeRenderData(data);
     gvFreeLayout(gvc, g);

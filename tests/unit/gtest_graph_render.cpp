@@ -279,6 +279,16 @@ TEST(GraphRender, TreeViewMatchesItsGoldenDotAndSvgStructure) {
   EXPECT_NE(structure.find("node ask ask1"), std::string::npos);
 }
 
+// Graphviz 2.42 writes a graph's clusters in another order on a second layout in one process;
+// the renderer puts them back in order, so a report's plan graph does not depend on what was
+// drawn before it.
+TEST(GraphRender, EqualDotGivesEqualSvgAgainInOneProcess) {
+  const std::string dot = ir::to_dot(golden_plan());
+  const std::string first = render_svg(dot);
+  render_svg(ir::to_dot(golden_plan(), ir::DotView::tree));
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(render_svg(dot), first) << "drawing " << i + 2;
+}
+
 TEST(GraphRender, BadDotIsAnErrorNotACrash) {
   std::string error;
   EXPECT_FALSE(report::render_dot("digraph { a -> ", "svg", error));
