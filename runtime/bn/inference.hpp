@@ -2,10 +2,12 @@
 //
 // For each query shape (query node and set of evidence nodes) the engine builds a Plan once:
 // barren nodes (not ancestors of query or evidence) are pruned, each remaining CPT becomes a factor
-// restricted to the evidence, variables are eliminated in min-fill order, and every product /
-// sum-out step is stored as flat index maps. Later calls with the same shape only fill the factors
-// from the CPTs and replay the maps. Plans read the CPT values at call time, so they stay valid
-// when tables change (learning); they do not survive structural edits (build a new Engine).
+// restricted to the evidence and read in place, variables are eliminated in min-fill order, and
+// every product / sum-out step is stored as its loop variables with one stride per input (no
+// per-entry index maps), so that building a plan costs graph work only. A run walks each step's
+// product as an odometer and skips every entry below a zero of a completed input. Plans read the
+// CPT values at call time, so they stay valid when tables change (learning); they do not survive
+// structural edits (build a new Engine).
 //
 // An Engine is not thread-safe (it owns a scratch buffer and the plan cache): use one per thread.
 #pragma once

@@ -5,13 +5,14 @@
 // smallest clique weight, then lowest node id), keeps the maximal elimination cliques and links
 // each clique to the clique of its first-eliminated neighbour, which gives a tree with the
 // running-intersection property (a forest when the network is disconnected). Every CPT is
-// assigned to one clique that holds its family. All index maps (CPT → clique, clique →
-// separator) are built at compile time; calibration is tight loops over flat arrays: fill the
-// clique tables from the CPTs, enter the evidence, collect towards the roots, distribute back.
+// assigned to one clique that holds its family. Every table's map onto another (CPT → clique,
+// clique → separator) is a few merged dimensions with strides; calibration is tight loops over
+// flat arrays: fill the clique tables from the CPTs, enter the evidence, collect towards the
+// roots, distribute back.
 // Afterwards the table of every clique is P(clique, evidence), so each node's posterior is a sum
 // over its smallest clique.
 //
-// Compilation refuses a tree larger than its entry budget (cliques, separators and index maps)
+// Compilation refuses a tree larger than its entry budget (cliques and separators)
 // with an error naming the sizes; callers then answer per query with variable elimination, which
 // prunes barren nodes and can still answer networks whose whole-network tree is too large.
 // Calibration reads the CPT values at call time, so a tree stays valid when tables change

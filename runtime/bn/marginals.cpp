@@ -44,9 +44,8 @@ Result<Marginals> posteriors(const Network& net, const std::vector<NodeId>& node
   if (nodes.size() > 1) {
     auto entries = JunctionTree::estimate_entries(net);
     if (entries && *entries <= kMaxFactorEntries) {
-      const std::uint64_t budget = saturating_multiply(*entries, kTreeCostFactor);
       // Planning per node costs about the cube of its ancestors (the min-fill scores of dense
-      // graphs): when that alone is over the tree's cost, the tree answers without planning.
+      // graphs): when that alone is over the tree's entries, the tree answers without planning.
       // (Above 4096 nodes the tree answers without this count, whose bit sets grow as n².)
       std::uint64_t planning = UINT64_MAX;
       if (net.size() <= 4096) {
@@ -54,7 +53,7 @@ Result<Marginals> posteriors(const Network& net, const std::vector<NodeId>& node
         for (std::uint64_t a : ancestor_counts(net))
           planning = std::min<std::uint64_t>(UINT64_MAX / 2, planning) + a * a * a;
       }
-      tree = planning > budget;
+      tree = planning > *entries;
     }
     if (entries && *entries <= kMaxFactorEntries && !tree) {
       const std::uint64_t budget = saturating_multiply(*entries, kTreeCostFactor);

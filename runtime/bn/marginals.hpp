@@ -17,11 +17,13 @@ struct Marginals {
 };
 
 // P(node | evidence) for each of `nodes` (valid ids of a validated network). One node, or a
-// network whose junction tree is over its budget, is answered by variable elimination; for
-// several nodes the tree is used unless the per-node eliminations planned so far already cost
-// more than kTreeCostFactor times the tree's entries (the tree is filled, collected and
-// distributed over all of them). Errors: invalid evidence, evidence of probability zero, a
-// factor or tree over its limit.
+// network whose junction tree is over its budget, is answered by variable elimination. For
+// several nodes the tree answers when planning them one by one would cost more than the tree
+// holds (Σ over the nodes of (ancestors + 1)³ over the tree's entries), or when the per-node
+// plans, built one after another, cost more than kTreeCostFactor times the tree's entries (the
+// tree is filled, collected and distributed over all of them); otherwise elimination, whose
+// plans skip the zeros of their tables. Errors: invalid evidence, evidence of probability zero,
+// a factor or tree over its limit.
 Result<Marginals> posteriors(const Network& net, const std::vector<NodeId>& nodes,
                              const Evidence& evidence);
 

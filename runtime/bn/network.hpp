@@ -38,7 +38,7 @@ using coplan::kMaxTableEntries;
 // Entries of any factor that inference builds, including the product formed while one variable
 // is summed out (variable elimination and compiled queries).
 inline constexpr std::uint64_t kMaxFactorEntries = std::uint64_t{1} << 24;
-// Entries of one inference plan: factor values plus the index maps of every step.
+// Entries of one inference plan: the factor values its steps write (CPTs are read in place).
 inline constexpr std::uint64_t kMaxPlanEntries = std::uint64_t{1} << 26;
 
 using coplan::saturating_multiply;
