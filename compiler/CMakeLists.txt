@@ -20,3 +20,8 @@ add_custom_command(
   COMMENT "Embedding docs/errors")
 target_sources(coplan_compiler PRIVATE ${COPLAN_ERROR_DOCS_INC})
 target_include_directories(coplan_compiler PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+# The HDDL reader is compiled on its own, outside the unity batches, so that adding it leaves
+# the batches of the other sources (and what each batch happens to include) as they were.
+file(GLOB COPLAN_HDDL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hddl/*.cpp)
+set_source_files_properties(${COPLAN_HDDL_SOURCES} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -12,9 +12,9 @@
 
 namespace frontend_docs_test {
 
-std::vector<std::string> coplan_blocks(std::string_view page) {
+std::vector<std::string> coplan_blocks(std::string_view page, std::string_view lang = "coplan") {
   std::vector<std::string> out;
-  const std::string open = "```coplan\n";
+  const std::string open = "```" + std::string(lang) + "\n";
   for (auto at = page.find(open); at != std::string_view::npos; at = page.find(open, at)) {
     at += open.size();
     auto end = page.find("```", at);
@@ -43,6 +43,8 @@ bool has_error(const std::multiset<std::string>& codes) {
 // golden check cases cover them.
 const std::set<std::string> kNeedFiles{"E0002", "E0003", "E0004", "E0101", "E0104"};
 
+bool is_hddl(std::string_view code) { return code.rfind("E09", 0) == 0; }
+
 TEST(FrontendDocs, EveryPageHasTitleExampleAndCorrection) {
   for (const auto& c : coplan::all_diagnostic_codes()) {
     std::string_view page = coplan::diagnostic_explanation(c.code);
@@ -51,15 +53,20 @@ TEST(FrontendDocs, EveryPageHasTitleExampleAndCorrection) {
     EXPECT_NE(page.find("## Example"), std::string_view::npos) << c.code;
     EXPECT_NE(page.find("## Corrected"), std::string_view::npos) << c.code;
     EXPECT_NE(page.find("## Notes"), std::string_view::npos) << c.code;
-    EXPECT_GE(coplan_blocks(page).size(), 2u) << c.code;
+    // HDDL codes (E09xx) show HDDL input; gtest_hddl_docs.cpp runs their examples.
+    EXPECT_GE(coplan_blocks(page, is_hddl(c.code) ? "hddl" : "coplan").size(), 2u) << c.code;
   }
 }
 
 TEST(FrontendDocs, ExamplesProduceTheirCodeAndCorrectionsFixIt) {
-  int checked = 0, planning = 0;
+  int checked = 0, planning = 0, hddl = 0;
   for (const auto& c : coplan::all_diagnostic_codes()) {
     std::string code(c.code);
     if (kNeedFiles.count(code)) continue;
+    if (is_hddl(code)) {
+      ++hddl;
+      continue;
+    }
     if (coplan::is_planning_code(code)) {
       ++planning;
       continue;
@@ -73,7 +80,7 @@ TEST(FrontendDocs, ExamplesProduceTheirCodeAndCorrectionsFixIt) {
     ++checked;
   }
   EXPECT_GT(planning, 0);
-  EXPECT_EQ(checked + planning + static_cast<int>(kNeedFiles.size()),
+  EXPECT_EQ(checked + planning + hddl + static_cast<int>(kNeedFiles.size()),
             static_cast<int>(coplan::all_diagnostic_codes().size()));
 }
 
