@@ -4,7 +4,9 @@
 
 #include "compiler/ir/limits.hpp"
 #include "compiler/ir/plan_graph.hpp"
+#include "compiler/hddl/ipc_plan.hpp"
 #include "runtime/executor/trace.hpp"
+#include "tools/coplan/hddl_input.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -15,8 +17,9 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
 namespace {
 
 constexpr std::string_view kUsage =
-    "coplan plan [DOMAIN.task] PROBLEM.task [--format table|json] [--ambiguity ask|best|fail] "
-    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR] [--plans N]";
+    "coplan plan [DOMAIN.task] PROBLEM.task [--format table|json|ipc] [--ambiguity ask|best|fail] "
+    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR] [--plans N] | "
+    "coplan plan DOMAIN.hddl PROBLEM.hddl [--format table|json|ipc] [--max-depth N] [--max-steps N]";
 
 int run_plan(Args args);
 const Command kPlan{"plan", "", kUsage, nullptr};
@@ -69,10 +72,35 @@ void print_table(const ir::PlanGraph& g) {
 int run_plan(Args args) {
   OptionParser opts(args);
   std::string format = opts.value("--format").value_or("table");
-  if (format != "table" && format != "json") {
-    return usage_error(kPlan, "--format must be table or json");
+  if (format != "table" && format != "json" && format != "ipc") {
+    return usage_error(kPlan, "--format must be table, json or ipc");
   }
   int exit_code = kExitOk;
+  // HDDL input: translated to a task file and planned as one (docs/hddl.md).
+  if (OptionParser probe = opts; is_hddl_input(probe.positional())) {
+    auto planned = run_hddl_planning(kPlan, opts, exit_code);
+    if (!planned) return exit_code;
+    if (format == "ipc") {
+      std::string error;
+      std::string text = hddl::write_ipc_plan(planned->graph, *planned->input.translation,
+                                              *planned->input.domain, *planned->input.problem,
+                                              error);
+      if (!error.empty()) {
+        std::cerr << "coplan plan: internal error: " << error << "\n";
+        return kExitInternal;
+      }
+      std::cout << text;
+    } else if (format == "json") {
+      std::cout << ir::write_plan_graph(planned->graph);
+    } else {
+      print_table(planned->graph);
+    }
+    return kExitOk;
+  }
+  if (format == "ipc") {
+    return usage_error(kPlan, "--format ipc is the plan format of HDDL problems: give DOMAIN.hddl "
+                              "and PROBLEM.hddl");
+  }
   auto graph = run_planning(kPlan, opts, exit_code);
   if (!graph) return exit_code;
   if (format == "json") {

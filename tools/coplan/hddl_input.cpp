@@ -1,0 +1,90 @@
+#include "tools/coplan/hddl_input.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <iostream>
+
+#include "compiler/diagnostics/render.hpp"
+
+namespace coplan::cli {
+
+namespace {
+
+bool ends_with(const std::string& s, std::string_view suffix) {
+  if (s.size() < suffix.size()) return false;
+  std::string tail = s.substr(s.size() - suffix.size());
+  for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return tail == suffix;
+}
+
+bool positive_whole(const std::string& text, long long& out) {
+  try {
+    std::size_t used = 0;
+    out = std::stoll(text, &used);
+    return used == text.size() && out > 0;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
+
+bool is_hddl_input(const std::vector<std::string>& files) {
+  return std::any_of(files.begin(), files.end(),
+                     [](const std::string& f) { return ends_with(f, ".hddl"); });
+}
+
+std::string translated_name(const std::string& problem_path) {
+  return problem_path + ".task";
+}
+
+std::optional<hddl::ImportResult> import_hddl(const std::string& domain, const std::string& problem,
+                                              int& exit_code) {
+  hddl::ImportResult r = hddl::import_files(domain, problem);
+  r.diagnostics.sort();
+  render_text(r.sources, r.diagnostics, std::cerr, TextStyle{isatty(STDERR_FILENO) != 0});
+  if (r.io_error) {
+    exit_code = kExitUsage;
+    return std::nullopt;
+  }
+  if (!r.translation || r.diagnostics.has_errors()) {
+    exit_code = kExitErrors;
+    return std::nullopt;
+  }
+  exit_code = kExitOk;
+  return r;
+}
+
+std::optional<HddlPlan> run_hddl_planning(const Command& command, OptionParser& opts,
+                                          int& exit_code) {
+  planner::PlanOptions options;
+  std::string depth = opts.value("--max-depth").value_or("10000");
+  std::string steps = opts.value("--max-steps").value_or("10000000");
+  auto files = opts.positional();
+  exit_code = kExitUsage;
+  if (!opts.error().empty()) return usage_error(command, opts.error()), std::nullopt;
+  if (files.size() != 2) {
+    return usage_error(command, "HDDL input is DOMAIN.hddl and PROBLEM.hddl"), std::nullopt;
+  }
+  long long d = 0, s = 0;
+  if (!positive_whole(depth, d) || !positive_whole(steps, s)) {
+    return usage_error(command, "--max-depth and --max-steps take positive whole numbers"),
+           std::nullopt;
+  }
+  options.max_depth = static_cast<int>(std::min<long long>(d, 1'000'000));
+  options.max_steps = s;
+  auto input = import_hddl(files[0], files[1], exit_code);
+  if (!input) return std::nullopt;
+  auto result =
+      planner::compile_texts({{translated_name(files[1]), input->translation->text}}, options);
+  result.front.diagnostics.sort();
+  render_text(result.front.program->sources, result.front.diagnostics, std::cerr,
+              TextStyle{isatty(STDERR_FILENO) != 0});
+  exit_code = kExitErrors;
+  if (!result.graph) return std::nullopt;
+  exit_code = kExitOk;
+  return HddlPlan{std::move(*input), std::move(*result.graph)};
+}
+
+}  // namespace coplan::cli
