@@ -110,6 +110,7 @@ TEST(ReportRead, BadTracesAreRefusedAtTheirLine) {
       {"", "t.jsonl:1: empty file"},
       {"{\"format\":\"coplan-plan-graph\"}\n", "t.jsonl:1: the first line is not a run header"},
       {"hello\n", "t.jsonl:1:"},
+      {header().substr(0, 60), "t.jsonl:1: the only line is cut short"},
       {header() + "{\"t\":1,\"event\":\"operator_sta", "t.jsonl:2: the last line is cut short"},
       {header() + "{\"t\":1,\"event\":\"note\",\"text\":\"a\"}\n",
        "t.jsonl:2: the trace ends "
