@@ -146,6 +146,39 @@ function expected() {
     const details = await page.$eval('#details', d => d.textContent);
     check(/attempt 1/.test(details) && /trace .* line [0-9]+/.test(details),
           'hovering shows the attempt and its trace line: ' + details);
+
+    // A long run (COPLAN_BIG_REPORT, written by run-browser-test.sh from a generated trace of
+    // 100000 events): coarse at full zoom, every attempt in view drawn once zoomed in.
+    const big = process.env.COPLAN_BIG_REPORT;
+    if (big) {
+      const started = Date.now();
+      await page.goto('file://' + path.resolve(big), {waitUntil: 'load'});
+      const loaded = Date.now() - started;
+      const r = await page.evaluate(() => {
+        const D = JSON.parse(document.getElementById('timeline-data').textContent);
+        const svg = document.getElementById('gantt');
+        const out = {
+          bars: D.bars.length, lanes: D.rows.length, limit: D.limit,
+          coarse: svg.querySelectorAll('#static rect.coarse').length,
+          detail: svg.querySelectorAll('#static rect.bar').length,
+        };
+        const t = performance.now();
+        const w = D.end / 400;
+        window.coplanTimeline.zoom(D.end / 2, D.end / 2 + w);
+        out.zoomMs = performance.now() - t;
+        out.zoomed = svg.querySelectorAll('#dynamic rect.bar').length;
+        out.inView = D.bars.filter(b => b[2] >= D.end / 2 && b[1] <= D.end / 2 + w).length;
+        window.coplanTimeline.reset();
+        return out;
+      });
+      check(r.bars > r.limit, 'the long run has more attempts than the page draws at full zoom');
+      check(r.detail === 0 && r.coarse > 0 && r.coarse <= r.lanes * 1000,
+            'coarse at full zoom: ' + r.coarse + ' stretches, ' + r.detail + ' bars');
+      check(r.zoomed === r.inView && r.zoomed > 0,
+            'zoomed in: ' + r.zoomed + ' bars of ' + r.inView + ' in view');
+      console.log(`long run: ${r.bars} attempt bars, page loaded in ${loaded} ms, ` +
+                  `zoomed in drawn in ${r.zoomMs.toFixed(1)} ms`);
+    }
   } finally {
     await browser.close();
   }

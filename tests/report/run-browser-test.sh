@@ -24,5 +24,8 @@ cd "$work"
 "$coplan" run "$src/domains/stool/test2_case1.task" --backend sim --seed 1 --quiet \
   --faults "$src/tests/scenario/case2_broken_frame.json" \
   --trace "$work/run.jsonl" --report "$work/report.html" >/dev/null
-NODE_PATH="$modules/node_modules" COPLAN_CHROMIUM="$chromium" \
+# A long run: the header of this one, then 100000 generated events (tests/report/long-trace.js).
+node "$src/tests/report/long-trace.js" "$work/run.jsonl" 100000 >"$work/long.jsonl"
+"$coplan" report "$work/long.jsonl" -o "$work/long.html"
+NODE_PATH="$modules/node_modules" COPLAN_CHROMIUM="$chromium" COPLAN_BIG_REPORT="$work/long.html" \
   node "$src/tests/report/browser-test.js" "$work/report.html" "$work/run.jsonl" "$shot"
