@@ -7,6 +7,22 @@
 #include <mutex>
 #include <vector>
 
+// Graphviz 2.42 and the fontconfig it draws text with keep memory from every layout that they
+// never free (their own caches, and leaks in gvLayout and gvRenderData with agclose and
+// gvFreeLayout called), which LeakSanitizer would report against every test that renders.
+// Reports inside those libraries are suppressed; Coplan's own allocations are still checked.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define COPLAN_REPORT_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(COPLAN_REPORT_ASAN)
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libgvc.so\nleak:libcgraph.so\nleak:libcdt.so\nleak:libgvplugin_\n"
+         "leak:libfontconfig.so\nleak:libpango\nleak:libcairo\nleak:libgd.so\n";
+}
+#endif
+
 namespace coplan::report {
 
 namespace {
