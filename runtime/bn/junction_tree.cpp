@@ -398,8 +398,9 @@ Result<JunctionTree> JunctionTree::compile(const Network& net, std::uint64_t max
   jt.unit_message_.resize(k);
   for (std::size_t c = 0; c < k; ++c) jt.unit_message_[c] = tops[c] == heads[c];
   jt.evidence_below_.assign(k, 0);
-  jt.belief_.resize(static_cast<std::size_t>(offset));
-  jt.sep_.resize(static_cast<std::size_t>(sep_offset));
+  // The tables are allocated by the first calibration, so that compiling costs graph work only.
+  jt.belief_entries_ = static_cast<std::size_t>(offset);
+  jt.sep_entries_ = static_cast<std::size_t>(sep_offset);
   jt.observed_.assign(static_cast<std::size_t>(net.size()), -1);
   return jt;
 }
@@ -410,6 +411,8 @@ Result<double> JunctionTree::calibrate(const Evidence& evidence) {
   if (auto s = check_evidence(net, evidence); !s) return s.error();
   std::fill(observed_.begin(), observed_.end(), -1);
   for (const Observation& o : evidence) observed_[static_cast<std::size_t>(o.node)] = o.value;
+  if (belief_.size() != belief_entries_) belief_.resize(belief_entries_);
+  if (sep_.size() != sep_entries_) sep_.resize(sep_entries_);
   double* belief = belief_.data();
   // Clique tables: the product of their CPTs (1 where none is assigned).
   std::size_t a = 0;

@@ -54,6 +54,9 @@ class JunctionTree {
   // Variables of the largest clique and the sum of all clique sizes.
   std::size_t max_clique_variables() const { return max_clique_vars_; }
   std::uint64_t total_clique_entries() const { return total_clique_entries_; }
+  // Numbers the tree holds once calibrated (cliques and separators); allocated by the first
+  // calibrate(), so that a compiled tree that is never calibrated costs graph work only.
+  std::uint64_t entries() const { return belief_entries_ + sep_entries_; }
   // The variables of clique `c` (sorted), its parent (-1 for a root).
   const std::vector<NodeId>& clique(std::size_t c) const { return cliques_[c].vars; }
   int clique_parent(std::size_t c) const { return cliques_[c].parent; }
@@ -102,6 +105,7 @@ class JunctionTree {
   // conditional distribution of the variables summed out there), so collection skips it.
   std::vector<char> unit_message_;
   std::vector<char> evidence_below_;
+  std::size_t belief_entries_ = 0, sep_entries_ = 0;
   bool calibrated_ = false;
   std::size_t max_clique_vars_ = 0;
   std::uint64_t total_clique_entries_ = 0;

@@ -40,25 +40,27 @@ Result<Marginals> posteriors(const Network& net, const std::vector<NodeId>& node
   if (auto s = check_evidence(net, evidence); !s) return s.error();
   Marginals out;
   Engine engine(net);
-  bool tree = false;
+  // Compiling the tree is graph work only (its tables are allocated when it is calibrated).
+  std::optional<JunctionTree> jt;
   if (nodes.size() > 1) {
-    auto entries = JunctionTree::estimate_entries(net);
-    if (entries && *entries <= kMaxFactorEntries) {
-      // Planning per node costs about the cube of its ancestors (the min-fill scores of dense
-      // graphs): when that alone is over the tree's entries, the tree answers without planning.
-      // (Above 4096 nodes the tree answers without this count, whose bit sets grow as n².)
-      std::uint64_t planning = UINT64_MAX;
-      if (net.size() <= 4096) {
-        planning = 0;
-        for (std::uint64_t a : ancestor_counts(net))
-          planning = std::min<std::uint64_t>(UINT64_MAX / 2, planning) + a * a * a;
-      }
-      tree = planning > *entries;
+    if (auto compiled = JunctionTree::compile(net)) jt.emplace(std::move(*compiled));
+  }
+  bool tree = false;
+  if (jt) {
+    const std::uint64_t entries = jt->entries();
+    // Planning per node costs about the cube of its ancestors (the min-fill scores of dense
+    // graphs): when that alone is over the tree's entries, the tree answers without planning.
+    // (Above 4096 nodes the tree answers without this count, whose bit sets grow as n².)
+    std::uint64_t planning = UINT64_MAX;
+    if (net.size() <= 4096) {
+      planning = 0;
+      for (std::uint64_t a : ancestor_counts(net))
+        planning = std::min<std::uint64_t>(UINT64_MAX / 2, planning) + a * a * a;
     }
-    if (entries && *entries <= kMaxFactorEntries && !tree) {
-      const std::uint64_t budget = saturating_multiply(*entries, kTreeCostFactor);
+    tree = planning > entries;
+    if (!tree) {
+      const std::uint64_t budget = saturating_multiply(entries, kTreeCostFactor);
       std::uint64_t cost = 0;
-      tree = true;
       std::size_t planned = 0;
       for (; planned < nodes.size(); ++planned) {
         auto c = engine.plan_cost(nodes[planned], evidence);
@@ -70,14 +72,11 @@ Result<Marginals> posteriors(const Network& net, const std::vector<NodeId>& node
     }
   }
   if (tree) {
-    auto jt = JunctionTree::compile(net);
-    if (jt) {
-      auto pe = jt->calibrate(evidence);
-      if (!pe) return pe.error();
-      out.method = MarginalMethod::junction_tree;
-      for (NodeId n : nodes) out.posteriors.push_back(jt->posterior(n));
-      return out;
-    }
+    auto pe = jt->calibrate(evidence);
+    if (!pe) return pe.error();
+    out.method = MarginalMethod::junction_tree;
+    for (NodeId n : nodes) out.posteriors.push_back(jt->posterior(n));
+    return out;
   }
   out.method = MarginalMethod::elimination;
   for (NodeId n : nodes) {
