@@ -46,7 +46,8 @@ std::string write_ipc_plan(const ir::PlanGraph& graph, const Translation& t, con
   std::string out = "==>\n";
   int next = 0;
   for (const auto& n : graph.nodes) {
-    if (n.op == t.goal_operator && !t.goal_operator.empty()) continue;
+    // Neither the goal check nor the action of an empty method is an action of the domain.
+    if ((n.op == t.goal_operator && !t.goal_operator.empty()) || n.op == t.empty_operator) continue;
     action_id[n.id] = next;
     out += std::to_string(next++) + " " + hddl_of(t.actions, n.op);
     for (std::size_t i = 1; i < n.params.size(); ++i)

@@ -707,6 +707,9 @@ class Translator {
     }
     o += "\n";
     for (const auto& a : d_.actions) emit_action(a, kind);
+    out_.empty_operator = added_name("nothing");
+    o += "/// What a method without subtasks does: nothing, so that its task is in the plan.\n";
+    o += "operator " + out_.empty_operator + "(_performer: " + kind + ") by _performer {\n}\n\n";
     if (p_.goal) {
       out_.goal_operator = added_name("goal");
       o += "/// The problem's goal, checked after the initial tasks.\n";
@@ -794,6 +797,7 @@ class Translator {
     if (m.pre) o += pre_clauses(*m.pre, ms->vars);
     o += "  do {\n";
     for (const auto& s : m.subtasks) o += "    " + call_text(s, ms->vars) + "\n";
+    if (m.subtasks.empty()) o += "    " + out_.empty_operator + "(" + out_.performer + ");\n";
     o += "  }\n}\n\n";
   }
 

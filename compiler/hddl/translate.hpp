@@ -24,7 +24,9 @@ struct Translation {
   NameMap types, objects, predicates, tasks, actions, methods;
   std::string performer;      // the agent every operator takes as its first argument
   std::string goal_operator;  // the operator that checks the goal last; empty without a goal
-  std::string problem;        // the Coplan name of the problem
+  // The operator a method without subtasks calls, so that its task is in the plan's tree.
+  std::string empty_operator;
+  std::string problem;  // the Coplan name of the problem
 };
 
 std::optional<Translation> translate(const Domain& domain, const Problem& problem,

@@ -47,8 +47,10 @@ std::string joined(const std::vector<std::string>& v) {
 
 TEST(HddlDocs, ExamplesProduceTheirCodeAndCorrectionsHaveNoError) {
   int checked = 0;
-  auto base = import_block(hddl_blocks(coplan::diagnostic_explanation("E0902")).at(1));
-  ASSERT_TRUE(base.translation);
+  auto base_blocks = hddl_blocks(coplan::diagnostic_explanation("E0902"));
+  ASSERT_GE(base_blocks.size(), 2u) << coplan::diagnostic_explanation("E0902");
+  auto base = import_block(base_blocks[1]);
+  ASSERT_TRUE(base.translation) << joined(codes(base.diagnostics));
   for (const auto& c : coplan::all_diagnostic_codes()) {
     std::string code(c.code);
     if (code.rfind("E09", 0) != 0) continue;

@@ -225,11 +225,16 @@ void run_family(const std::string& name, const std::string& domain,
       auto end = l.find(' ', arrow + 4);
       std::string method =
           l.substr(arrow + 4, end == std::string::npos ? std::string::npos : end - arrow - 4);
-      std::string other;
+      // Another method is wrong only when it decomposes another task (a method of the same
+      // task may fit as well), or a name that is no method.
+      std::string task, other;
       for (const auto& dm : r.domain->methods) {
-        if (dm.name.text != method && (rng() % 2 || other.empty())) other = dm.name.text;
+        if (dm.name.text == method) task = dm.task.text;
       }
-      if (rng() % 4 == 0) other = method + "-x";
+      for (const auto& dm : r.domain->methods) {
+        if (dm.task.text != task && (rng() % 2 || other.empty())) other = dm.name.text;
+      }
+      if (other.empty() || rng() % 4 == 0) other = method + "-x";
       l.replace(arrow + 4, method.size(), other);
       expect_rejected(join(m), "wrong method " + other);
     }
