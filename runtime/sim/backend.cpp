@@ -277,12 +277,15 @@ void SimBackend::start(const exec::Operator& op, int attempt) {
   schedule_vacuum(op, attempt);
   Running run;
   run.start = now_s();
-  run.before = world_;
   for (int a : op.agents) {
     if (a >= 0 && arms_.count(plan_->agents[static_cast<std::size_t>(a)])) {
       run.agents.push_back(plan_->agents[static_cast<std::size_t>(a)]);
     }
   }
+  // What fell from a gripper while its arm waited is settled before the operator acts: a part
+  // the operator grasps now is not the one that fell.
+  for (const std::string& agent : run.agents) settle_idle(agent, run.start);
+  run.before = world_;
   Outcome out = perform(op);
   if (const backends::ScriptedFailure* f = scripted_failure(op, attempt)) {
     world_ = run.before;
@@ -382,7 +385,7 @@ bool mentions(const std::string& fact, const std::string& object) {
 // Whether the simulator models the fact (SimBackend::facts): where a part is and who holds it.
 bool simulated(const std::string& fact) {
   for (const char* kind : {"loose(", "position(", "holding(", "hand_empty(", "has(", "held(",
-                           "mounted("}) {
+                           "mounted(", "placed("}) {
     if (fact.starts_with(kind)) return true;
   }
   return false;
@@ -430,8 +433,8 @@ void SimBackend::retract(const exec::Retraction& r) {
       p.holder = Holder::human;
       p.by = human_by;
       p.held = false;
-    } else if (is_true("mounted(" + id + ")")) {
-      p.holder = Holder::mounted;
+    } else if (is_true("mounted(" + id + ")") || is_true("placed(" + id + ")")) {
+      p.holder = is_true("mounted(" + id + ")") ? Holder::mounted : Holder::bench;
       p.by.clear();
       p.held = false;
     } else if (is_true("loose(" + id + ")")) {
@@ -465,6 +468,7 @@ std::map<std::string, std::string> SimBackend::facts() const {
     out["loose(" + id + ")"] = flag(p.holder == Holder::slot);
     if (p.holder == Holder::slot) out["position(" + id + ")"] = p.place;
     out["mounted(" + id + ")"] = flag(p.holder == Holder::mounted);
+    out["placed(" + id + ")"] = flag(p.holder == Holder::bench);
     out["held(" + id + ")"] = flag(p.holder == Holder::arm && p.held);
     for (const auto& [agent, state] : arms_) {
       out["holding(" + agent + ", " + id + ")"] = flag(World::holds(p, agent));
@@ -642,8 +646,7 @@ void SimBackend::settle_idle(const std::string& agent, double start) {
 
 void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out) {
   ArmState& s = arms_.at(use.agent);
-  double start = now_s();
-  settle_idle(use.agent, start);
+  double start = now_s();  // start() has settled what fell before
   auto& v = s.vacuum;
   if (v.empty()) return;
   VacuumTime t = v.front();
@@ -979,6 +982,10 @@ SimBackend::Outcome SimBackend::human_action(const exec::Operator& op, const std
   }
   if (action == "mount") {
     p->holder = Holder::mounted;
+    p->by.clear();
+  }
+  if (action == "orient" && p->holder == Holder::human) {  // oriented in the hands, set down
+    p->holder = Holder::bench;
     p->by.clear();
   }
   return out;

@@ -14,8 +14,9 @@
 namespace coplan::sim {
 
 // `discarded`: in the discard bin. A part whose pieces are all discarded stays so (no piece of
-// it is left to fetch).
-enum class Holder { slot, arm, human, mounted, discarded };
+// it is left to fetch). `bench`: set down on the workbench by the person who oriented it in
+// their hands (the domain's `placed`), where they work on it; no arm fetches it from there.
+enum class Holder { slot, arm, human, mounted, discarded, bench };
 
 struct PartState {
   std::string id;
