@@ -37,7 +37,7 @@ bool TerminalHuman::is_outcome(const std::string& word) const {
 }
 
 TerminalHuman::TerminalHuman(std::unique_ptr<exec::Backend> robot, int in, std::ostream& out)
-    : robot_(std::move(robot)), in_(in), out_(out) {}
+    : ForwardingBackend(std::move(robot)), in_(in), out_(out) {}
 
 TerminalHuman::~TerminalHuman() {
   closing_ = true;
@@ -47,8 +47,8 @@ TerminalHuman::~TerminalHuman() {
 std::string TerminalHuman::open(exec::EventLoop& loop, const exec::Plan& plan) {
   loop_ = &loop;
   plan_ = &plan;
-  robot_->set_person_external(true);
-  std::string error = robot_->open(loop, plan);
+  inner().set_person_external(true);
+  std::string error = inner().open(loop, plan);
   if (!error.empty()) return error;
   say(kHelp);
   reader_ = std::thread([this] { read_loop(); });
@@ -58,7 +58,7 @@ std::string TerminalHuman::open(exec::EventLoop& loop, const exec::Plan& plan) {
 void TerminalHuman::close() {
   closing_ = true;
   if (reader_.joinable()) reader_.join();
-  robot_->close();
+  inner().close();
 }
 
 bool TerminalHuman::is_human(const exec::Operator& op) const {
@@ -72,7 +72,7 @@ void TerminalHuman::say(const std::string& text) {
 
 void TerminalHuman::start(const exec::Operator& op, int attempt) {
   int arm = exec::release_arm(*plan_, op);
-  if (!is_human(op) || arm >= 0) robot_->start(op, attempt);
+  if (!is_human(op) || arm >= 0) inner().start(op, attempt);
   if (!is_human(op)) return;
   std::lock_guard lock(mutex_);
   if (arm >= 0) {
@@ -96,11 +96,11 @@ void TerminalHuman::cancel(int op, int attempt) {
   auto it = std::find_if(waiting_.begin(), waiting_.end(),
                          [&](const Waiting& w) { return w.op == op && w.attempt == attempt; });
   if (it == waiting_.end()) {
-    robot_->cancel(op, attempt);
+    inner().cancel(op, attempt);
     return;
   }
   say("never mind " + it->label + " (cancelled)");
-  if (!it->arm.empty()) robot_->cancel(op, attempt);
+  if (!it->arm.empty()) inner().cancel(op, attempt);
   waiting_.erase(it);
 }
 

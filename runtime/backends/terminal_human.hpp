@@ -22,24 +22,19 @@
 
 namespace coplan::backends {
 
-class TerminalHuman : public exec::Backend {
+class TerminalHuman : public exec::ForwardingBackend {
  public:
   // Reads commands from file descriptor `in` and writes prompts to `out`.
   TerminalHuman(std::unique_ptr<exec::Backend> robot, int in, std::ostream& out);
   ~TerminalHuman() override;
 
-  std::string name() const override { return robot_->name() + "+terminal"; }
+  std::string name() const override { return inner().name() + "+terminal"; }
+  // The person types at their own pace: the run is on the real clock.
+  bool supports_virtual_clock() const override { return false; }
   std::string open(exec::EventLoop& loop, const exec::Plan& plan) override;
   void start(const exec::Operator& op, int attempt) override;
   void cancel(int op, int attempt) override;
   void ask(const exec::AskPoint& ask) override;
-  void retract(const exec::Retraction& r) override { robot_->retract(r); }
-  std::string release(const exec::Operator& op, int attempt) override {
-    return robot_->release(op, attempt);
-  }
-  bool waits_for_pull(int op, int attempt) const override {
-    return robot_->waits_for_pull(op, attempt);
-  }
   void close() override;
 
  private:
@@ -57,7 +52,6 @@ class TerminalHuman : public exec::Backend {
   void say(const std::string& text);
   void prompt();  // mutex held
 
-  std::unique_ptr<exec::Backend> robot_;
   int in_;
   std::ostream& out_;
   exec::EventLoop* loop_ = nullptr;

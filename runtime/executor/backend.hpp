@@ -8,6 +8,7 @@
 // running (cancelled, timed out) are ignored by the executor, so cancel may be best effort.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,38 @@ class Backend {
   // Networks the plan was made with, when the backend knows them (the simulator gets the
   // domain's): preference feedback then updates these instead of the built-in paper models.
   virtual std::vector<bn::Network> preference_models() const { return {}; }
+};
+
+// A backend that wraps another and passes every call on to it: a wrapper derives from this and
+// overrides only what it changes, so a call it does not mean to change is never answered by
+// the defaults above instead of by the backend it wraps.
+class ForwardingBackend : public Backend {
+ public:
+  explicit ForwardingBackend(std::unique_ptr<Backend> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+  bool supports_virtual_clock() const override { return inner_->supports_virtual_clock(); }
+  std::string open(EventLoop& loop, const Plan& plan) override { return inner_->open(loop, plan); }
+  void start(const Operator& op, int attempt) override { inner_->start(op, attempt); }
+  void cancel(int op, int attempt) override { inner_->cancel(op, attempt); }
+  void ask(const AskPoint& ask) override { inner_->ask(ask); }
+  std::string release(const Operator& op, int attempt) override {
+    return inner_->release(op, attempt);
+  }
+  bool waits_for_pull(int op, int attempt) const override {
+    return inner_->waits_for_pull(op, attempt);
+  }
+  void set_person_external(bool external) override { inner_->set_person_external(external); }
+  void retract(const Retraction& r) override { inner_->retract(r); }
+  void close() override { inner_->close(); }
+  std::vector<bn::Network> preference_models() const override {
+    return inner_->preference_models();
+  }
+
+ protected:
+  Backend& inner() const { return *inner_; }
+
+ private:
+  std::unique_ptr<Backend> inner_;
 };
 
 }  // namespace coplan::exec

@@ -205,38 +205,25 @@ inline const bool kFaultRobot = [] {
 // --- one run through the session, with the backend's world captured at its end ---------------
 
 // The backend's final world as fact name -> value, read when the session closes it.
-class Capture : public Backend {
+class Capture : public ForwardingBackend {
  public:
   Capture(std::unique_ptr<Backend> inner, std::map<std::string, std::string>& out,
           std::vector<std::string>& facts, std::string world_file, bool& known)
-      : inner_(std::move(inner)),
+      : ForwardingBackend(std::move(inner)),
         out_(out),
         facts_(facts),
         world_file_(std::move(world_file)),
         known_(known) {}
-  std::string name() const override { return inner_->name(); }
-  bool supports_virtual_clock() const override { return inner_->supports_virtual_clock(); }
-  std::string open(EventLoop& loop, const Plan& plan) override { return inner_->open(loop, plan); }
-  void start(const Operator& op, int attempt) override { inner_->start(op, attempt); }
-  void cancel(int op, int attempt) override { inner_->cancel(op, attempt); }
-  void ask(const AskPoint& ask) override { inner_->ask(ask); }
-  void retract(const Retraction& r) override { inner_->retract(r); }
-  std::string release(const Operator& op, int attempt) override {
-    return inner_->release(op, attempt);
-  }
-  std::vector<bn::Network> preference_models() const override {
-    return inner_->preference_models();
-  }
   void close() override {
-    if (auto* s = dynamic_cast<sim::SimBackend*>(inner_.get())) {
+    if (auto* s = dynamic_cast<sim::SimBackend*>(&inner())) {
       out_ = s->facts();
-    } else if (auto* b = dynamic_cast<backends::ScriptedBackend*>(inner_.get())) {
+    } else if (auto* b = dynamic_cast<backends::ScriptedBackend*>(&inner())) {
       const std::vector<int>& w = b->world();
       for (std::size_t f = 0; f < w.size() && f < facts_.size(); ++f) {
         out_[facts_[f]] = values_[static_cast<std::size_t>(w[f])];
       }
     }
-    inner_->close();
+    ForwardingBackend::close();
     if (!world_file_.empty()) {
       // The fake robot wrote its world when it was shut down.
       json w = json::parse(file_text(world_file_), nullptr, false);
@@ -254,7 +241,6 @@ class Capture : public Backend {
   }
 
  private:
-  std::unique_ptr<Backend> inner_;
   std::map<std::string, std::string>& out_;
   std::vector<std::string>& facts_;
   std::vector<std::string> values_;
@@ -687,10 +673,17 @@ inline Case generate_process(std::uint64_t seed) {
 
 inline Injected injected_of(const Case& c) {
   Injected in;
-  for (const json& e : c.faults.value("failures", json::array())) in.reasons.insert(e["reason"]);
-  // The simulator's vacuum opening, noticed, fails the operator that holds the part.
+  for (const json& e : c.faults.value("failures", json::array())) {
+    in.reasons.insert(e.value("reason", ""));
+  }
+  // The simulator's vacuum opening, noticed, fails the operator that holds the part; unnoticed,
+  // the arm carries on empty and its next operator with the part finds it not holding; before
+  // the person's pull, it leaves nothing to take.
   if (c.faults.contains("sim") && c.faults["sim"].contains("vacuum_open")) {
-    in.reasons.insert("grasp-lost");
+    in.reasons.insert({"grasp-lost", "not-taken"});
+    for (const json& v : c.faults["sim"]["vacuum_open"]) {
+      if (!v.value("detected", true)) in.reasons.insert("not-holding");
+    }
   }
   in.lost = c.faults.contains("crash_at") || c.faults.contains("garbage_at") ||
             (c.faults.contains("sim") && c.faults["sim"].contains("kill"));

@@ -483,13 +483,30 @@ TEST(FaultShrink, ShrinksToTheEntriesThatMatter) {
   EXPECT_GT(tries, 5);
 }
 
+// A generated case named CAMPAIGN:N as a kept case, with its violation as "pre_fix"; null when
+// `name` names no campaign.
+json generated_case(const std::string& name) {
+  std::map<std::string, Case (*)(std::uint64_t)> gens = {
+      {"stool", generate}, {"domain", generate_domain}, {"process", generate_process}};
+  auto colon = name.find(':');
+  if (colon == std::string::npos || !gens.count(name.substr(0, colon))) return nullptr;
+  int id = std::stoi(name.substr(colon + 1));
+  Case c = gens[name.substr(0, colon)](static_cast<std::uint64_t>(id) + 1);
+  json j = json::parse(describe(c));
+  j["pre_fix"] = {{"violation", run_and_check(c, false)}};
+  return j;
+}
+
 // By hand: COPLAN_FAULT_SHRINK=CASE.json prints the case with its fault script shrunk, keeping
 // its violation of the invariants (with "pre_fix" in the file: on that code path, e.g. the
 // replanner without the fit check) or else everything its trace shows (signature).
+// COPLAN_FAULT_SHRINK=stool:N (or domain:N, process:N) shrinks generated case N keeping its
+// violation, and prints it ready to be kept as a regression file.
 TEST(FaultShrink, ShrinkAGivenCase) {
   const char* path = std::getenv("COPLAN_FAULT_SHRINK");
   if (!path) GTEST_SKIP() << "set COPLAN_FAULT_SHRINK=CASE.json to shrink a kept case";
-  json j = json::parse(file_text(path));
+  json j = generated_case(path);
+  if (j.is_null()) j = json::parse(file_text(path));
   Case c = case_of(j);
   bool fit = !j.contains("pre_fix") || j["pre_fix"].value("fit", true);
   std::string violation = j.contains("pre_fix") ? j["pre_fix"].value("violation", "") : "";
