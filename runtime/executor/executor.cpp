@@ -345,19 +345,39 @@ void Executor::reschedule(int id) {
 // started (which a retraction may have sent back). So the list stays in an order that every
 // agent can follow: an operator that claims its agents is never waiting for one behind it.
 void Executor::put_back(int id) {
-  OpState& s = st(id);
-  s.phase = Phase::pending;
-  const Operator& o = op(id);
-  auto before = [&](int p) {
-    return std::find(o.deps.begin(), o.deps.end(), p) != o.deps.end() ||
-           std::find(s.supporters.begin(), s.supporters.end(), p) != s.supporters.end() ||
-           std::find(s.after.begin(), s.after.end(), p) != s.after.end();
-  };
+  st(id).phase = Phase::pending;
   auto pos = pending_.begin();
   for (auto it = pending_.begin(); it != pending_.end(); ++it) {
-    if (before(*it)) pos = it + 1;
+    if (follows(id, *it)) pos = it + 1;
   }
   pending_.insert(pos, id);
+}
+
+// Whether `id` must not go before `p` in the list: a plan edge, the writer of one of its
+// preconditions when it last started, or an operator it was told to wait for.
+bool Executor::follows(int id, int p) const {
+  const OpState& s = st(id);
+  const Operator& o = op(id);
+  return std::find(o.deps.begin(), o.deps.end(), p) != o.deps.end() ||
+         std::find(s.supporters.begin(), s.supporters.end(), p) != s.supporters.end() ||
+         std::find(s.after.begin(), s.after.end(), p) != s.after.end();
+}
+
+// Puts retracted operators back at the top of the list in the order they ran, except that none
+// goes before one of the group it follows: an operator that ran before a plan predecessor was
+// redone (its edge was an order, not a need) comes after it now. The list's rule holds again.
+void Executor::put_back_at_top(std::vector<int> group) {
+  std::vector<int> ordered;
+  while (!group.empty()) {
+    auto free = std::find_if(group.begin(), group.end(), [&](int g) {
+      return std::none_of(group.begin(), group.end(),
+                          [&](int other) { return other != g && follows(g, other); });
+    });
+    if (free == group.end()) free = group.begin();  // a cycle of waits: keep the run order
+    ordered.push_back(*free);
+    group.erase(free);
+  }
+  pending_.insert(pending_.begin(), ordered.begin(), ordered.end());
 }
 
 // The executor's world is authoritative: after it undid work the backend hears which operators
@@ -656,7 +676,7 @@ void Executor::late_failure(int id) {
   std::vector<int> group = retract_with_dependents(id, id, "reported wrong");
   // The dependents go back at the top in the order they ran (each ran after what it relied on),
   // and the reported operator before them (failed() reschedules it).
-  pending_.insert(pending_.begin(), group.begin() + 1, group.end());
+  put_back_at_top({group.begin() + 1, group.end()});
   tell_backend(group);
   failed(id, "human-error");
 }
@@ -669,7 +689,7 @@ void Executor::late_failure(int id) {
 void Executor::lost_grasp(int id, int grasp, const std::string& reason) {
   std::vector<int> group =
       retract_with_dependents(grasp, id, "its part was lost by " + op(id).label);
-  pending_.insert(pending_.begin(), group.begin(), group.end());
+  put_back_at_top(group);
   OpState& s = st(id);
   s.after.insert(s.after.end(), group.begin(), group.end());
   s.tainted = false;

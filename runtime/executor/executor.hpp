@@ -170,6 +170,8 @@ class Executor {
   void apply_effects(int id);
   void set_fact(int fact, int value, int writer, int cause);
   void put_back(int id);
+  bool follows(int id, int p) const;
+  void put_back_at_top(std::vector<int> group);
   void tell_backend(std::vector<int> undone);
   int attribute_press(int agent) const;
   int grasp_of_held(int agent) const;
