@@ -371,7 +371,7 @@ class Verifier {
                            p_.htn[i].task.text + "' with its arguments)",
                        root_range_};
       }
-      if (auto f = visit(l.id, used, leaf, root_range_)) return f;
+      if (auto f = visit_tree(l.id, used, leaf, root_range_)) return f;
     }
     if (leaf != static_cast<int>(order_.size())) {
       const PlanLine& l = lines_.at(order_[leaf]);
@@ -388,8 +388,9 @@ class Verifier {
     return std::nullopt;
   }
 
-  // Visits plan line `id`: a primitive action must be the next one of the plan; an abstract
-  // task's decomposition must be a method instance whose precondition holds where it starts.
+  // Checks plan line `id` (not its subtasks): a primitive action must be the next one of the
+  // plan; an abstract task's decomposition must be a method instance whose precondition holds
+  // where it starts.
   std::optional<Failure> visit(int id, std::set<int>& used, int& leaf, SourceRange from) {
     if (!used.insert(id).second) {
       return Failure{"E0909", "id " + std::to_string(id) + " is the subtask of two tasks", from};
@@ -473,8 +474,20 @@ class Verifier {
                          " actions)",
                      l.range};
     }
-    for (int c : l.subtasks) {
-      if (auto f = visit(c, used, leaf, l.range)) return f;
+    return std::nullopt;
+  }
+
+  // The decomposition below `root`, depth first with an explicit stack (plans such as Towers'
+  // are tens of thousands of levels deep), each line checked by visit() before its subtasks.
+  std::optional<Failure> visit_tree(int root, std::set<int>& used, int& leaf, SourceRange from) {
+    std::vector<std::pair<int, SourceRange>> stack{{root, from}};
+    while (!stack.empty()) {
+      auto [id, site] = stack.back();
+      stack.pop_back();
+      if (auto f = visit(id, used, leaf, site)) return f;
+      const PlanLine& l = lines_.at(id);
+      for (auto c = l.subtasks.rbegin(); c != l.subtasks.rend(); ++c)
+        stack.push_back({*c, l.range});
     }
     return std::nullopt;
   }

@@ -275,3 +275,35 @@ TEST(HddlVerify, MalformedPlansAreE0908AtTheirLine) {
 }
 
 }  // namespace hddl_verify_test
+
+namespace hddl_verify_test {
+
+// A decomposition 60000 levels deep (Towers of 14 rings is 16383 actions deep): the checker walks
+// it with a stack of its own, so the depth never reaches the C++ stack (it crashed on Towers 14).
+TEST(HddlVerify, DeepDecompositionsVerifyWithoutRecursion) {
+  auto r = coplan::hddl::import_texts(
+      "d.hddl",
+      "(define (domain d) (:predicates (done)) (:task t :parameters ())\n"
+      " (:method rec :parameters () :task (t) :ordered-subtasks (and (x) (t)))\n"
+      " (:method stop :parameters () :task (t) :ordered-subtasks (x))\n"
+      " (:action x :parameters () :effect (done)))",
+      "p.hddl",
+      "(define (problem p) (:domain d) (:htn :ordered-subtasks (t)) (:init) (:goal (done)))");
+  ASSERT_TRUE(r.domain && r.problem);
+  const int n = 60000;
+  std::string plan = "==>\n";
+  for (int i = 0; i < n; ++i) plan += std::to_string(i) + " x\n";
+  plan += "root " + std::to_string(n) + "\n";
+  for (int i = 0; i < n; ++i) {
+    plan += std::to_string(n + i) + " t -> " + (i + 1 < n ? "rec " : "stop ") + std::to_string(i) +
+            (i + 1 < n ? " " + std::to_string(n + i + 1) : "") + "\n";
+  }
+  plan += "<==\n";
+  Verdict v = check(r, plan);
+  EXPECT_TRUE(v.valid) << v.code << ": " << v.message;
+  auto swapped = plan;
+  swapped.replace(swapped.find("-> stop"), 7, "-> rec ");
+  EXPECT_FALSE(check(r, swapped).valid);
+}
+
+}  // namespace hddl_verify_test
