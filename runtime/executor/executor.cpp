@@ -258,9 +258,10 @@ void Executor::on_completed(const Event& e) {
     lost_grasp(e.op, grasp, reason);
     return;
   }
-  // The backend left alone what this operator was changing when the retraction came; now
-  // that it has ended, those parts are brought into agreement too.
-  if (tainted) tell_backend({e.op});
+  if (tainted) {
+    put_back_tainted(e.op, "failed (" + reason + ") while relying on a retracted operator");
+    return;
+  }
   failed(e.op, reason);
 }
 
@@ -273,8 +274,29 @@ void Executor::on_timeout(const Event& e) {
                    backend_.waits_for_pull(e.op, e.attempt);
   backend_.cancel(e.op, e.attempt);
   end_running(e.op);
+  std::string reason = not_taken ? "not-taken" : "timeout";
+  if (s.tainted) {
+    put_back_tainted(e.op, "failed (" + reason + ") while relying on a retracted operator");
+    return;
+  }
   tell_backend({e.op});
-  failed(e.op, not_taken ? "not-taken" : "timeout");
+  failed(e.op, reason);
+}
+
+// An operator that ended while relying on a retracted operator goes back to run again once
+// that one is redone, whatever its end: its success is held back, and its failure (a pass whose
+// part the retraction took away is never taken) is the retraction's doing, so it spends no
+// attempt. The backend left alone what it was changing when the retraction came; now that it
+// has ended, those parts are brought into agreement too.
+void Executor::put_back_tainted(int id, const std::string& why) {
+  trace_.add(line("operator_retracted")
+                 .num("op", id)
+                 .str("label", op(id).label)
+                 .num("cause", st(id).cause)
+                 .str("why", why));
+  ++result_.summary.retractions;
+  put_back(id);
+  tell_backend({id});
 }
 
 void Executor::end_running(int id) {
@@ -295,14 +317,7 @@ void Executor::end_running(int id) {
 void Executor::succeeded(int id) {
   OpState& s = st(id);
   if (s.tainted) {
-    trace_.add(line("operator_retracted")
-                   .num("op", id)
-                   .str("label", op(id).label)
-                   .num("cause", s.cause)
-                   .str("why", "relied on a retracted operator"));
-    ++result_.summary.retractions;
-    put_back(id);
-    tell_backend({id});
+    put_back_tainted(id, "relied on a retracted operator");
     return;
   }
   s.phase = Phase::done;

@@ -172,6 +172,7 @@ class Executor {
   void put_back(int id);
   bool follows(int id, int p) const;
   void put_back_at_top(std::vector<int> group);
+  void put_back_tainted(int id, const std::string& why);
   void tell_backend(std::vector<int> undone);
   int attribute_press(int agent) const;
   int grasp_of_held(int agent) const;

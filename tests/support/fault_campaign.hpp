@@ -171,7 +171,8 @@ inline int fault_robot_main(const char* spec_path) {
           busy.insert(plan->facts[static_cast<std::size_t>(a.fact)]);
         }
       }
-      for (const auto& [fact, value] : m.value("state", json::object()).items()) {
+      const json state = m.value("state", json::object());  // items() of a temporary dangles
+      for (const auto& [fact, value] : state.items()) {
         int f = -1;
         for (std::size_t k = 0; k < plan->facts.size() && f < 0; ++k) {
           if (plan->facts[k] == fact) f = static_cast<int>(k);
@@ -229,7 +230,8 @@ class Capture : public ForwardingBackend {
       json w = json::parse(file_text(world_file_), nullptr, false);
       known_ = !w.is_discarded() && w.value("unknown_ops", 1) == 0;
       if (!w.is_discarded()) {
-        for (const auto& [fact, value] : w.value("facts", json::object()).items()) {
+        const json facts = w.value("facts", json::object());  // items() of a temporary dangles
+        for (const auto& [fact, value] : facts.items()) {
           if (value.is_string()) out_[fact] = value.get<std::string>();
         }
       }
