@@ -1,6 +1,8 @@
 #include "runtime/executor/executor.hpp"
 
 #include <algorithm>
+#include <functional>
+#include <queue>
 
 namespace coplan::exec {
 
@@ -378,21 +380,52 @@ bool Executor::follows(int id, int p) const {
          std::find(s.after.begin(), s.after.end(), p) != s.after.end();
 }
 
-// Puts retracted operators back at the top of the list in the order they ran, except that none
-// goes before one of the group it follows: an operator that ran before a plan predecessor was
-// redone (its edge was an order, not a need) comes after it now. The list's rule holds again.
-void Executor::put_back_at_top(std::vector<int> group) {
-  std::vector<int> ordered;
-  while (!group.empty()) {
-    auto free = std::find_if(group.begin(), group.end(), [&](int g) {
-      return std::none_of(group.begin(), group.end(),
-                          [&](int other) { return other != g && follows(g, other); });
-    });
-    if (free == group.end()) free = group.begin();  // a cycle of waits: keep the run order
-    ordered.push_back(*free);
-    group.erase(free);
+// Puts retracted operators back at the top of the list in the order they ran, then restores
+// the list's rule: no operator before one it follows. An operator that ran before a plan
+// predecessor was redone (its edge was an order, not a need), or one whose predecessor was
+// already back in the list from an earlier retraction, goes behind it.
+void Executor::put_back_at_top(const std::vector<int>& group) {
+  pending_.insert(pending_.begin(), group.begin(), group.end());
+  keep_order();
+}
+
+// Reorders the list, stably, into an order that follows every `follows` between its operators:
+// each operator's position stays as it was unless something it follows is behind it. A cycle
+// of waits (which the plan's edges cannot make) keeps the list order for what is left.
+void Executor::keep_order() {
+  const std::size_t n = pending_.size();
+  std::vector<std::vector<std::size_t>> later(n);
+  std::vector<int> waits(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j) {
+      if (i != j && follows(pending_[i], pending_[j])) {
+        later[j].push_back(i);
+        ++waits[i];
+      }
+    }
   }
-  pending_.insert(pending_.begin(), ordered.begin(), ordered.end());
+  std::vector<int> ordered;
+  std::vector<bool> placed(n, false);
+  std::priority_queue<std::size_t, std::vector<std::size_t>, std::greater<>> free;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (waits[i] == 0) free.push(i);
+  }
+  while (ordered.size() < n) {
+    std::size_t next = 0;
+    if (!free.empty()) {
+      next = free.top();
+      free.pop();
+    } else {
+      while (placed[next]) ++next;  // a cycle: the first one left
+    }
+    if (placed[next]) continue;
+    placed[next] = true;
+    ordered.push_back(pending_[next]);
+    for (std::size_t k : later[next]) {
+      if (--waits[k] == 0 && !placed[k]) free.push(k);
+    }
+  }
+  pending_ = std::move(ordered);
 }
 
 // The executor's world is authoritative: after it undid work the backend hears which operators

@@ -171,7 +171,8 @@ class Executor {
   void set_fact(int fact, int value, int writer, int cause);
   void put_back(int id);
   bool follows(int id, int p) const;
-  void put_back_at_top(std::vector<int> group);
+  void put_back_at_top(const std::vector<int>& group);
+  void keep_order();
   void put_back_tainted(int id, const std::string& why);
   void tell_backend(std::vector<int> undone);
   int attribute_press(int agent) const;
