@@ -346,8 +346,19 @@ TEST(Coverage, EveryCodeIsProducedByACheckCase) {
         planning += read_file(entry.path().string());
     }
   }
+  // HDDL codes (E09xx) come from the HDDL reader, whose unit tests check each at its place.
+  std::string hddl;
+  for (const auto& entry : fs::directory_iterator("tests/unit")) {
+    if (entry.path().filename().string().rfind("gtest_hddl_", 0) == 0)
+      hddl += read_file(entry.path().string());
+  }
   for (const auto& c : coplan::all_diagnostic_codes()) {
     std::string code(c.code);
+    if (code.rfind("E09", 0) == 0) {
+      EXPECT_NE(hddl.find("\"" + code + "\""), std::string::npos)
+          << code << " (" << c.title << ") is produced by no HDDL unit test";
+      continue;
+    }
     if (coplan::is_planning_code(code)) {
       EXPECT_NE(planning.find("\"" + code + "\""), std::string::npos)
           << code << " (" << c.title << ") is produced by no compile case or planner test";
@@ -369,7 +380,9 @@ TEST(Coverage, EveryCodeHasADocumentationPage) {
     EXPECT_EQ(text, read_file(page)) << code << ": the embedded page is stale; rebuild";
     EXPECT_EQ(text.rfind("# " + code + ": ", 0), 0u)
         << code << ": the page must start with a title";
-    EXPECT_NE(text.find("```coplan"), std::string_view::npos) << code << ": no example";
+    // HDDL codes are shown in HDDL (their examples are checked by gtest_hddl_docs.cpp).
+    const char* example = code.rfind("E09", 0) == 0 ? "```hddl" : "```coplan";
+    EXPECT_NE(text.find(example), std::string_view::npos) << code << ": no example";
     EXPECT_GT(text.size(), 300u) << code << ": the explanation is too short";
   }
 }
