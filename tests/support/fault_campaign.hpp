@@ -118,6 +118,7 @@ inline int fault_robot_main(const char* spec_path) {
     }
   };
   say({{"type", "ready"}, {"protocol", 1}});
+  const json failures = spec.value("failures", json::array());
   std::set<std::pair<int, int>> passing;  // (op, attempt) waiting for the release
   int starts = 0;
   for (std::string line; std::getline(std::cin, line);) {
@@ -139,8 +140,8 @@ inline int fault_robot_main(const char* spec_path) {
         hang = hang || (matches(e, m) && listed(e, attempt));
       }
       if (hang) continue;
-      const json* failure = nullptr;
-      for (const json& e : spec.value("failures", json::array())) {
+      const json* failure = nullptr;  // into `failures`, which outlives it
+      for (const json& e : failures) {
         if (!failure && matches(e, m) && listed(e, attempt)) failure = &e;
       }
       std::vector<std::string> agents = m.value("agents", std::vector<std::string>{});

@@ -451,12 +451,6 @@ TEST(FaultInvariants, TestDomainsKeepTheInvariants) {
 }
 
 TEST(FaultInvariants, ProcessBackendKeepsTheInvariants) {
-  // The campaign's own robot (fault_robot_main) still throws on some generated entries
-  // ("cannot use value() with number"), which ends the program as a lost backend. Until it reads
-  // every entry a generated script holds, COPLAN_FAULT_PROCESS=1 runs this campaign.
-  if (!std::getenv("COPLAN_FAULT_PROCESS")) {
-    GTEST_SKIP() << "set COPLAN_FAULT_PROCESS=1 to run the process-backend campaign";
-  }
   campaign("process", 30, generate_process);
 }
 
