@@ -3,6 +3,7 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "compiler/ast/dump.hpp"
 #include "compiler/ir/limits.hpp"
 #include "compiler/sema/analyzer.hpp"
 #include "compiler/sema/numbers.hpp"
