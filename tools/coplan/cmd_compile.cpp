@@ -51,16 +51,6 @@ int run_compile(Args args) {
 
 COPLAN_COMMAND("compile", "plan a problem and write its plan graph (JSON)", kUsage, run_compile);
 
-bool parse_number(const std::string& text, long long& out) {
-  try {
-    std::size_t used = 0;
-    out = std::stoll(text, &used);
-    return used == text.size() && out > 0;
-  } catch (...) {
-    return false;
-  }
-}
-
 }  // namespace
 
 std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& opts,
@@ -88,7 +78,8 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
   if (!policy) return usage_error(command, "--ambiguity must be ask, best or fail"), std::nullopt;
   options.ambiguity = *policy;
   long long d = 0, s = 0, n = 0;
-  if (!parse_number(depth, d) || !parse_number(steps, s) || !parse_number(plans, n)) {
+  if (!parse_positive_whole(depth, d) || !parse_positive_whole(steps, s) ||
+      !parse_positive_whole(plans, n)) {
     return usage_error(command, "--max-depth, --max-steps and --plans take positive whole numbers"),
            std::nullopt;
   }

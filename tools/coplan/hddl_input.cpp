@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "compiler/diagnostics/render.hpp"
+#include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
 
@@ -16,16 +17,6 @@ bool ends_with(const std::string& s, std::string_view suffix) {
   std::string tail = s.substr(s.size() - suffix.size());
   for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return tail == suffix;
-}
-
-bool positive_whole(const std::string& text, long long& out) {
-  try {
-    std::size_t used = 0;
-    out = std::stoll(text, &used);
-    return used == text.size() && out > 0;
-  } catch (...) {
-    return false;
-  }
 }
 
 }  // namespace
@@ -68,7 +59,7 @@ std::optional<HddlPlan> run_hddl_planning(const Command& command, OptionParser& 
     return usage_error(command, "HDDL input is DOMAIN.hddl and PROBLEM.hddl"), std::nullopt;
   }
   long long d = 0, s = 0;
-  if (!positive_whole(depth, d) || !positive_whole(steps, s)) {
+  if (!parse_positive_whole(depth, d) || !parse_positive_whole(steps, s)) {
     return usage_error(command, "--max-depth and --max-steps take positive whole numbers"),
            std::nullopt;
   }

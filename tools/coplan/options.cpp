@@ -90,6 +90,16 @@ bool parse_number_in_range(const std::string& option, const std::string& text, d
   return true;
 }
 
+bool parse_positive_whole(const std::string& text, long long& out) {
+  try {
+    std::size_t used = 0;
+    out = std::stoll(text, &used);
+    return used == text.size() && out > 0;
+  } catch (...) {
+    return false;
+  }
+}
+
 bool parse_whole_in_range(const std::string& option, const std::string& text, std::uint64_t lo,
                           std::uint64_t hi, std::uint64_t& out, std::string& error) {
   std::uint64_t v = 0;

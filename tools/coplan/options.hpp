@@ -39,4 +39,7 @@ bool parse_number_in_range(const std::string& option, const std::string& text, d
 bool parse_whole_in_range(const std::string& option, const std::string& text, std::uint64_t lo,
                           std::uint64_t hi, std::uint64_t& out, std::string& error);
 
+// A limit such as --max-depth: `text` must be a whole number above 0 (no trailing characters).
+bool parse_positive_whole(const std::string& text, long long& out);
+
 }  // namespace coplan::cli
