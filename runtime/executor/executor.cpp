@@ -372,12 +372,24 @@ void Executor::put_back(int id) {
 
 // Whether `id` must not go before `p` in the list: a plan edge, the writer of one of its
 // preconditions when it last started, or an operator it was told to wait for.
+// An operator dropped by re-planning is stood for by what was added in its place: whatever
+// followed the dropped one follows its replacements (a retracted mount follows the re-planned
+// pass that brings its part, not only the pass that was dropped).
 bool Executor::follows(int id, int p) const {
   const OpState& s = st(id);
   const Operator& o = op(id);
-  return std::find(o.deps.begin(), o.deps.end(), p) != o.deps.end() ||
-         std::find(s.supporters.begin(), s.supporters.end(), p) != s.supporters.end() ||
-         std::find(s.after.begin(), s.after.end(), p) != s.after.end();
+  auto any = [&](const std::vector<int>& xs) {
+    return std::any_of(xs.begin(), xs.end(), [&](int x) { return stands_for(x, p); });
+  };
+  return any(o.deps) || any(s.supporters) || any(s.after);
+}
+
+// Whether `p` is `x` or, through re-planning, one of the operators added in its place.
+bool Executor::stands_for(int x, int p) const {
+  if (x == p) return true;
+  if (x < 0 || x >= static_cast<int>(ops_.size())) return false;
+  const std::vector<int>& by = st(x).replaced_by;
+  return std::any_of(by.begin(), by.end(), [&](int r) { return stands_for(r, p); });
 }
 
 // Puts retracted operators back at the top of the list in the order they ran, then restores
@@ -484,7 +496,8 @@ bool Executor::try_replan(int id, const std::string& reason) {
                  .str("reason", reason)
                  .num("dropped", static_cast<std::int64_t>(r->drop.size()))
                  .num("added", static_cast<std::int64_t>(r->add.size())));
-  apply_replacement(std::move(*r));
+  std::vector<int> added = apply_replacement(std::move(*r));
+  st(id).replaced_by = std::move(added);
   return true;
 }
 
@@ -536,12 +549,14 @@ std::vector<int> Executor::assumed_state() const {
   return out;
 }
 
-void Executor::apply_replacement(Replacement r) {
+std::vector<int> Executor::apply_replacement(Replacement r) {
+  std::vector<int> dropped;
   for (int d : r.drop) {
     if (d < 0 || d >= static_cast<int>(ops_.size()) || st(d).phase != Phase::pending) continue;
     st(d).phase = Phase::dropped;
     pending_.erase(std::remove(pending_.begin(), pending_.end(), d), pending_.end());
     trace_.add(line("operator_dropped").num("op", d).str("label", op(d).label));
+    dropped.push_back(d);
   }
   for (AskPoint& a : r.asks) {
     plan_.asks.push_back(std::move(a));
@@ -562,6 +577,8 @@ void Executor::apply_replacement(Replacement r) {
   pending_.insert(pending_.begin(), added.begin(), added.end());
   state_.resize(plan_.facts.size(), plan_.false_value());
   writer_.resize(plan_.facts.size(), -1);
+  for (int d : dropped) st(d).replaced_by = added;
+  return added;
 }
 
 // --- world state ------------------------------------------------------------------------------

@@ -126,11 +126,13 @@ class Executor {
     std::vector<int> supporters;   // writers of its preconditions when it started
     std::vector<int> pre_writers;  // the writer of each precondition (-1: initial state)
     std::vector<int> after;        // retracted operators it must follow back into the list
+    std::vector<int> replaced_by;  // dropped by re-planning: the operators added in its place
     std::vector<std::string> reasons;
   };
   enum class AskPhase { open, waiting, answered };
 
   void add_op_state(const Operator& op);
+  bool stands_for(int x, int p) const;
   void dispatch();
   bool ready(const Operator& op);
   bool preconditions_hold(const Operator& op) const;
@@ -159,7 +161,7 @@ class Executor {
   bool try_replan(int id, const std::string& reason);
   void replan_answer(std::size_t ask, const std::string& value);
   std::vector<int> running_ops() const;
-  void apply_replacement(Replacement r);
+  std::vector<int> apply_replacement(Replacement r);
   std::vector<int> assumed_state() const;
   void late_failure(int id);
   void lost_grasp(int id, int grasp, const std::string& reason);
