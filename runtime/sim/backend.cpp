@@ -384,8 +384,8 @@ bool mentions(const std::string& fact, const std::string& object) {
 
 // Whether the simulator models the fact (SimBackend::facts): where a part is and who holds it.
 bool simulated(const std::string& fact) {
-  for (const char* kind : {"loose(", "position(", "holding(", "hand_empty(", "has(", "held(",
-                           "mounted(", "placed("}) {
+  for (const char* kind :
+       {"loose(", "position(", "holding(", "hand_empty(", "has(", "held(", "mounted(", "placed("}) {
     if (fact.starts_with(kind)) return true;
   }
   return false;
@@ -491,8 +491,8 @@ std::string SimBackend::load_person_networks() {
     std::string text =
         coplan::read_regular_file(path, coplan::kDefaultMaxFileBytes, failure).value_or("");
     if (failure.kind != coplan::ReadFailure::none) {
-      return "sim: " + path + ": not a readable model file (" +
-             coplan::read_error_reason(failure) + ")";
+      return "sim: " + path + ": not a readable model file (" + coplan::read_error_reason(failure) +
+             ")";
     }
     auto j = nlohmann::json::parse(text, nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("network")) {
@@ -665,6 +665,14 @@ void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, O
     return;
   }
   v.erase(v.begin());
+  if (use.lets_go) {  // lowered onto where it is released: it lands there, nothing is lost
+    exec::WorldEvent w;
+    w.kind = exec::WorldKind::note;
+    w.value = "sim: " + use.agent + "'s vacuum opens while it lowers " + use.part +
+              ", which lands where it was being put down";
+    loop_->post_at(to_micros(t.at), exec::world_event(std::move(w)));
+    return;
+  }
   drop(use.part);
   if (t.detected) {
     out.duration = rel;
@@ -898,7 +906,7 @@ SimBackend::Outcome SimBackend::release(const exec::Operator& op) {
   out.duration =
       opened + a->move_to(downward(above(down, scene_.approach_height)), now_s() + opened).duration;
   if (World::holds(*p, agent)) world_.put_on_slot(*p, "workspace");
-  out.arms.push_back({agent, p->id, 0, opened, false});
+  out.arms.push_back({agent, p->id, 0, opened, false, true});
   return out;
 }
 

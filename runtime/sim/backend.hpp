@@ -73,6 +73,9 @@ class SimBackend : public exec::Backend {
     std::string part;
     double hold_from = 0, hold_to = 0;
     bool holds_after = false;
+    // The use ends by opening the gripper where the part is to be left: an opening during it
+    // only lets go early, and the part lands where it was being put down.
+    bool lets_go = false;
   };
   struct Outcome {
     double duration = 0;
