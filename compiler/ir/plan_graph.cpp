@@ -758,16 +758,9 @@ class LocatingParser {
 
 std::optional<PlanGraph> read_plan_graph(const std::string& text, std::string& error) {
   if (std::size_t nul = json_nul_offset(text); nul != std::string::npos) {
-    std::size_t line = 1, column = 1;
-    for (std::size_t i = 0; i < nul; ++i) {
-      if (text[i] == '\n') {
-        ++line, column = 1;
-      } else if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) {
-        ++column;
-      }
-    }
-    error = json_nul_message() + " at line " + std::to_string(line) + ", column " +
-            std::to_string(column);
+    TextPosition at = text_position(text, nul);
+    error = json_nul_message() + " at line " + std::to_string(at.line) + ", column " +
+            std::to_string(at.column);
     return std::nullopt;
   }
   json j;

@@ -362,10 +362,7 @@ std::optional<Run> read_run(const std::string& text, const std::string& file, st
     return std::nullopt;
   };
   if (std::size_t nul = json_nul_offset(text); nul != std::string::npos) {
-    return fail(static_cast<std::size_t>(
-                    std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n')) +
-                    1,
-                json_nul_message());
+    return fail(text_position(text, nul).line, json_nul_message());
   }
   if (text.empty()) return fail(1, "empty file, not a trace (write one with `coplan run --trace`)");
   std::size_t begin = 0;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "compiler/ir/plan_graph.hpp"
+#include "compiler/support/json_text.hpp"
 #include "runtime/backends/process.hpp"
 #include "runtime/session/replanner.hpp"
 #include "runtime/backends/scripted.hpp"
@@ -177,6 +178,11 @@ std::string config_line(const RunConfig& c) {
 }
 
 std::optional<RunConfig> config_from_line(const std::string& line, std::string& error) {
+  if (std::size_t nul = json_nul_offset(line); nul != std::string::npos) {
+    error = json_nul_message() + " (column " + std::to_string(text_position(line, nul).column) +
+            ")";
+    return std::nullopt;
+  }
   json j = json::parse(line, nullptr, false);
   if (j.is_discarded() || !j.is_object() || j.value("event", "") != "run") {
     error = "the first line is not a run header";

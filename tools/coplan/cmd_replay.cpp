@@ -5,8 +5,9 @@
 #include <sstream>
 
 #include "compiler/support/file_reader.hpp"
-#include "runtime/session/session.hpp"
+#include "compiler/support/json_text.hpp"
 #include "runtime/executor/trace.hpp"
+#include "runtime/session/session.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -39,8 +40,14 @@ int run_replay(Args args) {
   if (!content) {
     return usage_error(kReplay, files[0] + ": cannot read: " + read_error_reason(failure));
   }
-  std::stringstream buffer(std::move(*content));
-  std::vector<std::string> recorded = split_lines(buffer.str());
+  // A trace is JSON lines: a NUL byte would end the header's JSON early and hide the rest.
+  if (std::size_t nul = json_nul_offset(*content); nul != std::string::npos) {
+    TextPosition at = text_position(*content, nul);
+    std::cerr << files[0] << ":" << at.line << ":" << at.column << ": error: " << json_nul_message()
+              << "\n";
+    return kExitErrors;
+  }
+  std::vector<std::string> recorded = split_lines(*content);
   if (recorded.empty()) return usage_error(kReplay, files[0] + ": empty trace");
   std::string error;
   auto config = session::config_from_line(recorded[0], error);
