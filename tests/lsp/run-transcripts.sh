@@ -1,7 +1,9 @@
 #!/bin/sh
 # Transcript tests of `coplan lsp --input-style=delimited`: each NAME.input holds the client's
 # messages separated by `---` lines; the server's output must equal NAME.expected once the
-# source directory is replaced by @SRC@. With --update the expected files are rewritten.
+# source directory is replaced by @SRC@ (in the input, @SRC@ stands for the source directory, so
+# that a transcript can open the test data next to it). With --update the expected files are
+# rewritten.
 #   run-transcripts.sh COPLAN_BINARY SOURCE_DIR [--update]
 set -u
 coplan=$1
@@ -13,7 +15,8 @@ for input in "$dir"/*.input; do
   name=$(basename "$input" .input)
   expected="$dir/$name.expected"
   actual=$(mktemp)
-  "$coplan" lsp --input-style=delimited < "$input" | sed "s#$src#@SRC@#g" > "$actual"
+  sed "s#@SRC@#$src#g" "$input" | "$coplan" lsp --input-style=delimited |
+    sed "s#$src#@SRC@#g" > "$actual"
   code=$?
   if [ "$update" = "--update" ]; then
     cp "$actual" "$expected"

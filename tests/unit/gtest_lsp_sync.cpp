@@ -38,9 +38,12 @@ const std::string& text_of(Client& c, const std::string& uri) {
   return c.server().documents().find(uri)->text;
 }
 
+// The codes of the diagnostics (the summaries at imports have none).
 std::vector<std::string> codes(const json& diagnostics) {
   std::vector<std::string> out;
-  for (const auto& d : diagnostics) out.push_back(d["code"]);
+  for (const auto& d : diagnostics) {
+    if (d.contains("code")) out.push_back(d["code"]);
+  }
   return out;
 }
 
@@ -225,14 +228,16 @@ TEST(LspImports, TransitiveImportsAreRechecked) {
   EXPECT_EQ(codes(c.diagnostics(a_uri)), expected) << c.diagnostics(a_uri).dump();
 }
 
-TEST(LspImports, OnlyTheFilesOwnDiagnosticsArePublished) {
+TEST(LspImports, ImportedErrorsGoToTheirFileWithASummaryAtTheImport) {
   Dir dir;
-  dir.write("broken.task", "type Part;\npredicate p(x: Nope);\n");
+  std::string broken = dir.write("broken.task", "type Part;\npredicate p(x: Nope);\n");
   std::string main = dir.uri("main.task");
   Client c;
   c.start();
   c.open(main, "import \"broken.task\";\nobject X : Part;\n");
-  EXPECT_EQ(c.diagnostics(main), json::array()) << c.diagnostics(main).dump();
+  ASSERT_EQ(c.diagnostics(main).size(), 1u) << c.diagnostics(main).dump();
+  EXPECT_EQ(c.diagnostics(main)[0]["message"], "in imported file broken.task: 1 error");
+  EXPECT_EQ(codes(c.diagnostics(broken)), std::vector<std::string>{"E0102"});
 }
 
 TEST(LspImports, StandardLibraryImportsResolve) {

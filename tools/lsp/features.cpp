@@ -1,5 +1,7 @@
 // Diagnostics, hover, navigation, rename, formatting and quick fixes.
+#include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -133,10 +135,102 @@ json text_edit(json range, const std::string& text) {
 
 }  // namespace
 
+namespace {
+
+// How a file is named in a summary: `std/…` in the standard library, relative to the
+// importing file's folder below it, else its full path.
+std::string shown_name(const Server& server, const std::string& importer, const std::string& path) {
+  namespace fs = std::filesystem;
+  auto below = [](const fs::path& p, const fs::path& dir) -> std::optional<std::string> {
+    fs::path rel = p.lexically_relative(dir);
+    if (rel.empty() || *rel.begin() == "..") return std::nullopt;
+    return rel.generic_string();
+  };
+  if (auto in_std = below(path, server.stdlib_dir())) return "std/" + *in_std;
+  if (auto rel = below(path, fs::path(importer).parent_path())) return *rel;
+  return path;
+}
+
+std::string count_text(std::size_t n, const char* what) {
+  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+}
+
+// One diagnostic at an import of the document that summarises the errors and warnings of the
+// files reached through it, as clangd does for headers; null when they have none.
+json import_summary(const Server& server, const Analysis& a, const ast::Decl& decl,
+                    const ast::ImportDecl& imp) {
+  const Program& program = a.program();
+  std::string target = resolve_import(a.path_of(a.file()), imp.path, server.stdlib_dir());
+  auto file = a.file_of(target);
+  if (!file || *file == a.file()) return nullptr;
+  std::vector<bool> reached(program.modules.size(), false);
+  std::vector<uint32_t> todo;
+  for (uint32_t m = 0; m < program.modules.size(); ++m) {
+    if (program.modules[m].file == *file) todo.push_back(m);
+  }
+  std::set<uint32_t> files;  // the files reached through the import, not the document itself
+  while (!todo.empty()) {
+    uint32_t m = todo.back();
+    todo.pop_back();
+    if (reached[m]) continue;
+    reached[m] = true;
+    if (program.modules[m].file != a.file()) files.insert(program.modules[m].file);
+    for (uint32_t i : program.imports[m]) todo.push_back(i);
+  }
+  std::size_t errors = 0, warnings = 0;
+  const Diagnostic* first = nullptr;
+  std::set<uint32_t> with_problems;
+  for (const auto& d : a.diagnostics().diagnostics()) {
+    if (d.severity == Severity::Note || !files.count(d.range.file)) continue;
+    // An open document is a root of the analysis and gets the lints an imported file does
+    // not; its warnings are its own to show.
+    if (d.severity == Severity::Warning && server.documents().find_path(a.path_of(d.range.file))) {
+      continue;
+    }
+    (d.severity == Severity::Error ? errors : warnings)++;
+    with_problems.insert(d.range.file);
+    if (!first || (d.severity == Severity::Error && first->severity != Severity::Error)) first = &d;
+  }
+  if (!first) return nullptr;
+  const std::string& importer = a.path_of(a.file());
+  std::string names;
+  for (uint32_t f : with_problems) {
+    names += (names.empty() ? "" : ", ") + shown_name(server, importer, a.path_of(f));
+  }
+  std::string message =
+      std::string(with_problems.size() == 1 ? "in imported file " : "in imported files ") + names +
+      ": ";
+  if (errors) message += count_text(errors, "error");
+  if (warnings) message += (errors ? ", " : "") + count_text(warnings, "warning");
+  const auto& sm = a.sources();
+  json related = {{"location",
+                   {{"uri", server.uri_of(a.path_of(first->range.file))},
+                    {"range", diagnostic_range(sm, first->range)}}},
+                  {"message", first->code + ": " + first->message}};
+  return {{"range", diagnostic_range(sm, decl.range)},
+          {"severity", severity_of(first->severity)},
+          {"source", "coplan"},
+          {"message", message},
+          {"relatedInformation", json::array({related})}};
+}
+
+}  // namespace
+
 json diagnostics_json(const Server& server, const Analysis& a) {
+  json out = file_diagnostics_json(server, a, a.file());
+  for (const auto& decl : a.program().modules[a.module()].decls) {
+    if (const auto* imp = std::get_if<ast::ImportDecl>(&decl.node)) {
+      json summary = import_summary(server, a, decl, *imp);
+      if (!summary.is_null()) out.push_back(std::move(summary));
+    }
+  }
+  return out;
+}
+
+json file_diagnostics_json(const Server& server, const Analysis& a, uint32_t file) {
   json out = json::array();
   for (const auto& d : a.diagnostics().diagnostics()) {
-    if (d.range.file == a.file()) out.push_back(diagnostic_json(server, a, d));
+    if (d.range.file == file) out.push_back(diagnostic_json(server, a, d));
   }
   return out;
 }

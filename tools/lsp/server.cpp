@@ -1,5 +1,8 @@
 #include "tools/lsp/server.hpp"
 
+#include <cstdio>
+#include <set>
+
 #include "compiler/support/json_text.hpp"
 #include "tools/lsp/text.hpp"
 
@@ -75,7 +78,10 @@ const std::map<std::string, Feature>& features() {
 }  // namespace
 
 Server::Server(Sink send, ServerOptions options)
-    : send_(std::move(send)), options_(std::move(options)) {}
+    : send_(std::move(send)), options_(std::move(options)) {
+  stdlib_ = canonical_path(options_.load.stdlib_dir.empty() ? default_stdlib_dir()
+                                                            : options_.load.stdlib_dir);
+}
 
 Server::~Server() = default;
 
@@ -223,15 +229,64 @@ void Server::did_close(const json& params) {
          {"method", "textDocument/publishDiagnostics"},
          {"params", {{"uri", uri}, {"diagnostics", json::array()}}}});
   refresh(path);
+  publish_imported();  // what only the closed document imported is cleared
 }
 
 void Server::refresh(const std::string& path) {
+  bool any = false;
   for (const Document* doc : docs_.all()) {
     const Analysis* a = analysis(doc->uri);
     if (doc->path == path || !a || a->depends().count(path)) {
       analyse(*doc);
       publish(*doc);
+      any = true;
     }
+  }
+  if (any) publish_imported();
+}
+
+void Server::publish_imported() {
+  // What each analysis reports in the files it loaded that are not open documents; a file
+  // loaded by several analyses gets each diagnostic once.
+  std::map<std::string, std::map<std::string, json>> now;  // URI -> sorted key -> diagnostic
+  for (const auto& [uri, a] : analyses_) {
+    std::set<uint32_t> files;
+    for (const auto& d : a->diagnostics().diagnostics()) {
+      if (d.range.file != a->file()) files.insert(d.range.file);
+    }
+    for (uint32_t f : files) {
+      const std::string& path = a->path_of(f);
+      if (docs_.find_path(path)) continue;  // an open document publishes its own
+      auto& out = now[uri_of(path)];
+      for (auto& d : file_diagnostics_json(*this, *a, f)) {
+        const auto& start = d["range"]["start"];
+        char key[32];
+        std::snprintf(key, sizeof key, "%010u:%010u:", start["line"].get<uint32_t>(),
+                      start["character"].get<uint32_t>());
+        out.try_emplace(key + d.dump(), std::move(d));
+      }
+    }
+  }
+  for (auto it = imported_published_.begin(); it != imported_published_.end();) {
+    bool open = docs_.find(it->first) != nullptr;
+    if (now.count(it->first) || open) {
+      it = open ? imported_published_.erase(it) : std::next(it);
+      continue;
+    }
+    send_({{"jsonrpc", "2.0"},
+           {"method", "textDocument/publishDiagnostics"},
+           {"params", {{"uri", it->first}, {"diagnostics", json::array()}}}});
+    it = imported_published_.erase(it);
+  }
+  for (auto& [uri, sorted] : now) {
+    json list = json::array();
+    for (auto& [key, d] : sorted) list.push_back(std::move(d));
+    auto [it, inserted] = imported_published_.try_emplace(uri, list);
+    if (!inserted && it->second == list) continue;
+    it->second = list;
+    send_({{"jsonrpc", "2.0"},
+           {"method", "textDocument/publishDiagnostics"},
+           {"params", {{"uri", uri}, {"diagnostics", std::move(list)}}}});
   }
 }
 

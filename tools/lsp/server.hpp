@@ -59,6 +59,7 @@ class Server {
   const DocumentStore& documents() const { return docs_; }
   const Analysis* analysis(const std::string& uri) const;
   std::string uri_of(const std::string& path) const;
+  const std::string& stdlib_dir() const { return stdlib_; }
 
  private:
   nlohmann::json request(const std::string& method, const nlohmann::json& params);
@@ -75,11 +76,17 @@ class Server {
   void refresh(const std::string& path);
   void analyse(const Document& doc);
   void publish(const Document& doc);
+  // Publishes the diagnostics of the files the open documents import and that are not open
+  // themselves (what every analysis that loads the file reports there, once), when they
+  // changed; a file that no longer has any gets an empty list once.
+  void publish_imported();
 
   Sink send_;
   ServerOptions options_;
   DocumentStore docs_;
   std::map<std::string, std::unique_ptr<Analysis>> analyses_;  // by URI
+  std::map<std::string, nlohmann::json> imported_published_;   // by URI: the last list sent
+  std::string stdlib_;
   bool initialized_ = false;
   bool shutdown_ = false;
   bool exited_ = false;
@@ -87,7 +94,11 @@ class Server {
 
 // The features, over the server's documents and analyses (features.cpp, symbols.cpp,
 // completion.cpp).
+// The diagnostics of the analysed document itself, with a summary at each of its imports
+// through which diagnostics of other files are reached.
 nlohmann::json diagnostics_json(const Server& server, const Analysis& a);
+// The diagnostics an analysis reports in one of the files it loaded.
+nlohmann::json file_diagnostics_json(const Server& server, const Analysis& a, uint32_t file);
 nlohmann::json hover(const Server& server, const nlohmann::json& params);
 nlohmann::json definition(const Server& server, const nlohmann::json& params);
 nlohmann::json references(const Server& server, const nlohmann::json& params);
