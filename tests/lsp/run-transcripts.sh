@@ -15,7 +15,7 @@ for input in "$dir"/*.input; do
   name=$(basename "$input" .input)
   expected="$dir/$name.expected"
   actual=$(mktemp)
-  sed "s#@SRC@#$src#g" "$input" | "$coplan" lsp --input-style=delimited |
+  sed "s#@SRC@#$src#g" "$input" | "$coplan" lsp --input-style=delimited --index=sync |
     sed "s#$src#@SRC@#g" > "$actual"
   code=$?
   if [ "$update" = "--update" ]; then

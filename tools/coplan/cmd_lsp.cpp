@@ -1,5 +1,6 @@
 // `coplan lsp`: the language server over stdio.
 #include <iostream>
+#include <mutex>
 
 #include "tools/coplan/command.hpp"
 #include "tools/coplan/options.hpp"
@@ -10,7 +11,8 @@ namespace coplan::cli {
 
 namespace {
 
-constexpr std::string_view kUsage = "coplan lsp [--input-style=standard|delimited]";
+constexpr std::string_view kUsage =
+    "coplan lsp [--input-style=standard|delimited] [--index=background|sync]";
 
 int run_lsp(Args args);
 const Command kLsp{"lsp", "", kUsage, nullptr};
@@ -18,11 +20,15 @@ const Command kLsp{"lsp", "", kUsage, nullptr};
 int run_lsp(Args args) {
   OptionParser opts(args);
   std::string style_name = opts.value("--input-style").value_or("standard");
+  std::string index = opts.value("--index").value_or("background");
   auto rest = opts.positional();
   if (!opts.error().empty()) return usage_error(kLsp, opts.error());
   if (!rest.empty()) return usage_error(kLsp, "unexpected argument '" + rest.front() + "'");
   if (style_name != "standard" && style_name != "delimited") {
     return usage_error(kLsp, "unknown input style '" + style_name + "'");
+  }
+  if (index != "background" && index != "sync") {
+    return usage_error(kLsp, "unknown index mode '" + index + "' (background or sync)");
   }
   auto style = style_name == "delimited" ? lsp::InputStyle::Delimited : lsp::InputStyle::Standard;
   std::ios::sync_with_stdio(false);
@@ -30,12 +36,17 @@ int run_lsp(Args args) {
   options.log = [](const std::string& text) { std::cerr << "coplan lsp: " << text << "\n"; };
   // Invalid UTF-8 in a document must not stop the output: such bytes are replaced.
   auto replace = nlohmann::json::error_handler_t::replace;
-  lsp::Server server(
-      [&](const nlohmann::json& message) {
-        int indent = style == lsp::InputStyle::Delimited ? 2 : -1;
-        lsp::write_message(std::cout, message.dump(indent, ' ', false, replace), style);
-      },
-      options);
+  // The indexing thread writes its progress notifications between the server's messages.
+  std::mutex out_mutex;
+  auto write = [&](const nlohmann::json& message) {
+    int indent = style == lsp::InputStyle::Delimited ? 2 : -1;
+    std::string text = message.dump(indent, ' ', false, replace);
+    std::lock_guard<std::mutex> lock(out_mutex);
+    lsp::write_message(std::cout, text, style);
+  };
+  options.index_in_background = index == "background";
+  options.background_send = write;
+  lsp::Server server(write, options);
   lsp::MessageReader reader(std::cin, style);
   while (!server.exited()) {
     auto frame = reader.next();

@@ -95,7 +95,8 @@ FrontEndResult refused(const std::string& path, const std::string& text, uint32_
 
 }  // namespace
 
-Analysis::Analysis(const DocumentStore& docs, const Document& doc, const LoadOptions& options) {
+Analysis::Analysis(const DocumentStore& docs, const Document& doc, const LoadOptions& options,
+                   int threads) {
   std::string stdlib = options.stdlib_dir.empty() ? default_stdlib_dir() : options.stdlib_dir;
   auto files = LoadOrder(docs, stdlib).from(doc);
   if (files.empty() || files.back().first != doc.path) files.emplace_back(doc.path, doc.text);
@@ -103,6 +104,7 @@ Analysis::Analysis(const DocumentStore& docs, const Document& doc, const LoadOpt
   std::erase_if(files, [&](const auto& f) { return f.first != doc.path && too_deep(f.second); });
   FrontEndOptions fe;
   fe.load = options;
+  fe.threads = threads;
   auto deep = too_deep(doc.text);
   result_ = deep ? refused(doc.path, doc.text, *deep) : run_front_end_texts(files, fe);
   module_ = result_.program->roots.back();

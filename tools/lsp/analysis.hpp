@@ -15,7 +15,9 @@ namespace coplan::lsp {
 
 class Analysis {
  public:
-  Analysis(const DocumentStore& docs, const Document& doc, const LoadOptions& options);
+  // `threads`: for the front end (0: one per core).
+  Analysis(const DocumentStore& docs, const Document& doc, const LoadOptions& options,
+           int threads = 0);
 
   const Program& program() const { return *result_.program; }
   const SourceManager& sources() const { return result_.program->sources; }

@@ -96,6 +96,11 @@ std::string hover_markdown(const Entity& e) {
   return md;
 }
 
+json lsp_range_json(const LspRange& r) {
+  return {{"start", {{"line", r.start_line}, {"character", r.start_character}}},
+          {"end", {{"line", r.end_line}, {"character", r.end_character}}}};
+}
+
 // A name occurrence anywhere, identified by file and offset so that analyses agree.
 struct Place {
   std::string path;
@@ -126,7 +131,128 @@ std::map<Place, Found> occurrences_everywhere(const Server& server, const Cursor
                                    o.declaration});
     }
   }
+  // The workspace: every indexed file that sees the declaration.
+  for (const auto& [path, f] : server.workspace().files()) {
+    if (!f.depends.count(key.path)) continue;
+    for (const auto& n : f.names) {
+      if (n.decl_begin != key.begin || n.decl_path != key.path) continue;
+      out.try_emplace(Place{path, n.begin},
+                      Found{server.uri_of(path), lsp_range_json(n.range), n.declaration});
+    }
+  }
   return out;
+}
+
+bool below_dir(const std::string& path, const std::string& dir) {
+  return path.size() > dir.size() && path.compare(0, dir.size(), dir) == 0 &&
+         (dir.back() == '/' || path[dir.size()] == '/');
+}
+
+std::string shown_name(const Server& server, const std::string& importer, const std::string& path);
+
+// Where a declaration is, for a message: `stool.task:15`.
+std::string where_text(const Server& server, const std::string& from, const std::string& path,
+                       uint32_t line) {
+  return shown_name(server, from, path) + ":" + std::to_string(line + 1);
+}
+
+// Names that live in one namespace for the whole program: everything but variables, the nodes
+// of a network and the values of a node.
+bool global_kind(EntityKind kind, const std::string& container) {
+  if (kind == EntityKind::Variable || kind == EntityKind::Node) return false;
+  return !(kind == EntityKind::Value && container.find('.') != std::string::npos);
+}
+
+// Throws the reason why the cursor's name cannot be renamed to `name`, if there is one.
+void check_rename(const Server& server, const Cursor& c, const std::string& name) {
+  const Analysis& a = *c.analysis;
+  const Entity& target = entity_of(c);
+  std::string decl_path = a.path_of(target.range.file);
+  if (below_dir(decl_path, server.stdlib_dir())) {
+    throw RpcError{kRequestFailed, "'" + target.name + "' is declared in the standard library (" +
+                                       shown_name(server, decl_path, decl_path) +
+                                       "), which a rename does not change"};
+  }
+  if (name.empty() || name == target.name) return;
+  auto taken = [&](const std::string& what) {
+    throw RpcError{kRequestFailed, "cannot rename '" + target.name + "' to '" + name + "': '" +
+                                       name + "' is already " + what};
+  };
+  const auto& entities = a.index().entities();
+  const sema::Model& model = a.model();
+  if (target.kind == EntityKind::Variable) {
+    // Another variable of the same declaration, or a name it would hide.
+    for (const auto& d : a.program().modules[a.module()].decls) {
+      if (target.range.file != a.file() || target.range.begin < d.range.begin ||
+          target.range.begin >= d.range.end) {
+        continue;
+      }
+      for (const auto& e : entities) {
+        if (e.kind == EntityKind::Variable && e.name == name && e.range.file == a.file() &&
+            e.range.begin >= d.range.begin && e.range.begin < d.range.end) {
+          taken("a variable here (" + e.signature + ")");
+        }
+      }
+    }
+    if (const auto* s = model.find(name)) {
+      auto [line, character] = a.sources().lsp_position(s->range.file, s->range.begin);
+      taken("declared (" + std::string(sema::to_string(s->kind)) + " at " +
+            where_text(server, decl_path, a.path_of(s->range.file), line) +
+            "), which the variable would hide");
+    }
+    return;
+  }
+  if (target.kind == EntityKind::Node || !global_kind(target.kind, target.type)) {
+    // A node among the nodes of its network; a value among the values of its node.
+    for (const auto& net : model.networks) {
+      for (const auto& node : net.nodes) {
+        if (!node.decl) continue;
+        bool is_node = node.decl->name.range.file == target.range.file &&
+                       node.decl->name.range.begin == target.range.begin;
+        bool has_value = false;
+        for (const auto& v : node.decl->values) {
+          has_value = has_value ||
+                      (v.range.file == target.range.file && v.range.begin == target.range.begin);
+        }
+        if (is_node && net.find_node(name) != sema::kNone) {
+          taken("a node of network " + net.name.str());
+        }
+        if (has_value) {
+          for (const auto& v : node.values) {
+            if (v == name) taken("a value of " + net.name.str() + "." + node.name.str());
+          }
+        }
+      }
+    }
+    return;
+  }
+  // A declaration of every program that sees the renamed one: the open documents' and, through
+  // the workspace index, every indexed file's.
+  for (const Document* doc : server.documents().all()) {
+    const Analysis* other = server.analysis(doc->uri);
+    if (!other || !other->depends().count(decl_path)) continue;
+    for (const auto& e : other->index().entities()) {
+      if (e.name != name || !global_kind(e.kind, e.type)) continue;
+      auto [line, character] = other->sources().lsp_position(e.range.file, e.range.begin);
+      taken("declared: " + e.signature + " (" +
+            where_text(server, decl_path, other->path_of(e.range.file), line) + ")");
+    }
+  }
+  const auto& files = server.workspace().files();
+  std::set<std::string> seen;
+  for (const auto& [path, f] : files) {
+    if (f.depends.count(decl_path)) seen.insert(f.depends.begin(), f.depends.end());
+  }
+  for (const auto& path : seen) {
+    auto it = files.find(path);
+    if (it == files.end()) continue;
+    for (const auto& s : it->second.symbols) {
+      if (s.name == name && global_kind(s.kind, s.container)) {
+        taken("declared: " + s.signature + " (" +
+              where_text(server, decl_path, path, s.range.start_line) + ")");
+      }
+    }
+  }
 }
 
 json text_edit(json range, const std::string& text) {
@@ -275,6 +401,7 @@ json highlights(const Server& server, const json& params) {
 json prepare_rename(const Server& server, const json& params) {
   Cursor c = cursor_at(server, params);
   if (!c.occurrence) return nullptr;
+  check_rename(server, c, {});
   return {{"range", range_json(c.analysis->sources(), c.occurrence->range)},
           {"placeholder", entity_of(c).name}};
 }
@@ -286,6 +413,7 @@ json rename(const Server& server, const json& params) {
   }
   Cursor c = cursor_at(server, params);
   if (!c.occurrence) throw RpcError{kRequestFailed, "there is no name to rename here"};
+  check_rename(server, c, name);
   json changes = json::object();
   for (const auto& [place, found] : occurrences_everywhere(server, c)) {
     changes[found.uri].push_back(text_edit(found.range, name));

@@ -1,6 +1,7 @@
 #include "tools/lsp/server.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "compiler/support/json_text.hpp"
@@ -54,6 +55,7 @@ json capabilities() {
       {"codeActionProvider", {{"codeActionKinds", {"quickfix"}}}},
       {"renameProvider", {{"prepareProvider", true}}},
       {"completionProvider", {{"triggerCharacters", {".", ":", " ", "{"}}}},
+      {"workspaceSymbolProvider", true},
   };
 }
 
@@ -71,6 +73,7 @@ const std::map<std::string, Feature>& features() {
       {"textDocument/codeAction", code_actions},
       {"textDocument/documentSymbol", document_symbols},
       {"textDocument/completion", completion},
+      {"workspace/symbol", workspace_symbols},
   };
   return table;
 }
@@ -81,9 +84,93 @@ Server::Server(Sink send, ServerOptions options)
     : send_(std::move(send)), options_(std::move(options)) {
   stdlib_ = canonical_path(options_.load.stdlib_dir.empty() ? default_stdlib_dir()
                                                             : options_.load.stdlib_dir);
+  workspace_ = std::make_unique<WorkspaceIndex>(options_.load, stdlib_);
 }
 
-Server::~Server() = default;
+Server::~Server() {
+  workspace_.reset();  // joins the indexing thread, which may still queue messages
+}
+
+const WorkspaceIndex& Server::workspace() const {
+  if (!workspace_->started()) workspace_->start(folders_, docs_, false, nullptr);
+  workspace_->update(docs_);
+  return *workspace_;
+}
+
+void Server::wait_for_index() {
+  workspace();
+  send_queued();
+}
+
+void Server::send_queued() {
+  std::vector<json> queued;
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    queued.swap(queue_);
+  }
+  for (auto& m : queued) send_(m);
+}
+
+void Server::request_client(const std::string& method, json params) {
+  send_({{"jsonrpc", "2.0"},
+         {"id", "coplan/" + std::to_string(next_request_++)},
+         {"method", method},
+         {"params", std::move(params)}});
+}
+
+void Server::initialized() {
+  if (watch_registration_) {
+    json watcher = {{"globPattern", "**/*.task"}};
+    request_client(
+        "client/registerCapability",
+        {{"registrations",
+          json::array({{{"id", "coplan/watch"},
+                        {"method", "workspace/didChangeWatchedFiles"},
+                        {"registerOptions", {{"watchers", json::array({watcher})}}}}})}});
+  }
+  start_index();
+}
+
+void Server::start_index() {
+  if (workspace_->started()) return;
+  WorkspaceIndex::ProgressSink progress;
+  if (work_done_progress_) {
+    const std::string token = "coplan/index";
+    request_client("window/workDoneProgress/create", {{"token", token}});
+    bool background = options_.index_in_background;
+    auto out = [this, background](json m) {
+      if (!background) {
+        send_(m);
+      } else if (options_.background_send) {
+        options_.background_send(m);
+      } else {
+        std::lock_guard<std::mutex> lock(queue_mutex_);
+        queue_.push_back(std::move(m));
+      }
+    };
+    progress = [out, token](const WorkspaceIndex::Progress& p) {
+      json value;
+      std::string files = std::to_string(p.total) + (p.total == 1 ? " file" : " files");
+      if (p.finished) {
+        value = {{"kind", "end"}, {"message", files + " indexed"}};
+      } else if (p.done == 0) {
+        value = {{"kind", "begin"},
+                 {"title", "Indexing the workspace"},
+                 {"message", "0/" + files},
+                 {"percentage", 0},
+                 {"cancellable", false}};
+      } else {
+        value = {{"kind", "report"},
+                 {"message", std::to_string(p.done) + "/" + files},
+                 {"percentage", p.total ? p.done * 100 / p.total : 100}};
+      }
+      out({{"jsonrpc", "2.0"},
+           {"method", "$/progress"},
+           {"params", {{"token", token}, {"value", value}}}});
+    };
+  }
+  workspace_->start(folders_, docs_, options_.index_in_background, std::move(progress));
+}
 
 const Analysis* Server::analysis(const std::string& uri) const {
   auto it = analyses_.find(uri);
@@ -142,6 +229,12 @@ void Server::handle(const Frame& frame) {
 }
 
 void Server::handle(const json& message) {
+  send_queued();
+  handle_message(message);
+  send_queued();
+}
+
+void Server::handle_message(const json& message) {
   if (!message.is_object() || !message.contains("method") || !message["method"].is_string()) {
     // Responses to requests we never send are ignored; anything else is an invalid request.
     if (message.is_object() && (message.contains("result") || message.contains("error"))) return;
@@ -189,6 +282,36 @@ json Server::initialize(const json& params) {
   if (initialized_) throw RpcError{kInvalidRequest, "initialize was already received"};
   if (!params.is_object()) throw RpcError{kInvalidParams, "params must be an object"};
   initialized_ = true;
+  json caps = params.value("capabilities", json::object());
+  auto flag = [&](std::initializer_list<const char*> keys) {
+    const json* j = &caps;
+    for (const char* k : keys) {
+      if (!j->is_object() || !j->contains(k)) return false;
+      j = &(*j)[k];
+    }
+    return j->is_boolean() && j->get<bool>();
+  };
+  work_done_progress_ = flag({"window", "workDoneProgress"});
+  watch_registration_ = flag({"workspace", "didChangeWatchedFiles", "dynamicRegistration"});
+  // The workspace folders; else the root (rootUri, or the older rootPath).
+  std::vector<std::string> uris;
+  if (params.contains("workspaceFolders") && params["workspaceFolders"].is_array()) {
+    for (const auto& f : params["workspaceFolders"]) {
+      if (f.is_object() && f.contains("uri") && f["uri"].is_string()) uris.push_back(f["uri"]);
+    }
+  }
+  if (uris.empty() && params.contains("rootUri") && params["rootUri"].is_string()) {
+    uris.push_back(params["rootUri"]);
+  }
+  if (uris.empty() && params.contains("rootPath") && params["rootPath"].is_string()) {
+    uris.push_back(path_to_uri(params["rootPath"].get<std::string>()));
+  }
+  for (const auto& u : uris) {
+    std::string path = canonical_path(uri_to_path(u));
+    std::error_code ec;
+    // Only folders, and never the whole file system.
+    if (path != "/" && std::filesystem::is_directory(path, ec)) folders_.push_back(path);
+  }
   return {{"capabilities", capabilities()},
           {"serverInfo", {{"name", "coplan"}, {"version", COPLAN_LSP_VERSION}}}};
 }
@@ -199,15 +322,35 @@ void Server::notification(const std::string& method, const json& params) {
     return;
   }
   if (!initialized_ || shutdown_) return;
+  if (method == "initialized") initialized();
+  if (method == "workspace/didChangeWatchedFiles") did_change_watched_files(params);
   if (method == "textDocument/didOpen") did_open(params);
   if (method == "textDocument/didChange") did_change(params);
   if (method == "textDocument/didClose") did_close(params);
+}
+
+void Server::did_change_watched_files(const json& params) {
+  bool any = false;
+  for (const auto& change : params.at("changes")) {
+    std::string path = canonical_path(uri_to_path(change.at("uri").get<std::string>()));
+    workspace_->changed(path);
+    any = true;
+  }
+  if (!any) return;
+  // The open documents read the files they import again: every one of them, since a file
+  // created where an import pointed is not yet among what it depends on.
+  for (const Document* doc : docs_.all()) {
+    analyse(*doc);
+    publish(*doc);
+  }
+  publish_imported();
 }
 
 void Server::did_open(const json& params) {
   const auto& td = params.at("textDocument");
   const Document& doc = docs_.open(td.at("uri").get<std::string>(),
                                    td.at("text").get<std::string>(), td.value("version", 0LL));
+  workspace_->changed(doc.path);
   refresh(doc.path);
 }
 
@@ -215,7 +358,9 @@ void Server::did_change(const json& params) {
   const std::string& uri = uri_param(params);
   long long version = params["textDocument"].value("version", 0LL);
   const Document* doc = docs_.change(uri, params.at("contentChanges"), version);
-  if (doc) refresh(doc->path);
+  if (!doc) return;
+  workspace_->changed(doc->path);
+  refresh(doc->path);
 }
 
 void Server::did_close(const json& params) {
@@ -224,6 +369,7 @@ void Server::did_close(const json& params) {
   if (!doc) return;
   std::string path = doc->path;
   docs_.close(uri);
+  workspace_->changed(path);
   analyses_.erase(uri);
   send_({{"jsonrpc", "2.0"},
          {"method", "textDocument/publishDiagnostics"},

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -13,6 +14,7 @@
 #include "tools/lsp/analysis.hpp"
 #include "tools/lsp/documents.hpp"
 #include "tools/lsp/transport.hpp"
+#include "tools/lsp/workspace.hpp"
 
 namespace coplan::lsp {
 
@@ -36,6 +38,13 @@ struct ServerOptions {
   LoadOptions load;
   // Where failures of notifications are reported (they have no response); empty: nowhere.
   std::function<void(const std::string&)> log;
+  // The workspace index is first built on a thread of its own; false: while `initialized` is
+  // handled (the order of all messages is then fixed, for transcript tests).
+  bool index_in_background = true;
+  // Where the indexing thread sends its progress notifications; it must be safe to call from
+  // that thread while the server sends. Empty: they are queued and sent by the server's thread
+  // with the next message it handles.
+  std::function<void(const nlohmann::json&)> background_send;
 };
 
 class Server {
@@ -60,8 +69,14 @@ class Server {
   const Analysis* analysis(const std::string& uri) const;
   std::string uri_of(const std::string& path) const;
   const std::string& stdlib_dir() const { return stdlib_; }
+  // The workspace index, current with the open documents and the changes on disk reported so
+  // far (waits for the first build; builds it here if `initialized` never came).
+  const WorkspaceIndex& workspace() const;
+  // Waits for the workspace index and sends what its thread queued.
+  void wait_for_index();
 
  private:
+  void handle_message(const nlohmann::json& message);
   nlohmann::json request(const std::string& method, const nlohmann::json& params);
   void notification(const std::string& method, const nlohmann::json& params);
   void reply(const nlohmann::json& id, nlohmann::json result);
@@ -72,6 +87,12 @@ class Server {
   void did_open(const nlohmann::json& params);
   void did_change(const nlohmann::json& params);
   void did_close(const nlohmann::json& params);
+  void did_change_watched_files(const nlohmann::json& params);
+  void initialized();
+  void start_index();
+  void send_queued();
+  // Requests of the server to the client (their responses are ignored).
+  void request_client(const std::string& method, nlohmann::json params);
   // Re-analyses the open documents that are `path` or see it, and publishes their diagnostics.
   void refresh(const std::string& path);
   void analyse(const Document& doc);
@@ -87,6 +108,13 @@ class Server {
   std::map<std::string, std::unique_ptr<Analysis>> analyses_;  // by URI
   std::map<std::string, nlohmann::json> imported_published_;   // by URI: the last list sent
   std::string stdlib_;
+  std::unique_ptr<WorkspaceIndex> workspace_;
+  std::vector<std::string> folders_;  // canonical paths of the workspace folders
+  bool work_done_progress_ = false;   // the client accepts window/workDoneProgress/create
+  bool watch_registration_ = false;   // ... and registering didChangeWatchedFiles
+  long long next_request_ = 1;
+  std::mutex queue_mutex_;
+  std::vector<nlohmann::json> queue_;  // from the indexing thread
   bool initialized_ = false;
   bool shutdown_ = false;
   bool exited_ = false;
@@ -109,5 +137,6 @@ nlohmann::json formatting(const Server& server, const nlohmann::json& params);
 nlohmann::json code_actions(const Server& server, const nlohmann::json& params);
 nlohmann::json document_symbols(const Server& server, const nlohmann::json& params);
 nlohmann::json completion(const Server& server, const nlohmann::json& params);
+nlohmann::json workspace_symbols(const Server& server, const nlohmann::json& params);
 
 }  // namespace coplan::lsp
