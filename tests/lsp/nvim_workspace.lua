@@ -1,7 +1,7 @@
 -- A real client and the workspace index: Neovim (0.7 or later) starts `coplan lsp` on a copy of
 -- tests/lsp/workspace, opens the domain and checks a rename that edits the problems (not open),
 -- a rename refused with its reason, workspace symbols, a problem created on disk and reported
--- with workspace/didChangeWatchedFiles, and the progress of the indexing.
+-- with workspace/didChangeWatchedFiles, the progress of the indexing, and the quick fixes.
 --   COPLAN_BINARY=... COPLAN_TEST_DIR=... nvim --headless --clean -c 'luafile nvim_workspace.lua'
 
 local binary = os.getenv('COPLAN_BINARY')
@@ -88,7 +88,24 @@ r = client.request_sync('textDocument/rename', params, 10000, bufnr)
 check(r and r.result and r.result.changes[uri('problem_c.task')] ~= nil,
   'the new problem is not renamed: ' .. vim.inspect(r))
 
+-- Quick fixes in a draft: a misspelt predicate, and a name of the standard library.
+local draft = vim.fn.bufadd(root .. '/draft.task')
+vim.fn.bufload(draft)
+vim.api.nvim_buf_set_lines(draft, 0, -1, false,
+  { 'import "cell.task";', 'object Y : Part;', 'init { redy(Y); loose(Y); }' })
+vim.lsp.buf_attach_client(draft, id)
+check(vim.wait(10000, function() return published[uri('draft.task')] ~= nil end, 20), 'no draft diagnostics')
+r = client.request_sync('textDocument/codeAction', {
+  textDocument = { uri = uri('draft.task') },
+  range = { start = { line = 2, character = 0 }, ['end'] = { line = 2, character = 27 } },
+  context = { diagnostics = {} } }, 10000, draft)
+check(r and r.result, 'no code actions: ' .. vim.inspect(r))
+local titles = {}
+for _, a in ipairs(r.result) do titles[a.title] = a.isPreferred or false end
+check(titles["Change to 'ready'"] == true, 'no preferred change to ready: ' .. vim.inspect(titles))
+check(titles['Add `import "std/assembly";`'] == true, 'no import of std/assembly: ' .. vim.inspect(titles))
+
 client.stop()
 vim.wait(2000, function() return client.is_stopped() end, 20)
 vim.fn.delete(root, 'rf')
-finish(true, 'workspace rename, symbols, watched files and progress from coplan lsp')
+finish(true, 'workspace rename, symbols, watched files, progress and quick fixes from coplan lsp')

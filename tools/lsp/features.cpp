@@ -440,27 +440,170 @@ json formatting(const Server& server, const json& params) {
   return json::array({text_edit(range, formatted)});
 }
 
+namespace {
+
+// What a fix-it does, as the title of its quick fix: "Change to 'has'".
+std::string fixit_title(const SourceManager& sm, const FixIt& f) {
+  const std::string& text = sm.file(f.range.file).text;
+  uint32_t end = std::min<uint32_t>(std::max(f.range.begin, f.range.end), text.size());
+  std::string old = f.range.begin < end ? text.substr(f.range.begin, end - f.range.begin) : "";
+  auto shorten = [](std::string t) {
+    std::size_t nl = t.find('\n');
+    if (nl != std::string::npos || t.size() > 40)
+      t = t.substr(0, std::min<std::size_t>(nl, 40)) + "…";
+    return t;
+  };
+  if (f.replacement.empty()) return "Remove '" + shorten(old) + "'";
+  if (old.empty()) return "Insert '" + shorten(f.replacement) + "'";
+  return "Change to '" + shorten(f.replacement) + "'";
+}
+
+// The kinds of declaration an unknown-name diagnostic asks for, from its message
+// ("unknown predicate 'hass'"); empty: not a name an import could bring.
+std::set<EntityKind> wanted_kinds(const std::string& message) {
+  using K = EntityKind;
+  static const std::pair<const char*, std::set<EntityKind>> table[] = {
+      {"unknown type or kind '", {K::Type, K::Kind}},
+      {"unknown type '", {K::Type, K::Kind}},
+      {"unknown kind '", {K::Kind}},
+      {"unknown agent kind '", {K::Kind}},
+      {"unknown predicate or state variable '", {K::Predicate, K::State}},
+      {"unknown predicate '", {K::Predicate, K::State}},
+      {"unknown state variable '", {K::State}},
+      {"unknown operator '", {K::Operator}},
+      {"unknown task or operator '", {K::Task, K::Operator}},
+      {"unknown task '", {K::Task}},
+      {"unknown network '", {K::Network}},
+      {"unknown domain '", {K::Domain}},
+      {"unknown variable or object '", {K::Object, K::Agent, K::Value}},
+      {"unknown object '", {K::Object, K::Agent, K::Value}},
+      {"unknown agent '", {K::Agent}},
+  };
+  for (const auto& [prefix, kinds] : table) {
+    if (message.rfind(prefix, 0) == 0) return kinds;
+  }
+  if (message.find("which this module does not import") != std::string::npos) {
+    return {K::Type,     K::Kind, K::Object,  K::Agent,  K::Predicate, K::State,
+            K::Operator, K::Task, K::Network, K::Domain, K::Value};
+  }
+  return {};
+}
+
+// How the document would import a file: `std/assembly` in the standard library, else the path
+// relative to the document's folder.
+std::string import_path(const Server& server, const std::string& doc, const std::string& file) {
+  namespace fs = std::filesystem;
+  if (below_dir(file, server.stdlib_dir())) {
+    std::string rel = fs::path(file).lexically_relative(server.stdlib_dir()).generic_string();
+    if (rel.size() > 5 && rel.compare(rel.size() - 5, 5, ".task") == 0) rel.resize(rel.size() - 5);
+    return "std/" + rel;
+  }
+  return fs::path(file).lexically_relative(fs::path(doc).parent_path()).generic_string();
+}
+
+// Where a new import goes: on the line after the last import, else after a leading domain
+// declaration, else at the top.
+std::pair<uint32_t, std::string> import_insertion(const Analysis& a, const std::string& line) {
+  const auto& sm = a.sources();
+  const std::string& text = sm.file(a.file()).text;
+  const ast::Decl* after = nullptr;
+  const auto& decls = a.program().modules[a.module()].decls;
+  for (const auto& d : decls) {
+    if (std::holds_alternative<ast::ImportDecl>(d.node)) after = &d;
+  }
+  if (!after && !decls.empty() && std::holds_alternative<ast::DomainDecl>(decls.front().node)) {
+    after = &decls.front();
+  }
+  if (!after) return {0, line + "\n"};
+  std::size_t end = std::min<std::size_t>(sm.significant_end(after->range), text.size());
+  std::size_t nl = text.find('\n', end);
+  if (nl == std::string::npos) return {static_cast<uint32_t>(text.size()), "\n" + line};
+  return {static_cast<uint32_t>(nl + 1), line + "\n"};
+}
+
+// The files, other than the document and what it already loads, that declare `name` as one of
+// the kinds: from the workspace index (the standard library is in it) and the open documents.
+std::set<std::string> declaring_files(const Server& server, const Analysis& a,
+                                      const std::string& name, const std::set<EntityKind>& kinds) {
+  std::set<std::string> out;
+  const std::string& self = a.path_of(a.file());
+  auto consider = [&](const std::string& path, const std::set<std::string>& depends) {
+    if (path == self || a.depends().count(path) || depends.count(self)) return;  // no cycles
+    out.insert(path);
+  };
+  for (const auto& [path, f] : server.workspace().files()) {
+    for (const auto& s : f.symbols) {
+      if (s.name == name && kinds.count(s.kind) && global_kind(s.kind, s.container)) {
+        consider(path, f.depends);
+      }
+    }
+  }
+  for (const Document* doc : server.documents().all()) {
+    const Analysis* other = server.analysis(doc->uri);
+    if (!other || server.workspace().files().count(doc->path)) continue;
+    for (const auto& e : other->index().entities()) {
+      if (e.range.file == other->file() && e.name == name && kinds.count(e.kind) &&
+          global_kind(e.kind, e.type)) {
+        consider(doc->path, other->depends());
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 json code_actions(const Server& server, const json& params) {
   json out = json::array();
-  const Analysis* a = server.analysis(params.at("textDocument").at("uri").get<std::string>());
+  const std::string& uri = params.at("textDocument").at("uri").get_ref<const std::string&>();
+  const Analysis* a = server.analysis(uri);
   if (!a) return out;
   const auto& r = params.at("range");
   const auto& sm = a->sources();
   uint32_t begin =
       sm.offset_of_lsp(a->file(), r.at("start").at("line"), r.at("start").at("character"));
   uint32_t end = sm.offset_of_lsp(a->file(), r.at("end").at("line"), r.at("end").at("character"));
+  const std::string& text = sm.file(a->file()).text;
   for (const auto& d : a->diagnostics().diagnostics()) {
-    if (d.range.file != a->file() || d.fixits.empty()) continue;
+    if (d.range.file != a->file()) continue;
     if (sm.significant_end(d.range) < begin || d.range.begin > end) continue;
-    json edits = json::object();
-    for (const auto& f : d.fixits) {
-      edits[server.uri_of(a->path_of(f.range.file))].push_back(
-          text_edit(range_json(sm, f.range), f.replacement));
+    json diagnostic = json::array({diagnostic_json(server, *a, d)});
+    // Imports that bring the unknown name, when it is declared in a module not imported.
+    json imports = json::array();
+    std::set<EntityKind> kinds =
+        d.code == "E0102" ? wanted_kinds(d.message) : std::set<EntityKind>{};
+    uint32_t name_end = std::min<uint32_t>(sm.significant_end(d.range), text.size());
+    if (!kinds.empty() && d.range.begin < name_end) {
+      std::string name = text.substr(d.range.begin, name_end - d.range.begin);
+      for (const auto& file : declaring_files(server, *a, name, kinds)) {
+        std::string line = "import \"" + import_path(server, a->path_of(a->file()), file) + "\";";
+        auto [at, insert] = import_insertion(*a, line);
+        json edit = text_edit(range_json(sm, {a->file(), at, at}), insert);
+        imports.push_back({{"title", "Add `" + line + "`"},
+                           {"kind", "quickfix"},
+                           {"diagnostics", diagnostic},
+                           {"edit", {{"changes", {{uri, json::array({edit})}}}}}});
+      }
     }
-    out.push_back({{"title", "Fix: " + d.message},
-                   {"kind", "quickfix"},
-                   {"diagnostics", json::array({diagnostic_json(server, *a, d)})},
-                   {"edit", {{"changes", edits}}}});
+    // The diagnostic's own fix-it: the confident repair, unless an import brings the name
+    // exactly as written.
+    if (!d.fixits.empty()) {
+      json edits = json::object();
+      std::string title;
+      for (const auto& f : d.fixits) {
+        edits[server.uri_of(a->path_of(f.range.file))].push_back(
+            text_edit(range_json(sm, f.range), f.replacement));
+        title += (title.empty() ? "" : "; ") + fixit_title(sm, f);
+      }
+      json action = {{"title", title},
+                     {"kind", "quickfix"},
+                     {"diagnostics", diagnostic},
+                     {"edit", {{"changes", edits}}}};
+      if (imports.empty()) action["isPreferred"] = true;
+      out.push_back(std::move(action));
+    }
+    if (imports.size() == 1) imports[0]["isPreferred"] = true;
+    for (auto& action : imports) out.push_back(std::move(action));
   }
   return out;
 }
