@@ -297,6 +297,8 @@ void SimBackend::start(const exec::Operator& op, int attempt) {
     out.reason = f->reason;
   } else if (out.reason.empty()) {
     apply_vacuum(op, out);
+  } else if (out.reason == "not-holding" && fell_seen_by(run.agents)) {
+    out.reason = "grasp-lost";
   }
   bool robot = !plan_->is_human(op.agents.empty() ? -1 : op.agents.front());
   if (robot && out.reason.empty() && faults_.failure_probability > 0 &&
@@ -633,15 +635,28 @@ void SimBackend::apply_vacuum(const exec::Operator& op, Outcome& out) {
 void SimBackend::settle_idle(const std::string& agent, double start) {
   ArmState& s = arms_.at(agent);
   auto& v = s.vacuum;
+  s.fell_seen.clear();
   if (s.idle_button.valid() && !v.empty() && v.front().at < start) {
-    if (PartState* p = world_.held_by(agent))
-      drop(p->id);  // it fell while the arm waited; the button is already on its way
+    PartState* p = world_.held_by(agent);
+    if (p) drop(p->id);  // it fell while the arm waited
+    if (p && v.front().detected) {
+      // The gripper's sensor saw it go: the arm's next operator with the part fails
+      // `grasp-lost` at once, and nobody needs to press the button.
+      s.fell_seen = p->id;
+      loop_->cancel(s.idle_button);
+    }  // else the person saw it and the button is on its way
     v.erase(v.begin());
   } else if (s.idle_button.valid()) {
     loop_->cancel(s.idle_button);  // still held: the opening is judged again below
   }
   s.idle_button = {};
   while (!v.empty() && v.front().at < start) v.erase(v.begin());  // nothing was held then
+}
+
+// Whether one of the agents' grippers sensed its part fall while it waited (settle_idle).
+bool SimBackend::fell_seen_by(const std::vector<std::string>& agents) const {
+  return std::any_of(agents.begin(), agents.end(),
+                     [&](const std::string& a) { return !arms_.at(a).fell_seen.empty(); });
 }
 
 void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out) {

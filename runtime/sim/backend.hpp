@@ -92,6 +92,7 @@ class SimBackend : public exec::Backend {
     std::unique_ptr<SimArm> arm;
     std::vector<VacuumTime> vacuum;  // pending openings, sorted
     exec::TimerId idle_button;       // error button for a part lost while idle
+    std::string fell_seen;           // a part that fell while it waited, its sensor saw it
   };
   struct Running {
     exec::TimerId done;
@@ -135,6 +136,7 @@ class SimBackend : public exec::Backend {
   std::optional<double> notice_broken(const std::string& part, double redo);
   void apply_vacuum(const exec::Operator& op, Outcome& out);
   void settle_idle(const std::string& agent, double start);
+  bool fell_seen_by(const std::vector<std::string>& agents) const;
   void check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out);
   void drop(const std::string& part);
   void add_vacuum(const std::string& agent, double at, bool detected);
