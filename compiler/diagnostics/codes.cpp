@@ -62,6 +62,7 @@ constexpr std::array kCodes{
     DiagnosticCode{"W0202", "method can never apply"},
     DiagnosticCode{"W0203", "operator never used"},
     DiagnosticCode{"W0204", "decomposition cycle that consumes nothing"},
+    DiagnosticCode{"W0206", "method variable bound by no precondition"},
     DiagnosticCode{"W0301", "BN node never queried"},
     DiagnosticCode{"W0302", "unreachable BN outcome"},
 };

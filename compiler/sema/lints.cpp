@@ -35,6 +35,41 @@ void required_atoms(const ast::Formula& f, std::vector<const ast::Atom*>& out) {
   }
 }
 
+// Whether `name` occurs as a term of the formula (outside a quantifier that declares it again).
+bool mentions(const ast::Term& t, ast::NameText name) {
+  if (t.head.text == name) return true;
+  return std::any_of(t.args.begin(), t.args.end(),
+                     [&](const ast::Term& a) { return mentions(a, name); });
+}
+
+bool mentions(const ast::Formula& f, ast::NameText name) {
+  for (const auto& v : f.vars) {
+    if (v.name.text == name) return false;
+  }
+  for (const auto& a : f.atom.args) {
+    if (mentions(a, name)) return true;
+  }
+  if (mentions(f.lhs.get(), name) || mentions(f.rhs.get(), name)) return true;
+  return std::any_of(f.children.begin(), f.children.end(),
+                     [&](const ast::Formula& c) { return mentions(c, name); });
+}
+
+// Whether the body passes `name` as a performer of an operator: the agent is then the planner's
+// choice among the agents that can (least loaded first), not an enumeration of every object.
+bool performs(const Model& m, const ast::Step& s, ast::NameText name) {
+  if (s.kind == ast::Step::Kind::Call) {
+    const Symbol* sym = m.find(s.task.text);
+    if (!sym || sym->kind != SymbolKind::Operator) return false;
+    for (int p : m.operators[sym->index].performers) {
+      const auto u = static_cast<std::size_t>(p);
+      if (u < s.args.size() && s.args[u].args.empty() && s.args[u].head.text == name) return true;
+    }
+    return false;
+  }
+  return std::any_of(s.children.begin(), s.children.end(),
+                     [&](const ast::Step& c) { return performs(m, c, name); });
+}
+
 }  // namespace
 
 void Analyzer::lint() {
@@ -61,6 +96,30 @@ void Analyzer::lint() {
         const auto& var = method.decl->vars[v];
         sink_.report("W0101", var.name.range, "variable '" + var.name.text + "' is never used");
       }
+    }
+  }
+  // Method variables that no precondition binds: each object of the type is tried in turn, and
+  // the subtasks planned again for it (docs/planner.md, "Search").
+  for (std::size_t i = 0; i < m_.methods.size(); ++i) {
+    const Method& method = m_.methods[i];
+    if (!root[method.module]) continue;
+    const auto& decl = *method.decl;
+    for (std::size_t v = 0; v < decl.vars.size(); ++v) {
+      const auto& var = decl.vars[v];
+      if (v >= method_var_used_[i].size() || !method_var_used_[i][v]) continue;  // W0101
+      const auto name = var.name.text;
+      if (std::any_of(decl.preconditions.begin(), decl.preconditions.end(),
+                      [&](const ast::Formula& f) { return mentions(f, name); }))
+        continue;
+      if (decl.body && performs(m_, *decl.body, name)) continue;
+      sink_
+          .report("W0206", var.name.range,
+                  "variable '" + name + "' of method '" + decl.name.text +
+                      "' is bound by no precondition: every object of type '" + var.type.text +
+                      "' is tried in turn")
+          .note("the subtasks are planned again for each value, and k such variables over n "
+                "objects make n^k bindings; bind it with a precondition (a fact that holds for "
+                "the objects it may be), or make it a parameter of the task");
     }
   }
   for (std::size_t i = 0; i < m_.operators.size(); ++i) {
