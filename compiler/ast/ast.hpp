@@ -310,6 +310,7 @@ struct BnDecl {
 struct Fact {
   Atom atom;
   HeapOptional<Term> value;
+  bool negated = false;  // `not p(x);`: undoes a fact of the domain's init (problems only)
   SourceRange range;
 };
 
@@ -349,6 +350,12 @@ struct Module {
   // Names of declarations dropped because of syntax errors: uses of them are not reported
   // again as unknown names.
   std::vector<std::string> poisoned_names;
+  // Names written in declarations dropped because of syntax errors: lints do not call them
+  // unused, since the dropped text may be their use.
+  std::vector<std::string> rejected_words;
+  // Tasks named by `method NAME for TASK` of methods dropped because of syntax errors: W0201
+  // does not say they have no method.
+  std::vector<std::string> rejected_method_tasks;
 
   Module() = default;
   explicit Module(uint32_t f) : file(f) {}
@@ -359,6 +366,8 @@ struct Module {
   Module& operator=(Module&& o) noexcept {
     decls = std::move(o.decls);
     poisoned_names = std::move(o.poisoned_names);
+    rejected_words = std::move(o.rejected_words);
+    rejected_method_tasks = std::move(o.rejected_method_tasks);
     file = o.file;
     arena = std::move(o.arena);
     return *this;

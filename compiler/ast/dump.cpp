@@ -207,7 +207,9 @@ class Dumper {
   }
 
   void fact(int depth, const Fact& f) {
-    line(depth, "fact " + atom_string(f.atom) + (f.value ? " = " + to_string(*f.value) : ""),
+    line(depth,
+         std::string(f.negated ? "fact not " : "fact ") + atom_string(f.atom) +
+             (f.value ? " = " + to_string(*f.value) : ""),
          f.range);
   }
 

@@ -110,6 +110,13 @@ void render_snippet(const SourceManager& sm, const SourceRange& r, std::ostream&
   out << (style.color ? kReset : "") << "\n";
 }
 
+// "replace with `X`", or "insert `X`" for an empty range, "delete it" for an empty text.
+std::string fixit_description(const FixIt& f) {
+  if (f.replacement.empty()) return "delete it";
+  if (f.range.begin == f.range.end) return "insert `" + f.replacement + "`";
+  return "replace with `" + f.replacement + "`";
+}
+
 std::string location_prefix(const SourceManager& sm, const SourceRange& r) {
   SourceLocation l = sm.location(r.file, r.begin);
   return sm.file(r.file).path + ":" + std::to_string(l.line) + ":" + std::to_string(l.column);
@@ -138,8 +145,8 @@ void render_text(const SourceManager& sm, const Diagnostic& d, std::ostream& out
     }
   }
   for (const auto& f : d.fixits) {
-    out << "  = " << (style.color ? kCaret : "") << "help" << reset << ": replace with `"
-        << f.replacement << "`\n";
+    out << "  = " << (style.color ? kCaret : "") << "help" << reset << ": " << fixit_description(f)
+        << "\n";
   }
 }
 
@@ -257,7 +264,7 @@ nlohmann::json sarif_result(const SourceManager& sm, const Diagnostic& d) {
     nlohmann::json fixes = nlohmann::json::array();
     for (const auto& f : d.fixits) {
       Span s = resolve(sm, f.range);
-      fixes.push_back({{"description", {{"text", "replace with `" + f.replacement + "`"}}},
+      fixes.push_back({{"description", {{"text", fixit_description(f)}}},
                        {"artifactChanges",
                         {{{"artifactLocation", {{"uri", path_to_uri(sm.file(f.range.file).path)}}},
                           {"replacements",

@@ -607,8 +607,8 @@ class Printer {
   void facts(int depth, const ast::List<ast::Fact>& fs, std::size_t from, std::size_t to) {
     for (std::size_t i = from; i < to; ++i) {
       const auto& fact = fs[i];
-      std::string text =
-          atom_text(fact.atom) + (fact.value ? " = " + ast::to_string(*fact.value) : "") + ";";
+      std::string text = (fact.negated ? "not " : "") + atom_text(fact.atom) +
+                         (fact.value ? " = " + ast::to_string(*fact.value) : "") + ";";
       line(depth, text, fact.range.begin, through(fact.range.begin, ';'));
     }
   }

@@ -40,8 +40,8 @@ inline constexpr bool selected =
            g::method_args, g::case_clause, g::vars_clause, g::do_clause, g::block, g::parallel_step,
            g::sequence_step, g::task_call, g::bn_decl, g::node_decl, g::node_type, g::node_values,
            g::node_parents, g::cpt_decl, g::cpt_target, g::probabilities_kind, g::counts_kind,
-           g::cpt_row, g::row_key, g::row_values, g::fact, g::init_block, g::tasks_block,
-           g::problem_decl>;
+           g::cpt_row, g::row_key, g::row_values, g::fact, g::fact_negation, g::init_block,
+           g::tasks_block, g::problem_decl>;
 namespace {
 
 // A unique address per rule, to tell nodes apart without RTTI.
@@ -582,8 +582,13 @@ class Builder {
   ast::Fact fact(const Node& n) const {
     ast::Fact f;
     f.range = range(n);
-    f.atom = atom(*n.children().at(0));
-    if (n.children().size() > 1) f.value = term(*n.children()[1]);
+    std::size_t i = 0;
+    if (n.children().at(0)->is_type<g::fact_negation>()) {
+      f.negated = true;
+      ++i;
+    }
+    f.atom = atom(*n.children().at(i));
+    if (n.children().size() > i + 1) f.value = term(*n.children()[i + 1]);
     return f;
   }
 
@@ -775,15 +780,94 @@ std::string found_at(std::string_view text, std::size_t at) {
   return "'" + token + "'";
 }
 
-// The declared name right after the declaration keyword at `at`, if any.
-std::string declared_word(std::string_view text, std::size_t at) {
-  std::size_t i = at;
-  while (i < text.size() && std::isalpha(static_cast<unsigned char>(text[i]))) ++i;
-  while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+bool word_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || (c & 0x80);
+}
+
+// The comment that holds byte `at`, if any.
+const Comment* comment_at(const std::vector<Comment>& comments, std::size_t at) {
+  auto c = std::partition_point(comments.begin(), comments.end(),
+                                [&](const Comment& k) { return k.end <= at; });
+  return c != comments.end() && c->begin <= at ? &*c : nullptr;
+}
+
+// Where the token before `at` ends: back over white space and comments, not before `floor`.
+std::size_t previous_token_end(std::string_view text, const std::vector<Comment>& comments,
+                               std::size_t floor, std::size_t at) {
+  std::size_t p = at;
+  for (;;) {
+    while (p > floor && std::isspace(static_cast<unsigned char>(text[p - 1]))) --p;
+    const Comment* c = p > floor ? comment_at(comments, p - 1) : nullptr;
+    if (c == nullptr || c->begin < floor) return p;
+    p = c->begin;
+  }
+}
+
+// The next word at or after `i`, over white space and comments: [begin, end), empty when the
+// next token is not a word or lies at or after `limit`.
+std::pair<std::size_t, std::size_t> next_word(std::string_view text,
+                                              const std::vector<Comment>& comments, std::size_t i,
+                                              std::size_t limit) {
+  for (;;) {
+    while (i < limit && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    const Comment* c = i < limit ? comment_at(comments, i) : nullptr;
+    if (c == nullptr) break;
+    i = c->end;
+  }
   std::size_t b = i;
-  while (i < text.size() && (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_'))
-    ++i;
-  return std::string(text.substr(b, i - b));
+  while (i < limit && word_char(text[i])) ++i;
+  return {b, i};
+}
+
+// The next character that is not white space or comment, at or after `i` (0 at `limit`).
+char next_char(std::string_view text, const std::vector<Comment>& comments, std::size_t& i,
+               std::size_t limit) {
+  for (;;) {
+    while (i < limit && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    const Comment* c = i < limit ? comment_at(comments, i) : nullptr;
+    if (c == nullptr) break;
+    i = c->end;
+  }
+  return i < limit ? text[i] : '\0';
+}
+
+// What a declaration dropped at a syntax error at `at` leaves behind for sema: the names it
+// declared (poisoned: their uses are not unknown names), every name it mentions (not unused for
+// the lints), and, for a method, the task it is for (which is not without a method).
+void record_dropped(std::string_view text, const std::vector<Comment>& comments,
+                    std::size_t decl_begin, std::size_t at, std::size_t end, ast::Module& module) {
+  auto [kb, ke] = next_word(text, comments, decl_begin, at);
+  std::string_view keyword = text.substr(kb, ke - kb);
+  auto [nb, ne] = next_word(text, comments, ke, at);
+  if (ne > nb) module.poisoned_names.emplace_back(text.substr(nb, ne - nb));
+  if (keyword == "object") {
+    // `object a, b, c : T`: every name of the list.
+    std::size_t i = ne;
+    while (ne > nb && next_char(text, comments, i, at) == ',') {
+      std::tie(nb, ne) = next_word(text, comments, i + 1, at);
+      if (ne > nb) module.poisoned_names.emplace_back(text.substr(nb, ne - nb));
+      i = ne;
+    }
+  } else if (keyword == "method" && ne > nb) {
+    auto [fb, fe] = next_word(text, comments, ne, at);
+    auto [tb, te] = next_word(text, comments, fe, at);
+    if (text.substr(fb, fe - fb) == "for" && te > tb && te < at)
+      module.rejected_method_tasks.emplace_back(text.substr(tb, te - tb));
+  }
+  for (std::size_t i = decl_begin; i < end;) {
+    if (const Comment* c = comment_at(comments, i)) {
+      i = c->end;
+    } else if (text[i] == '"') {
+      for (++i; i < end && text[i] != '"' && text[i] != '\n';) i += text[i] == '\\' ? 2 : 1;
+      ++i;
+    } else if (word_char(text[i]) && !std::isdigit(static_cast<unsigned char>(text[i]))) {
+      std::size_t b = i;
+      while (i < end && word_char(text[i])) ++i;
+      module.rejected_words.emplace_back(text.substr(b, i - b));
+    } else {
+      ++i;
+    }
+  }
 }
 
 std::string doc_before(std::string_view text, const std::vector<Comment>& comments,
@@ -935,14 +1019,28 @@ void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comme
       const bool too_deep = dynamic_cast<const NestingError*>(&e) != nullptr;
       if (message.rfind("unterminated", 0) != 0 && !too_deep)
         message += ", found " + found_at(text, at);
+      // A ';' missing at the end of a line is reported where it is missing, just after the
+      // line's last token (as rustc and clang do), not at the first token of a later line.
+      std::size_t missing_semi = std::string_view::npos;
+      if (what == g::error_message<g::semi>) {
+        std::size_t end = previous_token_end(text, comments, decl_begin, at);
+        if (end > decl_begin && text.substr(end, at - end).find('\n') != std::string_view::npos)
+          missing_semi = end;
+      }
+      if (missing_semi != std::string_view::npos) {
+        r.begin = r.end = static_cast<uint32_t>(missing_semi);
+        auto lines = std::count(text.begin() + missing_semi, text.begin() + at, '\n');
+        message += lines == 1 ? " on the next line" : " " + std::to_string(lines) + " lines below";
+      }
       auto& reported = part.sink.report("E0001", r, message);
       if (too_deep) reported.note("split the expression or the block into smaller pieces");
-      std::string word = declared_word(text, decl_begin);
-      if (!word.empty()) part.module.poisoned_names.push_back(word);
+      if (missing_semi != std::string_view::npos) reported.fix(r, ";");
       bool at_declaration =
           at > offset && (at == 0 || text[at - 1] == '\n') && starts_declaration(text, at);
-      offset = at_declaration ? at : resync_point(text, std::max(at, offset));
-      if (what.rfind("unterminated block comment", 0) == 0) offset = text.size();  // all comment
+      std::size_t next = at_declaration ? at : resync_point(text, std::max(at, offset));
+      if (what.rfind("unterminated block comment", 0) == 0) next = text.size();  // all comment
+      record_dropped(text, comments, decl_begin, at, next, part.module);
+      offset = next;
     }
   }
   part.end = std::max(offset, part.begin);
@@ -1018,6 +1116,10 @@ ast::Module parse_module(const SourceManager& sm, uint32_t file, DiagnosticSink&
     std::move(m.decls.begin(), m.decls.end(), std::back_inserter(module.decls));
     std::move(m.poisoned_names.begin(), m.poisoned_names.end(),
               std::back_inserter(module.poisoned_names));
+    std::move(m.rejected_words.begin(), m.rejected_words.end(),
+              std::back_inserter(module.rejected_words));
+    std::move(m.rejected_method_tasks.begin(), m.rejected_method_tasks.end(),
+              std::back_inserter(module.rejected_method_tasks));
     module.arena->absorb(*m.arena);
     sink.absorb(parts[i].sink);
   }

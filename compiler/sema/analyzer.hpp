@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 #include <optional>
+#include <unordered_set>
 
 #include "compiler/sema/model.hpp"
 
@@ -62,8 +63,10 @@ class Analyzer {
   void resolve_operator(Operator& op);
   int resolve_type(const ast::Name& name, uint32_t module);
   const Symbol* lookup(const ast::Name& name, uint32_t module, SymbolKind kind, bool report = true);
-  void report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
-                      const std::function<bool(const Symbol&)>& fits);
+  // Reports E0102 for `name` and returns it (nullptr when nothing was reported: a poisoned name).
+  Diagnostic* report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
+                             const std::function<bool(const Symbol&)>& fits);
+  void report_unknown_task(const Method& method);
 
   // ---- bodies (sema/bodies.cpp)
   void check_bodies();
@@ -91,8 +94,13 @@ class Analyzer {
   void check_network(Network& net);
   void attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* owner);
   void check_cpt(const Network& net, const BnNode& node);
+  void check_problem_objects();
   void check_query(const ast::BnQuery& q, const Scope& scope, int* network, int* node);
   std::optional<std::size_t> value_index(const BnNode& node, std::string_view value) const;
+
+  // Declarations dropped at syntax errors may have used, added, reached or queried what they
+  // mention, and may have been a task's method: the lints say nothing of those.
+  void mark_dropped_uses();
 
   // ---- lints (sema/lints.cpp)
   void lint();
@@ -101,6 +109,9 @@ class Analyzer {
   DiagnosticSink& sink_;
   Model& m_;
   std::vector<std::string> poisoned_;
+  // Names mentioned by declarations dropped at syntax errors, and the tasks of dropped methods
+  // (ast::Module::rejected_words, rejected_method_tasks); read by the root analyzer only.
+  std::unordered_set<std::string_view> dropped_words_, dropped_method_tasks_;
   std::vector<std::pair<const ast::CptDecl*, uint32_t>> top_level_cpts_;
   // Uses of method variables and operator parameters, for W0101.
   std::vector<std::vector<char>> method_var_used_;

@@ -74,7 +74,7 @@ int Analyzer::object_in_scope(const ast::Name& name, const Scope& scope) {
     if (it->second.kind == SymbolKind::Object) return m_.objects[it->second.index].type;
     sink_
         .report("E0105", name.range,
-                "'" + name.text + "' is a " + std::string(to_string(it->second.kind)) +
+                "'" + name.text + "' is " + with_article(to_string(it->second.kind)) +
                     ", not an object or a variable")
         .note("declared here", it->second.range);
     return kNone;
@@ -305,7 +305,7 @@ void Analyzer::check_call(const ast::Step& step, const Scope& scope, int method)
     if (visible) {
       sink_
           .report("E0105", step.task.range,
-                  "'" + step.task.text + "' is a " + std::string(to_string(it->second.kind)) +
+                  "'" + step.task.text + "' is " + with_article(to_string(it->second.kind)) +
                       ", not a task or an operator")
           .note("declared here", it->second.range);
     } else {
@@ -357,7 +357,11 @@ void Analyzer::check_method(Method& method) {
   auto& used = root_->method_var_used_[index];
   Scope scope;
   scope.module = method.module;
-  if (method.task != kNone) {
+  if (method.task == kNone) {
+    // The task is unknown (reported once, at its name): its parameters are still the method's
+    // variables, of unknown type, so that their uses are not reported as unknown names too.
+    for (const auto& a : d.args) scope.vars.push_back({a.text, kNone, a.range, nullptr});
+  } else {
     const Task& task = m_.tasks[method.task];
     if (d.args.size() != task.param_types.size()) {
       sink_
@@ -411,8 +415,31 @@ void Analyzer::check_init(const ast::Fact& fact, const Scope& scope) {
     return;
   }
   Predicate& p = m_.predicates[s->index];
-  p.used = p.added = true;
+  p.used = true;
+  if (!fact.negated) p.added = true;
   check_args(fact.atom.args, p.params, fact.atom.head, fact.atom.range, scope);
+  if (fact.negated) {
+    // `not p(x);` undoes a fact of the domain's init; only a problem has one to undo.
+    if (scope.problem == kNone) {
+      sink_
+          .report("E0504", fact.range,
+                  "a domain's init cannot negate a fact: its initial state holds only the facts "
+                  "it lists")
+          .note("delete it, or move it into the init of a problem that undoes the domain's fact");
+    } else if (fact.value) {
+      sink_
+          .report("E0504", fact.range,
+                  "a negated fact takes no value: 'not' undoes a fact, '= v' gives a state "
+                  "variable a value")
+          .note("to give '" + p.name + "' another value, write " + p.name + "(...) = value;");
+    } else if (p.value_type != kNone) {
+      sink_
+          .report("E0203", fact.range,
+                  "state variable '" + p.name + "' cannot be negated: it always has a value")
+          .note("give it another value, as in " + p.name + "(...) = value;");
+    }
+    return;
+  }
   if (fact.value) {
     int v = term_type(*fact.value, scope);
     if (p.value_type == kNone) {
@@ -437,8 +464,37 @@ std::string ground_key(const ast::Atom& a) {
   return key;
 }
 
+// What deleting an initial fact removes: its text up to its ';', and the whole line when the
+// fact is alone on it (its indentation and line break, but never a comment).
+SourceRange fact_deletion(const SourceManager& sm, const ast::Fact& f) {
+  const std::string& text = sm.file(f.range.file).text;
+  std::size_t begin = f.range.begin;
+  std::size_t end = std::min<std::size_t>(text.find(';', begin), text.size());
+  if (end < text.size()) ++end;
+  std::size_t line_begin = begin;
+  while (line_begin > 0 && (text[line_begin - 1] == ' ' || text[line_begin - 1] == '\t'))
+    --line_begin;
+  std::size_t line_end = end;
+  while (line_end < text.size() && (text[line_end] == ' ' || text[line_end] == '\t')) ++line_end;
+  if ((line_begin == 0 || text[line_begin - 1] == '\n') &&
+      (line_end == text.size() || text[line_end] == '\n' || text[line_end] == '\r')) {
+    if (line_end < text.size() && text[line_end] == '\r') ++line_end;
+    if (line_end < text.size() && text[line_end] == '\n') ++line_end;
+    return {f.range.file, static_cast<uint32_t>(line_begin), static_cast<uint32_t>(line_end)};
+  }
+  return {f.range.file, static_cast<uint32_t>(begin), static_cast<uint32_t>(end)};
+}
+
+std::string fact_text(const ast::Fact& f) {
+  return ast::to_string(ast::Term{f.atom.head, f.atom.args, true, {}});
+}
+
 }  // namespace
 
+// A problem's init overrides its domain's (docs/language.md, State): a fact of the problem
+// replaces the domain's fact on the same atom. `not p(x);` removes p(x), `f(x) = v;` replaces
+// the domain's value of f(x). Within one problem nothing may contradict: an atom asserted and
+// negated, or assigned twice, is E0504, so the order facts are written in never matters.
 void Analyzer::check_problem(int index) {
   Problem& prob = m_.problems[index];
   const ast::ProblemDecl& d = *prob.decl;
@@ -446,17 +502,63 @@ void Analyzer::check_problem(int index) {
   scope.module = prob.module;
   scope.problem = index;
   scope.constants_only = true;
-  std::unordered_map<std::string, const ast::Fact*> assigned;
+  std::unordered_map<std::string, const ast::Fact*> assigned, asserted, negated;
   for (const auto& f : d.init) {
     check_init(f, scope);
-    if (!f.value) continue;
-    auto [it, inserted] = assigned.try_emplace(ground_key(f.atom), &f);
+    const std::string key = ground_key(f.atom);
+    if (f.negated) {
+      if (auto it = asserted.find(key); it != asserted.end()) {
+        sink_
+            .report("E0504", f.range,
+                    "'" + fact_text(f) + "' is both asserted and negated in the initial state")
+            .note("asserted here", it->second->range)
+            .note("a problem's init says once whether a fact holds: keep one of the two");
+      }
+      negated.try_emplace(key, &f);
+      continue;
+    }
+    if (!f.value) {
+      if (auto it = negated.find(key); it != negated.end()) {
+        sink_
+            .report("E0504", f.range,
+                    "'" + fact_text(f) + "' is both negated and asserted in the initial state")
+            .note("negated here", it->second->range)
+            .note("a problem's init says once whether a fact holds: keep one of the two");
+      }
+      asserted.try_emplace(key, &f);
+      continue;
+    }
+    auto [it, inserted] = assigned.try_emplace(key, &f);
     if (!inserted) {
       sink_
-          .report("E0504", f.range,
-                  "'" + ast::to_string(ast::Term{f.atom.head, f.atom.args, true, {}}) +
-                      "' is assigned twice in the initial state")
+          .report("E0504", f.range, "'" + fact_text(f) + "' is assigned twice in the initial state")
           .note("first assigned here", it->second->range);
+    }
+  }
+  // A negation undoes a fact of the domain's init; one of a fact the domain never states
+  // changes nothing (every fact not stated is false already).
+  if (options_.lints && !negated.empty()) {
+    std::unordered_set<std::string> domain_facts;
+    for (const auto& init : m_.domain_init) {
+      if (program_.visible[prob.module][init.module] && !init.fact->negated && !init.fact->value)
+        domain_facts.insert(ground_key(init.fact->atom));
+    }
+    for (const auto& f : d.init) {
+      // One the problem also asserts is a contradiction, reported above.
+      const std::string key = ground_key(f.atom);
+      if (!f.negated || f.value || domain_facts.count(key) || asserted.count(key)) continue;
+      // An init dropped at a syntax error may have stated it.
+      if (dropped_words_.count(f.atom.head.text)) continue;
+      const Symbol* s = m_.find(f.atom.head.text);
+      if (!s || s->kind != SymbolKind::Predicate || m_.predicates[s->index].value_type != kNone)
+        continue;
+      sink_
+          .report("W0205", f.range,
+                  "'not " + fact_text(f) +
+                      "' has no effect: the domain's init does not state this fact, so it is "
+                      "false already")
+          .note("a problem's 'not' undoes a fact of its domain's init; delete this one")
+          .fix(fact_deletion(program_.sources, f), "");
     }
   }
   long tasks_blocks = std::count(d.item_order.begin(), d.item_order.end(), 't');

@@ -1,6 +1,7 @@
 // Declaration pass: collects every declaration into the model's tables, reports duplicates,
 // and resolves types and signatures.
 #include <algorithm>
+#include <unordered_set>
 
 #include "compiler/sema/analyzer.hpp"
 #include "compiler/support/parallel.hpp"
@@ -181,6 +182,9 @@ void Analyzer::collect() {
   for (uint32_t mod = 0; mod < program_.modules.size(); ++mod) {
     const ast::Module& module = program_.modules[mod];
     for (const auto& p : module.poisoned_names) poisoned_.push_back(p);
+    dropped_words_.insert(module.rejected_words.begin(), module.rejected_words.end());
+    dropped_method_tasks_.insert(module.rejected_method_tasks.begin(),
+                                 module.rejected_method_tasks.end());
     for (const auto& decl : module.decls) {
       if (const auto* t = as<ast::TypeDecl>(decl)) {
         int index = static_cast<int>(m_.types.size());
@@ -206,7 +210,7 @@ void Analyzer::collect() {
         declare(task->name.text, SymbolKind::Task, index, mod, task->name.range);
       } else if (const auto* method = as<ast::MethodDecl>(decl)) {
         int index = static_cast<int>(m_.methods.size());
-        m_.methods.push_back({method, kNone, mod});
+        m_.methods.push_back({method, kNone, mod, decl.range});
         auto [it, inserted] = m_.method_names.try_emplace(method->name.text, index);
         if (!inserted) {
           sink_
@@ -275,9 +279,9 @@ void Analyzer::collect() {
   }
 }
 
-void Analyzer::report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
-                              const std::function<bool(const Symbol&)>& fits) {
-  if (poisoned(name.text)) return;
+Diagnostic* Analyzer::report_unknown(const ast::Name& name, uint32_t module, std::string_view what,
+                                     const std::function<bool(const Symbol&)>& fits) {
+  if (poisoned(name.text)) return nullptr;
   auto it = m_.symbols.find(name.text);
   if (it != m_.symbols.end() && !program_.visible[module][it->second.module]) {
     const std::string& where = program_.sources.file(program_.modules[it->second.module].file).path;
@@ -286,7 +290,7 @@ void Analyzer::report_unknown(const ast::Name& name, uint32_t module, std::strin
             "E0102", name.range,
             "'" + name.text + "' is declared in " + where + ", which this module does not import")
         .note("declared here", it->second.range);
-    return;
+    return nullptr;
   }
   std::string best;
   std::size_t best_distance = std::max<std::size_t>(1, name.text.size() / 3) + 1;
@@ -306,6 +310,81 @@ void Analyzer::report_unknown(const ast::Name& name, uint32_t module, std::strin
     d.note("did you mean '" + best + "'?");
     d.fix(name.range, best);
   }
+  return &d;
+}
+
+namespace {
+
+// The type a method's body and preconditions need `var` to have: the parameter type of the
+// first predicate, state variable, operator or task it is passed to, or kNone.
+int needed_type(const Model& m, const ast::MethodDecl& method, std::string_view var) {
+  int found = kNone;
+  auto args = [&](const ast::List<ast::Term>& ts, const std::vector<int>& types, auto& self) {
+    for (std::size_t i = 0; i < ts.size() && found == kNone; ++i) {
+      if (!ts[i].is_call && ts[i].head.text == var && i < types.size()) found = types[i];
+      self(ts[i], self);
+    }
+  };
+  auto term = [&](const ast::Term& t, auto& self) -> void {
+    if (!t.is_call || found != kNone) return;
+    const Symbol* s = m.find(t.head.text);
+    if (s && s->kind == SymbolKind::Predicate) args(t.args, m.predicates[s->index].params, self);
+  };
+  auto formula = [&](const ast::Formula& f, auto& self) -> void {
+    if (found != kNone) return;
+    for (const auto& v : f.vars) {
+      if (v.name.text == var) return;  // another variable of that name
+    }
+    if (f.kind == ast::Formula::Kind::Atom) {
+      const Symbol* s = m.find(f.atom.head.text);
+      if (s && s->kind == SymbolKind::Predicate)
+        args(f.atom.args, m.predicates[s->index].params, term);
+    }
+    if (f.kind == ast::Formula::Kind::Equal || f.kind == ast::Formula::Kind::NotEqual) {
+      term(f.lhs.get(), term);
+      term(f.rhs.get(), term);
+    }
+    for (const auto& c : f.children) self(c, self);
+  };
+  auto step = [&](const ast::Step& st, auto& self) -> void {
+    if (found != kNone) return;
+    if (st.kind == ast::Step::Kind::Call) {
+      const Symbol* s = m.find(st.task.text);
+      if (s && s->kind == SymbolKind::Operator)
+        args(st.args, m.operators[s->index].param_types, term);
+      if (s && s->kind == SymbolKind::Task) args(st.args, m.tasks[s->index].param_types, term);
+    }
+    for (const auto& c : st.children) self(c, self);
+  };
+  for (const auto& f : method.preconditions) formula(f, formula);
+  if (method.body) step(*method.body, step);
+  return found;
+}
+
+}  // namespace
+
+// A method for a task that is not declared: a close task name is suggested by report_unknown;
+// otherwise the fix is to declare the task, with the parameter types the method's body needs.
+void Analyzer::report_unknown_task(const Method& method) {
+  const ast::MethodDecl& d = *method.decl;
+  Diagnostic* diag = report_unknown(d.task, method.module, "task",
+                                    [](const Symbol& s) { return s.kind == SymbolKind::Task; });
+  if (diag == nullptr || !diag->fixits.empty()) return;
+  std::string params;
+  bool complete = true;
+  for (std::size_t i = 0; i < d.args.size(); ++i) {
+    int t = needed_type(m_, d, d.args[i].text);
+    complete = complete && t != kNone;
+    params +=
+        (i ? ", " : "") + d.args[i].text + ": " + (t == kNone ? "Type" : m_.types[t].name.str());
+  }
+  const std::string declaration = "task " + d.task.text + "(" + params + ");";
+  if (!complete) {
+    diag->note("no task of this name is declared: declare it, as in " + declaration);
+    return;
+  }
+  diag->note("no task of this name is declared: declare it before the method: " + declaration);
+  diag->fix({method.range.file, method.range.begin, method.range.begin}, declaration + "\n\n");
 }
 
 const Symbol* Analyzer::lookup(const ast::Name& name, uint32_t module, SymbolKind kind,
@@ -316,8 +395,8 @@ const Symbol* Analyzer::lookup(const ast::Name& name, uint32_t module, SymbolKin
     if (report) {
       sink_
           .report("E0105", name.range,
-                  "'" + name.text + "' is a " + std::string(to_string(it->second.kind)) +
-                      ", not a " + std::string(to_string(kind)))
+                  "'" + name.text + "' is " + with_article(to_string(it->second.kind)) + ", not " +
+                      with_article(to_string(kind)))
           .note("declared here", it->second.range);
     }
     return nullptr;
@@ -411,6 +490,11 @@ void Analyzer::resolve_signatures() {
   for_each(m_.operators.size(),
            [&](Analyzer& a, std::size_t i) { a.resolve_operator(m_.operators[i]); });
   for (auto& method : m_.methods) {
+    auto it = m_.symbols.find(method.decl->task.text);
+    if (it == m_.symbols.end()) {
+      report_unknown_task(method);
+      continue;
+    }
     const Symbol* s = lookup(method.decl->task, method.module, SymbolKind::Task);
     if (!s) continue;
     method.task = s->index;
@@ -434,6 +518,22 @@ void Analyzer::resolve_signatures() {
   }
 }
 
+void Analyzer::mark_dropped_uses() {
+  const auto& words = dropped_words_;
+  const auto& method_tasks = dropped_method_tasks_;
+  if (words.empty()) return;
+  for (auto& t : m_.types) t.used = t.used || words.count(t.name);
+  for (auto& p : m_.predicates) {
+    if (!words.count(p.name)) continue;
+    p.used = p.added = true;
+  }
+  for (auto& op : m_.operators) op.reached = op.reached || words.count(op.decl->name.text);
+  for (auto& net : m_.networks) {
+    for (auto& node : net.nodes) node.queried = node.queried || words.count(node.name);
+  }
+  for (auto& t : m_.tasks) t.dropped_method = method_tasks.count(t.decl->name.text) > 0;
+}
+
 void Analyzer::for_each(std::size_t n, const std::function<void(Analyzer&, std::size_t)>& check) {
   const std::size_t threads = thread_count(options_.threads, n, options_.min_items_per_thread);
   if (threads <= 1) {
@@ -455,6 +555,7 @@ void Analyzer::run(const AnalyzeOptions& options) {
   resolve_signatures();
   check_networks();
   check_bodies();
+  mark_dropped_uses();
   if (options.lints) lint();
 }
 

@@ -139,7 +139,7 @@ void Analyzer::lint() {
     }
   }
   for (const auto& t : m_.tasks) {
-    if (root[t.module] && t.methods.empty()) {
+    if (root[t.module] && t.methods.empty() && !t.dropped_method) {
       sink_.report("W0201", t.decl->name.range, "task '" + t.decl->name.text + "' has no method")
           .note("add one: method NAME for " + t.decl->name.text + "(...) { do { ... } }");
     }

@@ -63,12 +63,14 @@ struct Task {
   uint32_t module = 0;
   int choose_network = kNone;
   int choose_node = kNone;
+  bool dropped_method = false;  // a method for it was dropped at a syntax error
 };
 
 struct Method {
   const ast::MethodDecl* decl = nullptr;
   int task = kNone;
   uint32_t module = 0;
+  SourceRange range;  // the whole declaration
 };
 
 struct BnNode {
@@ -86,6 +88,7 @@ struct Network {
   const ast::BnDecl* decl = nullptr;
   uint32_t module = 0;
   std::vector<BnNode> nodes;
+  std::vector<const ast::Name*> unknown_tables;  // tables naming no node of it, reported late
 
   // The index of the node with this name, or kNone. Networks are small (tens of nodes), so a
   // scan beats a hash table per network.

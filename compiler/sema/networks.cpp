@@ -6,10 +6,10 @@
 #include <unordered_map>
 
 #include "compiler/ast/dump.hpp"
-#include "compiler/support/sizes.hpp"
 #include "compiler/ir/limits.hpp"
 #include "compiler/sema/analyzer.hpp"
 #include "compiler/sema/numbers.hpp"
+#include "compiler/support/sizes.hpp"
 
 namespace coplan::sema {
 
@@ -33,10 +33,14 @@ std::string closest(const std::vector<Text>& options, std::string_view word) {
   return best;
 }
 
-// Adds "did you mean" with a fix-it when a node of `net` is close to the unknown `name`.
-void suggest_node(Diagnostic& d, const Network& net, const ast::Name& name) {
+// Adds "did you mean" with a fix-it when a node of `net` that may stand where `name` stands
+// (`fits`) is close to the unknown `name`.
+void suggest_node(Diagnostic& d, const Network& net, const ast::Name& name,
+                  const std::function<bool(const BnNode&)>& fits) {
   std::vector<ast::NameText> names;
-  for (const auto& n : net.nodes) names.push_back(n.name);
+  for (const auto& n : net.nodes) {
+    if (fits(n)) names.push_back(n.name);
+  }
   if (auto c = closest(names, name.text); !c.empty()) {
     d.note("did you mean '" + c + "'?").fix(name.range, c);
   }
@@ -88,9 +92,14 @@ void Analyzer::check_network(Network& net) {
     for (const auto& p : node.decl->parents) {
       int parent = net.find_node(p.text);
       if (parent == kNone) {
+        // A parent is another node, not one listed already.
         suggest_node(sink_.report("E0102", p.range,
                                   "unknown node '" + p.text + "' in network '" + net.name + "'"),
-                     net, p);
+                     net, p, [&](const BnNode& n) {
+                       return &n != &node &&
+                              std::none_of(node.decl->parents.begin(), node.decl->parents.end(),
+                                           [&](const ast::Name& q) { return q.text == n.name; });
+                     });
         continue;
       }
       if (std::find(node.parents.begin(), node.parents.end(), parent) != node.parents.end()) {
@@ -149,10 +158,8 @@ void Analyzer::attach_cpt(const ast::CptDecl& cpt, uint32_t module, Network* own
   }
   int index = net->find_node(cpt.node.text);
   if (index == kNone) {
-    suggest_node(
-        sink_.report("E0102", cpt.node.range,
-                     "unknown node '" + cpt.node.text + "' in network '" + net->name + "'"),
-        *net, cpt.node);
+    // Reported once every table is attached: only a node without one is a likely meaning.
+    net->unknown_tables.push_back(&cpt.node);
     return;
   }
   BnNode& node = net->nodes[index];
@@ -280,19 +287,26 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
   const Symbol* s = lookup(q.network, scope.module, SymbolKind::Network);
   if (!s) return;
   Network& net = m_.networks[s->index];
-  auto find_node = [&](const ast::Name& n) -> int {
+  std::vector<int> given;
+  // Evidence is a node other than the one queried and than those given already.
+  auto find_node = [&](const ast::Name& n, bool evidence) -> int {
     if (int index = net.find_node(n.text); index != kNone) return index;
     suggest_node(
         sink_.report("E0407", n.range, "network '" + net.name + "' has no node '" + n.text + "'"),
-        net, n);
+        net, n, [&](const BnNode& c) {
+          int i = static_cast<int>(&c - net.nodes.data());
+          return !evidence ||
+                 (i != *node && std::find(given.begin(), given.end(), i) == given.end() &&
+                  std::none_of(q.evidence.begin(), q.evidence.end(),
+                               [&](const ast::Binding& b) { return b.node.text == c.name; }));
+        });
     return kNone;
   };
   *network = s->index;
-  *node = find_node(q.node);
+  *node = find_node(q.node, false);
   if (*node != kNone) set_flag(net.nodes[*node].queried);
-  std::vector<int> given;
   for (const auto& b : q.evidence) {
-    int e = find_node(b.node);
+    int e = find_node(b.node, true);
     if (e == kNone) {
       term_type(b.value, scope);
       continue;
@@ -312,10 +326,11 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
     if (ev.type != kNone) {
       int t = term_type(b.value, scope);
       if (!m_.compatible(t, ev.type)) {
-        sink_.report("E0202", b.value.range,
-                     "node " + ev.name + " takes a " + m_.types[ev.type].name + ", but '" +
-                         b.value.head.text + "' is a " +
-                         (t == kNone ? std::string("?") : m_.types[t].name));
+        sink_.report(
+            "E0202", b.value.range,
+            "node " + ev.name + " takes " + with_article(m_.types[ev.type].name) + ", but '" +
+                b.value.head.text + "' is " +
+                (t == kNone ? std::string("of unknown type") : with_article(m_.types[t].name)));
       }
       continue;
     }
@@ -330,6 +345,53 @@ void Analyzer::check_query(const ast::BnQuery& q, const Scope& scope, int* netwo
   }
 }
 
+// An object declared in a problem is of a type whose objects are the values of a node: the node
+// has that value when the problem is planned, but the domain's tables, written for the domain's
+// objects, have no number or row for it (E0409, at the object's declaration).
+void Analyzer::check_problem_objects() {
+  for (const auto& obj : m_.objects) {
+    if (obj.problem == kNone || obj.type == kNone) continue;
+    const Problem& prob = m_.problems[obj.problem];
+    for (const auto& net : m_.networks) {
+      if (!program_.visible[obj.module][net.module]) continue;
+      const BnNode* value_of = nullptr;
+      std::vector<std::string> tables;
+      const ast::CptDecl* first = nullptr;
+      for (std::size_t i = 0; i < net.nodes.size(); ++i) {
+        const BnNode& node = net.nodes[i];
+        if (node.type == kNone || !m_.is_subtype(obj.type, node.type)) continue;
+        if (!value_of) value_of = &node;
+        auto lacks = [&](const BnNode& n) {
+          if (!n.cpt) return;
+          std::string t = net.name + "." + n.name;
+          if (std::find(tables.begin(), tables.end(), t) != tables.end()) return;
+          tables.push_back(t);
+          if (!first) first = n.cpt;
+        };
+        lacks(node);
+        for (const auto& child : net.nodes) {
+          if (std::find(child.parents.begin(), child.parents.end(), static_cast<int>(i)) !=
+              child.parents.end())
+            lacks(child);
+        }
+      }
+      if (!value_of || tables.empty()) continue;
+      std::string list = tables.size() == 1 ? "the table of " + tables[0] : "the tables of ";
+      for (std::size_t t = 0; tables.size() > 1 && t < tables.size(); ++t)
+        list += (t == 0 ? "" : t + 1 == tables.size() ? " and " : ", ") + tables[t];
+      sink_
+          .report("E0409", obj.range,
+                  "object '" + obj.name + "' of problem '" + prob.decl->name.text +
+                      "' is a value of node " + net.name + "." + value_of->name + " (" +
+                      with_article(m_.types[value_of->type].name) + "), but " + list +
+                      (tables.size() == 1 ? " has" : " have") + " no entry for it")
+          .note("the table of " + tables[0] + " is here", first->node.range)
+          .note("a problem cannot add entries to its domain's tables: declare '" + obj.name +
+                "' in the domain, whose tables then give it its numbers and rows");
+    }
+  }
+}
+
 void Analyzer::check_networks() {
   for_each(m_.networks.size(),
            [&](Analyzer& a, std::size_t i) { a.check_network(m_.networks[i]); });
@@ -338,6 +400,13 @@ void Analyzer::check_networks() {
     for (const auto& cpt : net.decl->cpts) a.attach_cpt(cpt, net.module, &net);
   });
   for (const auto& [cpt, module] : top_level_cpts_) attach_cpt(*cpt, module, nullptr);
+  for (const auto& net : m_.networks) {
+    for (const ast::Name* name : net.unknown_tables) {
+      suggest_node(sink_.report("E0102", name->range,
+                                "unknown node '" + name->text + "' in network '" + net.name + "'"),
+                   net, *name, [](const BnNode& n) { return n.cpt == nullptr; });
+    }
+  }
   for_each(m_.networks.size(), [&](Analyzer& a, std::size_t i) {
     const Network& net = m_.networks[i];
     // A network without any table is a template (a library module declaring the structure a
@@ -357,6 +426,7 @@ void Analyzer::check_networks() {
       a.check_cpt(net, node);
     }
   });
+  check_problem_objects();
 }
 
 }  // namespace coplan::sema

@@ -75,8 +75,8 @@ COPLAN_ERROR(cpt_row,
              "0.1, 0.9;");
 COPLAN_ERROR(row_values, "expected the row's numbers, one per value of the node");
 COPLAN_ERROR(bn_item, "expected 'node' or 'cpt' or '}'");
-COPLAN_ERROR(fact, "expected an initial fact: p(x); or f(x) = v;");
-COPLAN_ERROR(fact_list, "expected an initial fact: p(x); or f(x) = v;");
+COPLAN_ERROR(fact, "expected an initial fact: p(x); f(x) = v; or, in a problem, not p(x);");
+COPLAN_ERROR(fact_list, "expected an initial fact: p(x); f(x) = v; or, in a problem, not p(x);");
 COPLAN_ERROR(problem_item, "expected object, agent, init or tasks, or '}'");
 COPLAN_ERROR(domain_ref, "expected the domain's name");
 COPLAN_ERROR(value_name, "expected a value name");

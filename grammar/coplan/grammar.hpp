@@ -275,8 +275,10 @@ struct bn_item : sor<node_decl, cpt_decl> {};
 struct bn_body : until<rbrace, must<bn_item>> {};
 struct bn_decl : if_must<kw_bn, decl_name, lbrace, bn_body> {};
 
-// Initial state and problems.
-struct fact : seq<atom, opt<assigned_value>, must<semi>> {};
+// Initial state and problems. `not p(x);` undoes a fact of the domain's init in a problem's init
+// (docs/language.md, State); sema rejects it elsewhere and with a value.
+struct fact_negation : seq<kw_not_> {};
+struct fact : seq<opt<fact_negation>, atom, opt<assigned_value>, must<semi>> {};
 struct fact_list : until<rbrace, must<fact>> {};
 struct init_block : if_must<kw_init, lbrace, fact_list> {};
 struct tasks_block : if_must<kw_tasks, block> {};

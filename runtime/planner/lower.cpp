@@ -346,17 +346,33 @@ void lower_objects(const sema::Model& m, int problem, Domain& d) {
   }
 }
 
-void lower_facts(const Lowerer& l, const sema::Model& m, const std::vector<const ast::Fact*>& facts,
-                 Domain& d) {
-  Scope none;
+// The initial state: the domain's facts, then the problem's, each on an atom replacing what an
+// earlier one said of it (docs/language.md, State). `not p(x);` removes p(x); `f(x) = v;` gives
+// f(x) the value v in place of the domain's. Each atom is listed once.
+void lower_facts(const Lowerer& l, const std::vector<const ast::Fact*>& facts, Domain& d) {
+  std::map<std::pair<int, std::vector<int>>, std::size_t> at;  // atom -> its entry of d.init
+  std::vector<bool> removed;
   for (const ast::Fact* f : facts) {
     InitFact out;
     out.pred = l.symbol(f->atom.head, sema::SymbolKind::Predicate);
     for (const auto& a : f->atom.args) out.args.push_back(l.object(a.head));
     if (f->value) out.value = l.object(f->value->head);
-    (void)m;
-    d.init.push_back(std::move(out));
+    auto [it, fresh] = at.try_emplace({out.pred, out.args}, d.init.size());
+    if (fresh) {
+      d.init.push_back(std::move(out));
+      removed.push_back(f->negated);
+      continue;
+    }
+    removed[it->second] = f->negated;
+    if (!f->negated) d.init[it->second].value = out.value;
   }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < d.init.size(); ++i) {
+    if (removed[i]) continue;
+    if (kept != i) d.init[kept] = std::move(d.init[i]);
+    ++kept;
+  }
+  d.init.resize(kept);
 }
 
 void lower_all(const FrontEndResult& front, int problem, Domain& d, double threshold) {
@@ -384,7 +400,7 @@ void lower_all(const FrontEndResult& front, int problem, Domain& d, double thres
     if (front.program->visible[prob.module][f.module]) facts.push_back(f.fact);
   }
   for (const auto& f : prob.decl->init) facts.push_back(&f);
-  lower_facts(l, m, facts, d);
+  lower_facts(l, facts, d);
   if (prob.decl->tasks) d.root = l.step(*prob.decl->tasks, Scope{});
 }
 

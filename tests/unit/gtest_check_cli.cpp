@@ -297,7 +297,7 @@ TEST_F(CheckCli, CompletionsCompleteTheCommandTable) {
   EXPECT_EQ(complete("coplan check --format s", 3), "sarif\n");
   EXPECT_EQ(complete("coplan check --color = n", 4), "never\n");
   EXPECT_EQ(complete("coplan explain E040", 2),
-            "E0401 E0402 E0403 E0404 E0405 E0406 E0407 E0408\n");
+            "E0401 E0402 E0403 E0404 E0405 E0406 E0407 E0408 E0409\n");
   EXPECT_EQ(complete("coplan help chec", 2), "check\n");
   Result bad = coplan("completions tcsh");
   EXPECT_EQ(bad.status, 2);

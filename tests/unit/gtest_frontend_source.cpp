@@ -174,7 +174,8 @@ TEST(FrontendRecovery, ErrorsAreInSourceOrderOnTheirLines) {
   ASSERT_EQ(p.sink.diagnostics().size(), 2u);
   SourceManager sm;
   sm.add("r.task", "type A\ntype B;\npredicate q(;\nkind K;\n");
-  EXPECT_EQ(sm.location(0, p.sink.diagnostics()[0].range.begin).line, 2u);  // at 'type'
+  // just after 'A', the last token of the line that lacks its ';'
+  EXPECT_EQ(sm.location(0, p.sink.diagnostics()[0].range.begin).line, 1u);
   EXPECT_EQ(sm.location(0, p.sink.diagnostics()[1].range.begin).line, 3u);
   EXPECT_NE(p.sink.diagnostics()[0].message.find("found 'type'"), std::string::npos);
 }
