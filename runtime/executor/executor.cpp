@@ -368,6 +368,10 @@ void Executor::put_back(int id) {
     if (follows(id, *it)) pos = it + 1;
   }
   pending_.insert(pos, id);
+  // What it goes behind may itself be behind an operator that follows `id` (a tainted orient
+  // put back behind its retracted hold, which a retracted pass that needs the orient was ahead
+  // of): the whole list is put back in order.
+  keep_order();
 }
 
 // Whether `id` must not go before `p` in the list: a plan edge, the writer of one of its
@@ -728,6 +732,24 @@ bool Executor::relies_on(int x, const std::vector<int>& group) const {
   return false;
 }
 
+// Whether the plan orders `x` after `y`: a path of plan edges from `x` back to `y`.
+bool Executor::after_in_plan(int x, int y) const {
+  std::vector<int> todo{x};
+  std::vector<bool> seen(ops_.size(), false);
+  while (!todo.empty()) {
+    int at = todo.back();
+    todo.pop_back();
+    for (int d : op(at).deps) {
+      if (d == y) return true;
+      if (d >= 0 && d < static_cast<int>(seen.size()) && !seen[static_cast<std::size_t>(d)]) {
+        seen[static_cast<std::size_t>(d)] = true;
+        todo.push_back(d);
+      }
+    }
+  }
+  return false;
+}
+
 std::vector<int> Executor::dependents_of(int id) const {
   std::vector<int> group{id};
   auto it = std::find(done_order_.begin(), done_order_.end(), id);
@@ -785,7 +807,13 @@ std::vector<int> Executor::retract_with_dependents(int id, int cause, const std:
     if (s.phase == Phase::running && relies_on(static_cast<int>(i), group)) {
       s.tainted = true;
       s.cause = id;
-      s.after.insert(s.after.end(), group.begin(), group.end());
+      // It goes back behind the group, in which it ran, except what comes after it in the
+      // plan: a retracted pass that needs this orient is in the group too, and following it
+      // would be a cycle. (Behind the whole rest, not only what it relied on: the plan's order
+      // between it and the others may have run through operators that stay done.)
+      for (int g : group) {
+        if (!after_in_plan(g, static_cast<int>(i))) s.after.push_back(g);
+      }
     }
   }
   done_order_.erase(std::remove_if(done_order_.begin(), done_order_.end(), in_group),

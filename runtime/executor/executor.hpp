@@ -133,6 +133,7 @@ class Executor {
 
   void add_op_state(const Operator& op);
   bool stands_for(int x, int p) const;
+  bool after_in_plan(int x, int y) const;
   void dispatch();
   bool ready(const Operator& op);
   bool preconditions_hold(const Operator& op) const;
