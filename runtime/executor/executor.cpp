@@ -778,7 +778,11 @@ void Executor::lost_grasp(int id, int grasp, const std::string& reason) {
       retract_with_dependents(grasp, id, "its part was lost by " + op(id).label);
   put_back_at_top(group);
   OpState& s = st(id);
-  s.after.insert(s.after.end(), group.begin(), group.end());
+  // It goes behind the grasp and what relied on it, except what the plan puts after it (the
+  // passes of the legs after a lost frame's hold): following those would be a cycle.
+  for (int g : group) {
+    if (!after_in_plan(g, id)) s.after.push_back(g);
+  }
   s.tainted = false;
   group.push_back(id);
   tell_backend(group);
