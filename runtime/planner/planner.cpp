@@ -1,5 +1,6 @@
 #include "runtime/planner/planner.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -109,6 +110,11 @@ CompileResult compile_texts(const std::vector<std::pair<std::string, std::string
   fe.lints = false;
   r.front = run_front_end_texts(files, fe);
   return finish(std::move(r), options);
+}
+
+int default_max_depth(const Domain& domain) {
+  const double size = static_cast<double>(domain.objects.size() + domain.init.size());
+  return static_cast<int>(std::clamp(16 * size, 10'000.0, 100'000'000.0));
 }
 
 std::optional<Ambiguity> parse_ambiguity(const std::string& text) {

@@ -1,7 +1,10 @@
 #include "runtime/planner/search.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <tuple>
 
 namespace coplan::planner {
 
@@ -54,6 +57,7 @@ struct Attempt {
   int failed = -1;    // first precondition conjunct that failed, -1 if some binding held
   std::string below;  // for methods that applied: the failure underneath
   SourceRange below_range;
+  bool inside = true;  // the failure was under the method, not in a task that follows it
 };
 
 struct Choice {
@@ -67,9 +71,28 @@ struct Choice {
   int failed = -1;
   bool applied = false;
   std::vector<Attempt> attempts;
-  std::string outcome;  // the BN outcome that selected the methods, for reports
-  bool cycle = false;   // the task repeats an open ancestor with no action in between
+  std::string outcome;        // the BN outcome that selected the methods, for reports
+  bool cycle = false;         // the task repeats an open ancestor with no action in between
   std::vector<int> evidence;  // of the task's `choose` query
+  int parent_open = -1;       // the innermost task (choice index) open when this one opened
+};
+
+// One task call on the way from the root to a failure.
+struct Link {
+  std::string call;
+  std::string method;  // the method being tried, "" when none applied
+  SourceRange range;
+};
+
+// The deepest point where the search failed so far: the most actions planned, then the
+// deepest tree level; with the tasks open above it, root first.
+struct FailPoint {
+  std::size_t actions = 0;
+  int depth = -1;
+  std::string what;
+  SourceRange range;
+  std::vector<Link> chain;  // outer and inner ends only, when the chain is long
+  std::size_t levels = 0;   // tasks open above the failure
 };
 
 struct Failure {
@@ -82,12 +105,21 @@ struct Failure {
   bool cycle = false;
 };
 
+// How a method's variables are bound: the binding levels in the order of how constrained the
+// variables are, and for each precondition conjunct the level after which it can be checked.
+struct BindOrder {
+  std::vector<int> var;    // per level: the variable (index into var_slots) bound there
+  std::vector<int> level;  // per conjunct: the last level it needs, -1 for none
+  std::vector<int> gen;    // per level: a one-argument predicate the value must satisfy, or -1
+};
+
 class Search {
  public:
   Search(const Domain& d, const PlanOptions& o, const SearchHooks* hooks, DiagnosticSink& sink)
       : d_(d), options_(o), hooks_(hooks), sink_(sink) {}
 
   std::optional<SearchResult> run();
+  std::optional<SearchResult> search_all();
   bool find_plan();
 
  private:
@@ -118,8 +150,8 @@ class Search {
   // ---- steps ----
   bool apply_operator(const Item& item);
   bool performers_can(const Operator& op, const std::vector<int>& env, std::string& why) const;
-  bool choose_variant(const Operator& op, const std::vector<int>& env, Action& a,
-                      const Item& item, const std::string& label);
+  bool choose_variant(const Operator& op, const std::vector<int>& env, Action& a, const Item& item,
+                      const std::string& label);
   int forced_outcome(const Query& q, const std::string& task) const;
   void open_task(int cell);
   bool repeats_open_ancestor(int tree) const;
@@ -129,11 +161,18 @@ class Search {
   bool level_holds(Choice& c, const Method& m, int level);
   void start_binding(Choice& c, const Method& m);
   bool backtrack();
+  void pop_choice();
   void note_failure(const Choice& c);
   void report_failure();
+  void failed_at(int depth, const std::string& what, SourceRange range, const Choice* also);
+  void explain_deepest(Diagnostic& diag) const;
+  void fail_op(const TreeNode& node, std::string what, SourceRange range);
   std::vector<int> ordered(int type) const;
   std::vector<int> candidates(const Method& m, std::size_t level) const;
-  int generator(const Method& m, std::size_t level) const;
+  void plan_bindings();
+  void spend(const Step* site);
+  void poll(bool done = false);
+  double now() const;
 
   const Domain& d_;
   const PlanOptions& options_;
@@ -148,9 +187,17 @@ class Search {
   std::vector<int> scratch_;
   std::vector<std::vector<char>> member_;  // [type][object]: the object has the type
   long long steps_ = 0;
+  long long poll_steps_ = 1024;
+  double start_ = 0;  // on the search's clock
+  int max_depth_ = 0;
+  int depth_ = 0;                // of the task opened last, for progress reports
+  std::vector<BindOrder> bind_;  // per method
   std::optional<Failure> best_;
   std::string last_op_failure_;
   SourceRange last_op_range_;
+  int last_open_ = -1;  // innermost task open at the last failure (choice index)
+  int open_top_ = -1;   // innermost task whose decomposition is under way (choice index)
+  std::optional<FailPoint> deepest_;
 };
 
 // ---- evaluation -------------------------------------------------------------------------------
@@ -288,8 +335,8 @@ void Search::collect_forall(const Effect& e, std::size_t i, std::vector<int>& en
   slot = kAbsent;
 }
 
-std::vector<double> Search::posterior(const Query& q, const std::vector<int>& env,
-                                      SourceRange site, std::vector<int>* evidence) {
+std::vector<double> Search::posterior(const Query& q, const std::vector<int>& env, SourceRange site,
+                                      std::vector<int>* evidence) {
   const bn::Network& net = d_.networks[static_cast<std::size_t>(q.network)];
   int values[16];
   for (std::size_t i = 0; i < q.evidence_nodes.size() && i < 16; ++i) {
@@ -311,7 +358,8 @@ std::vector<double> Search::posterior(const Query& q, const std::vector<int>& en
       throw Abort{};
     }
   }
-  if (evidence) evidence->assign(values, values + std::min<std::size_t>(q.evidence_nodes.size(), 16));
+  if (evidence)
+    evidence->assign(values, values + std::min<std::size_t>(q.evidence_nodes.size(), 16));
   auto span =
       d_.queries[static_cast<std::size_t>(q.compiled)].posterior({values, q.evidence_nodes.size()});
   std::vector<double> out(span.begin(), span.end());
@@ -445,11 +493,11 @@ bool Search::choose_variant(const Operator& op, const std::vector<int>& env, Act
     if (options_.ambiguity == Ambiguity::fail) {
       char t[32];
       std::snprintf(t, sizeof t, "%g", q.threshold);
-      auto& diag = sink_.report("E0604", site,
-                                "ambiguous variant for " + call_text(d_, call, r_.pool) + ": " +
-                                    net.name() + "." + node.name + " = " +
-                                    node.values[static_cast<std::size_t>(best)] + " (p = " + p +
-                                    " among the allowed values) is below the threshold " + t);
+      auto& diag =
+          sink_.report("E0604", site,
+                       "ambiguous variant for " + call_text(d_, call, r_.pool) + ": " + net.name() +
+                           "." + node.name + " = " + node.values[static_cast<std::size_t>(best)] +
+                           " (p = " + p + " among the allowed values) is below the threshold " + t);
       diag.note("the query is here", q.range);
       diag.note("use --ambiguity ask to record an ask point, or best to go on silently");
       throw Abort{};
@@ -464,6 +512,7 @@ bool Search::choose_variant(const Operator& op, const std::vector<int>& env, Act
 }
 
 bool Search::apply_operator(const Item& item) {
+  spend(item.step);
   const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
   const Operator& op = d_.operators[static_cast<std::size_t>(node.callee)];
   std::vector<int>& env = scratch_;
@@ -476,25 +525,23 @@ bool Search::apply_operator(const Item& item) {
   a.args_at = node.args_at;
   a.tree = item.tree;
   if (!performers_can(op, env, why)) {
-    last_op_failure_ = "operator " + call_text(d_, node, r_.pool) + ": " + why;
-    last_op_range_ = item.step->range;
+    fail_op(node, "operator " + call_text(d_, node, r_.pool) + ": " + why, item.step->range);
     return false;
   }
   for (const auto& c : op.pre) {
     if (!holds(c, env, &a.reads)) {
-      last_op_failure_ = "operator " + call_text(d_, node, r_.pool) + ": precondition '" +
-                         formula_text(d_, c) + "' does not hold";
-      last_op_range_ = c.range;
+      fail_op(node,
+              "operator " + call_text(d_, node, r_.pool) + ": precondition '" +
+                  formula_text(d_, c) + "' does not hold",
+              c.range);
       return false;
     }
   }
   if (hooks_ && !hooks_->exclude.empty()) {
     std::string label = call_text(d_, node, r_.pool);
-    bool left = op.variant ? choose_variant(op, env, a, item, label)
-                           : !hooks_->excluded(label, "");
+    bool left = op.variant ? choose_variant(op, env, a, item, label) : !hooks_->excluded(label, "");
     if (!left) {
-      last_op_failure_ = "operator " + label + ": excluded after failing at run time";
-      last_op_range_ = item.step->range;
+      fail_op(node, "operator " + label + ": excluded after failing at run time", item.step->range);
       return false;
     }
   } else if (op.variant) {
@@ -523,28 +570,115 @@ std::vector<int> Search::ordered(int type) const {
   return objs;
 }
 
-// A precondition conjunct `p(v)` checked at the level where v is bound (p a predicate of one
-// argument, v of a type that is not an agent kind, whose candidates keep declaration order) must
-// hold for every binding: v's candidates can be the objects p holds for. -1 when there is none.
-int Search::generator(const Method& m, std::size_t level) const {
-  const int type = m.var_types[level];
-  if (d_.types[static_cast<std::size_t>(type)].is_kind) return -1;
-  for (std::size_t i = 0; i < m.pre.size(); ++i) {
-    const Formula& f = m.pre[i];
-    if (m.level[i] != static_cast<int>(level) || f.kind != Formula::Kind::Atom) continue;
-    if (d_.predicates[static_cast<std::size_t>(f.pred)].is_state || f.args.size() != 1) continue;
-    const Term& arg = f.args[0];
-    if (arg.kind == Term::Kind::Var && arg.index == m.var_slots[level]) return f.pred;
+namespace {
+
+void vars_of_term(const Term& t, const std::vector<int>& var_of_slot, std::vector<char>& out) {
+  if (t.kind == Term::Kind::Var && t.index >= 0 && t.index < static_cast<int>(var_of_slot.size()) &&
+      var_of_slot[static_cast<std::size_t>(t.index)] >= 0) {
+    out[static_cast<std::size_t>(var_of_slot[static_cast<std::size_t>(t.index)])] = 1;
   }
-  return -1;
+  for (const auto& a : t.args) vars_of_term(a, var_of_slot, out);
 }
 
-// The candidates for a method variable, in the order the search tries them: from the indexed
-// facts of a generator conjunct when there is one (the same objects that would pass it, in the
-// same order), otherwise every object of the type.
+void vars_of_formula(const Formula& f, const std::vector<int>& var_of_slot,
+                     std::vector<char>& out) {
+  for (const auto& a : f.args) vars_of_term(a, var_of_slot, out);
+  vars_of_term(f.lhs, var_of_slot, out);
+  vars_of_term(f.rhs, var_of_slot, out);
+  for (const auto& c : f.children) vars_of_formula(c, var_of_slot, out);
+}
+
+}  // namespace
+
+// The binding order of every method. A variable that a one-argument fact must hold for (a
+// generator, `clear(b)`) takes its candidates from the facts: it is bound first when few
+// objects hold it in the initial state. Then come variables whose binding lets a conjunct be
+// checked at once, fewer candidates first; variables that no precondition mentions come last,
+// since only the subtasks decide them. Ties keep the declaration order, so the order (and the
+// plan) is that of the declaration when it is already the most constrained one.
+void Search::plan_bindings() {
+  std::vector<std::size_t> holders(d_.predicates.size(), 0);
+  std::vector<std::vector<char>> seen(d_.predicates.size());
+  for (const auto& f : d_.init) {
+    const auto p = static_cast<std::size_t>(f.pred);
+    if (f.args.size() != 1 || d_.predicates[p].is_state) continue;
+    if (seen[p].empty()) seen[p].assign(d_.objects.size(), 0);
+    const auto o = static_cast<std::size_t>(f.args[0]);
+    if (!seen[p][o]) seen[p][o] = 1, ++holders[p];
+  }
+  bind_.assign(d_.methods.size(), {});
+  for (std::size_t mi = 0; mi < d_.methods.size(); ++mi) {
+    const Method& m = d_.methods[mi];
+    const std::size_t k = m.var_slots.size();
+    std::vector<int> var_of_slot(static_cast<std::size_t>(std::max(m.slots, 1)), -1);
+    for (std::size_t v = 0; v < k; ++v)
+      var_of_slot[static_cast<std::size_t>(m.var_slots[v])] = static_cast<int>(v);
+    std::vector<std::vector<char>> uses(m.pre.size(), std::vector<char>(k, 0));
+    std::vector<char> mentioned(k, 0);
+    std::vector<int> gen(k, -1);
+    std::vector<double> size(k, 0);
+    for (std::size_t i = 0; i < m.pre.size(); ++i) {
+      vars_of_formula(m.pre[i], var_of_slot, uses[i]);
+      for (std::size_t v = 0; v < k; ++v) mentioned[v] |= uses[i][v];
+    }
+    for (std::size_t v = 0; v < k; ++v) {
+      const Type& type = d_.types[static_cast<std::size_t>(m.var_types[v])];
+      size[v] = static_cast<double>(type.objects.size());
+      if (type.is_kind) continue;  // agents keep their least-loaded order
+      for (std::size_t i = 0; i < m.pre.size(); ++i) {
+        const Formula& f = m.pre[i];
+        if (f.kind != Formula::Kind::Atom || f.args.size() != 1) continue;
+        if (d_.predicates[static_cast<std::size_t>(f.pred)].is_state) continue;
+        const Term& arg = f.args[0];
+        if (arg.kind != Term::Kind::Var || arg.index != m.var_slots[v]) continue;
+        gen[v] = f.pred;
+        size[v] = std::min(size[v], static_cast<double>(holders[static_cast<std::size_t>(f.pred)]));
+        break;
+      }
+    }
+    BindOrder& order = bind_[mi];
+    std::vector<char> bound(k, 0);
+    for (std::size_t l = 0; l < k; ++l) {
+      int pick = -1;
+      std::tuple<int, int, double> best_key{};
+      for (std::size_t v = 0; v < k; ++v) {
+        if (bound[v]) continue;
+        // Does binding v now complete a conjunct that mentions it?
+        bool closes = false;
+        for (std::size_t i = 0; i < m.pre.size() && !closes; ++i) {
+          if (!uses[i][v]) continue;
+          closes = true;
+          for (std::size_t w = 0; w < k; ++w) {
+            if (w != v && uses[i][w] && !bound[w]) closes = false;
+          }
+        }
+        std::tuple<int, int, double> key{mentioned[v] ? 0 : 1, closes ? 0 : 1, size[v]};
+        if (pick < 0 || key < best_key) pick = static_cast<int>(v), best_key = key;
+      }
+      bound[static_cast<std::size_t>(pick)] = 1;
+      order.var.push_back(pick);
+      order.gen.push_back(gen[static_cast<std::size_t>(pick)]);
+    }
+    std::vector<int> level_of(k, 0);
+    for (std::size_t l = 0; l < k; ++l)
+      level_of[static_cast<std::size_t>(order.var[l])] = static_cast<int>(l);
+    for (std::size_t i = 0; i < m.pre.size(); ++i) {
+      int level = -1;
+      for (std::size_t v = 0; v < k; ++v) {
+        if (uses[i][v]) level = std::max(level, level_of[v]);
+      }
+      order.level.push_back(level);
+    }
+  }
+}
+
+// The candidates for the variable bound at `level`, in the order the search tries them: from
+// the indexed facts of its generator conjunct when there is one (the same objects that would
+// pass it, in the same order), otherwise every object of the type.
 std::vector<int> Search::candidates(const Method& m, std::size_t level) const {
-  const int gen = generator(m, level);
-  const int type = m.var_types[level];
+  const BindOrder& order = bind_[static_cast<std::size_t>(&m - d_.methods.data())];
+  const int gen = order.gen[level];
+  const int type = m.var_types[static_cast<std::size_t>(order.var[level])];
   if (gen < 0) return ordered(type);
   const std::vector<char>& member = member_[static_cast<std::size_t>(type)];
   std::vector<int> out;
@@ -581,8 +715,8 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
       throw Abort{};
     }
     if (options_.ambiguity == Ambiguity::ask) {
-      r_.asks.push_back(
-          {cells_[static_cast<std::size_t>(c.cell)].item.tree, best, post, -1, std::move(evidence)});
+      r_.asks.push_back({cells_[static_cast<std::size_t>(c.cell)].item.tree, best, post, -1,
+                         std::move(evidence)});
     }
   }
   std::vector<int> out;
@@ -627,18 +761,25 @@ int Search::forced_outcome(const Query& q, const std::string& task) const {
 void Search::open_task(int cell) {
   const Item& item = cells_[static_cast<std::size_t>(cell)].item;
   const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
-  if (node.depth > options_.max_depth) {
+  if (node.depth > max_depth_) {
     auto& diag = sink_.report("E0603", item.step->range,
-                              "decomposition deeper than " + std::to_string(options_.max_depth) +
+                              "decomposition deeper than " + std::to_string(max_depth_) +
                                   " levels at task " + call_text(d_, node, r_.pool));
+    if (options_.max_depth <= 0)
+      diag.note(
+          "the default limit follows the problem's size: 16 levels per object and "
+          "initial fact, at least 10000");
     diag.note(
         "a method keeps calling its own task with an action at every level; if the plan is "
         "really this deep, raise --max-depth");
+    explain_deepest(diag);
     throw Abort{};
   }
   r_.tree[static_cast<std::size_t>(item.tree)].opened_at = r_.actions.size();
+  depth_ = node.depth;
   Choice c;
   c.cell = cell;
+  c.parent_open = open_top_;
   choices_.push_back(std::move(c));
   Choice& top = choices_.back();
   top.marks = marks();
@@ -649,10 +790,82 @@ void Search::open_task(int cell) {
                        " calls itself again before any action (a decomposition cycle without "
                        "progress)";
     last_op_range_ = item.step->range;
+    last_open_ = open_top_;
+    failed_at(node.depth, last_op_failure_, last_op_range_, nullptr);
     return;
   }
   top.methods = candidate_methods(d_.tasks[static_cast<std::size_t>(node.callee)], node, top);
   top.marks.asks = r_.asks.size();
+  if (top.methods.empty()) {
+    failed_at(node.depth + 1,
+              "no method of task " + call_text(d_, node, r_.pool) + " handles this case" +
+                  (top.outcome.empty() ? "" : " (" + top.outcome + ")"),
+              item.step->range, &top);
+  }
+}
+
+void Search::fail_op(const TreeNode& node, std::string what, SourceRange range) {
+  last_op_failure_ = std::move(what);
+  last_op_range_ = range;
+  last_open_ = open_top_;
+  failed_at(node.depth, last_op_failure_, range, nullptr);
+}
+
+// Keeps the failure if it is the deepest so far, with the chain of tasks open above it (and
+// `also`, a task whose methods all failed to bind, which is not open).
+void Search::failed_at(int depth, const std::string& what, SourceRange range, const Choice* also) {
+  const std::size_t actions = r_.actions.size();
+  if (deepest_ &&
+      (deepest_->actions > actions || (deepest_->actions == actions && deepest_->depth >= depth)))
+    return;
+  FailPoint f;
+  f.actions = actions;
+  f.depth = depth;
+  f.what = what;
+  f.range = range;
+  auto link = [&](const Choice& c, bool applied) {
+    const Item& item = cells_[static_cast<std::size_t>(c.cell)].item;
+    const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
+    Link l{call_text(d_, node, r_.pool), "", item.step->range};
+    if (applied && node.method >= 0)
+      l.method = d_.methods[static_cast<std::size_t>(node.method)].name;
+    return l;
+  };
+  // Innermost first; long chains keep their outer and inner ends.
+  constexpr std::size_t kInner = 6, kOuter = 3;
+  std::vector<Link> inner, outer;
+  std::vector<int> open;
+  for (int j = open_top_; j >= 0; j = choices_[static_cast<std::size_t>(j)].parent_open)
+    open.push_back(j);
+  f.levels = open.size() + (also ? 1 : 0);
+  if (also) inner.push_back(link(*also, false));
+  for (std::size_t i = 0; i < open.size(); ++i) {
+    const bool near = inner.size() < kInner, far = open.size() - i <= kOuter;
+    if (!near && !far) continue;
+    Link l = link(choices_[static_cast<std::size_t>(open[i])], true);
+    (near ? inner : outer).push_back(std::move(l));
+  }
+  f.chain.assign(outer.rbegin(), outer.rend());
+  f.chain.insert(f.chain.end(), inner.rbegin(), inner.rend());
+  deepest_ = std::move(f);
+}
+
+// The deepest failure as notes: the tasks from the root down, then what failed.
+void Search::explain_deepest(Diagnostic& diag) const {
+  if (!deepest_) return;
+  const FailPoint& f = *deepest_;
+  const std::size_t shown = f.chain.size();
+  for (std::size_t i = 0; i < shown; ++i) {
+    const Link& l = f.chain[i];
+    diag.note(
+        "while planning " + l.call + (l.method.empty() ? "" : " with method '" + l.method + "'"),
+        l.range);
+    if (shown < f.levels && i + 1 < shown && i == 2 && f.levels > shown)
+      diag.note("... " + std::to_string(f.levels - shown) + " more levels of tasks ...");
+  }
+  diag.note("the deepest failure, after " + std::to_string(f.actions) +
+                (f.actions == 1 ? " action: " : " actions: ") + f.what,
+            f.range);
 }
 
 // Loop detection: an open ancestor with the same task and arguments, opened when as many actions
@@ -686,8 +899,9 @@ void Search::start_binding(Choice& c, const Method& m) {
 }
 
 bool Search::level_holds(Choice& c, const Method& m, int level) {
+  const BindOrder& order = bind_[static_cast<std::size_t>(&m - d_.methods.data())];
   for (std::size_t i = 0; i < m.pre.size(); ++i) {
-    if (m.level[i] != level) continue;
+    if (order.level[i] != level) continue;
     if (!holds(m.pre[i], c.env, nullptr)) {
       if (c.failed == -1 || static_cast<int>(i) < c.failed) c.failed = static_cast<int>(i);
       return false;
@@ -696,13 +910,17 @@ bool Search::level_holds(Choice& c, const Method& m, int level) {
   return true;
 }
 
-// The next binding of the method's variables, in candidate order, checking each precondition
-// conjunct as soon as the variables it needs are bound.
+// The next binding of the method's variables, level by level in the binding order, checking
+// each precondition conjunct as soon as the variables it needs are bound. Every value tried
+// is a step of the search budget.
 bool Search::next_binding(Choice& c, const Method& m) {
+  const BindOrder& order = bind_[static_cast<std::size_t>(&m - d_.methods.data())];
+  const Step* site = cells_[static_cast<std::size_t>(c.cell)].item.step;
   const int k = static_cast<int>(m.var_slots.size());
   int level;
   if (!c.started) {
     c.started = true;
+    spend(site);
     start_binding(c, m);
     if (!level_holds(c, m, -1)) return false;
     if (k == 0) return true;
@@ -714,13 +932,15 @@ bool Search::next_binding(Choice& c, const Method& m) {
   while (level >= 0) {
     auto l = static_cast<std::size_t>(level);
     int& i = c.idx[l];
-    int& slot = c.env[static_cast<std::size_t>(m.var_slots[l])];
+    const auto var = static_cast<std::size_t>(order.var[l]);
+    int& slot = c.env[static_cast<std::size_t>(m.var_slots[var])];
     if (++i >= static_cast<int>(c.cands[l].size())) {
       i = -1;
       slot = kAbsent;
       --level;
       continue;
     }
+    spend(site);
     slot = c.cands[l][static_cast<std::size_t>(i)];
     if (!level_holds(c, m, level)) continue;
     if (level == k - 1) return true;
@@ -734,29 +954,51 @@ bool Search::advance(Choice& c) {
   while (c.at < c.methods.size()) {
     const Method& m = d_.methods[static_cast<std::size_t>(c.methods[c.at])];
     while (next_binding(c, m)) {
-      if (++steps_ > options_.max_steps) {
-        sink_
-            .report("E0603", cell.item.step->range,
-                    "search stopped after " + std::to_string(options_.max_steps) + " steps")
-            .note("the problem may have no plan; raise --max-steps to search longer");
-        throw Abort{};
-      }
       c.applied = true;
       r_.tree[static_cast<std::size_t>(cell.item.tree)].method = c.methods[c.at];
       std::vector<Item> items;
       if (expand(m.body, cell.item.tree, c.env, items)) {
         push_front(items, cell.next);
+        open_top_ = static_cast<int>(&c - choices_.data());
         return true;
       }
       restore(c.marks);
     }
     Attempt a{c.methods[c.at], c.applied ? -1 : c.failed, {}, {}};
-    if (c.applied) a.below = last_op_failure_, a.below_range = last_op_range_;
+    if (c.applied) {
+      a.below = last_op_failure_, a.below_range = last_op_range_;
+      // Under this task, or in a task after it (backtracking came back here through it)?
+      const int self = static_cast<int>(&c - choices_.data());
+      int j = last_open_;
+      while (j > self) j = choices_[static_cast<std::size_t>(j)].parent_open;
+      a.inside = j == self;
+    } else if (c.failed >= 0) {
+      const Formula& f = m.pre[static_cast<std::size_t>(c.failed)];
+      failed_at(r_.tree[static_cast<std::size_t>(cell.item.tree)].depth + 1,
+                "method '" + m.name + "' for " +
+                    call_text(d_, r_.tree[static_cast<std::size_t>(cell.item.tree)], r_.pool) +
+                    ": precondition '" + formula_text(d_, f) + "' does not hold" +
+                    (m.var_slots.empty() ? "" : " for any binding"),
+                f.range, &c);
+    }
     c.attempts.push_back(std::move(a));
     ++c.at;
     c.started = false;
   }
   return false;
+}
+
+// One step of the search budget: a value tried for a method variable, a method without
+// variables tried, or an operator applied.
+void Search::spend(const Step* site) {
+  if (++steps_ % poll_steps_ == 0) poll();
+  if (steps_ <= options_.max_steps) return;
+  auto& diag = sink_.report("E0603", site->range,
+                            "search stopped after " + std::to_string(options_.max_steps) +
+                                " steps, at depth " + std::to_string(depth_));
+  explain_deepest(diag);
+  diag.note("the problem may have no plan; raise --max-steps to search longer");
+  throw Abort{};
 }
 
 void Search::note_failure(const Choice& c) {
@@ -772,13 +1014,22 @@ void Search::note_failure(const Choice& c) {
   best_ = std::move(f);
 }
 
+// A failure under the popped task is also under the tasks open above it.
+void Search::pop_choice() {
+  const int self = static_cast<int>(choices_.size()) - 1;
+  if (last_open_ == self) last_open_ = choices_.back().parent_open;
+  if (open_top_ == self) open_top_ = choices_.back().parent_open;
+  choices_.pop_back();
+}
+
 bool Search::backtrack() {
   while (!choices_.empty()) {
     Choice& c = choices_.back();
     restore(c.marks);
+    open_top_ = c.parent_open;
     if (advance(c)) return true;
     note_failure(c);
-    choices_.pop_back();
+    pop_choice();
   }
   return false;
 }
@@ -806,18 +1057,26 @@ void Search::report_failure() {
       diag.note("method '" + m.name + "': precondition '" + formula_text(d_, f) + "' does not hold",
                 f.range);
     } else if (!a.below.empty()) {
-      diag.note("method '" + m.name + "' applies, but its subtasks fail: " + a.below,
+      diag.note("method '" + m.name + "' applies, but " +
+                    (a.inside ? "its subtasks fail: " : "what follows the task fails: ") + a.below,
                 a.below_range);
     } else {
       diag.note("method '" + m.name + "' applies, but its subtasks fail", m.range);
     }
   }
+  explain_deepest(diag);
 }
 
 // Runs the agenda until it is empty (a plan: true) or no choice is left (false).
 bool Search::find_plan() {
   while (agenda_ != -1) {
     const int cell = agenda_;
+    // The tasks whose decomposition ends before this cell are done.
+    while (
+        open_top_ >= 0 &&
+        cells_[static_cast<std::size_t>(choices_[static_cast<std::size_t>(open_top_)].cell)].next ==
+            cell)
+      open_top_ = choices_[static_cast<std::size_t>(open_top_)].parent_open;
     const Item item = cells_[static_cast<std::size_t>(cell)].item;
     if (item.step->is_operator) {
       if (apply_operator(item)) {
@@ -830,7 +1089,7 @@ bool Search::find_plan() {
     open_task(cell);
     if (advance(choices_.back())) continue;
     note_failure(choices_.back());
-    choices_.pop_back();
+    pop_choice();
     if (!backtrack()) return false;
   }
   return true;
@@ -846,7 +1105,47 @@ void Search::record_choices() {
   }
 }
 
+double Search::now() const {
+  if (options_.clock) return options_.clock();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Every poll_steps steps: the time limit, and the progress report.
+void Search::poll(bool done) {
+  const bool timed = options_.time_limit > 0;
+  if (!timed && !options_.progress) return;
+  const double seconds = now() - start_;
+  if (options_.progress) {
+    SearchProgress p;
+    p.steps = steps_;
+    p.depth = depth_;
+    p.seconds = seconds;
+    p.done = done;
+    options_.progress(p);
+  }
+  if (done || !timed || seconds < options_.time_limit) return;
+  const Step* site = agenda_ >= 0 ? cells_[static_cast<std::size_t>(agenda_)].item.step : nullptr;
+  char limit[32];
+  std::snprintf(limit, sizeof limit, "%g", options_.time_limit);
+  auto& diag =
+      sink_.report("E0603", site ? site->range : d_.problem_range,
+                   std::string("search stopped at the time limit of ") + limit + " s, after " +
+                       std::to_string(steps_) + " steps at depth " + std::to_string(depth_));
+  explain_deepest(diag);
+  diag.note("the problem may have no plan; raise --time-limit to search longer");
+  throw Abort{};
+}
+
 std::optional<SearchResult> Search::run() {
+  poll_steps_ = std::max<long long>(1, options_.poll_steps);
+  max_depth_ = options_.max_depth > 0 ? options_.max_depth : default_max_depth(d_);
+  if (options_.time_limit > 0 || options_.progress) start_ = now();
+  auto result = search_all();
+  poll(true);
+  return result;
+}
+
+std::optional<SearchResult> Search::search_all() {
   std::vector<int> arities;
   for (const auto& p : d_.predicates) arities.push_back(p.arity);
   state_.init(arities, d_.objects.size());
@@ -855,6 +1154,7 @@ std::optional<SearchResult> Search::run() {
     for (int o : d_.types[t].objects) member_[t][static_cast<std::size_t>(o)] = 1;
   }
   load_.assign(d_.objects.size(), 0);
+  plan_bindings();
   for (const auto& f : d_.init) state_.set(f.pred, state_.key(f.args), f.value);
   std::vector<Item> items;
   expand(d_.root, -1, {}, items);
