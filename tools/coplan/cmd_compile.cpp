@@ -9,6 +9,7 @@
 #include "compiler/support/file_io.hpp"
 #include "runtime/planner/lower.hpp"
 #include "runtime/planner/planner.hpp"
+#include "runtime/planner/progress.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -24,7 +25,8 @@ const bool kTaskLoader = (planner::register_task_network_loader(), true);
 
 constexpr std::string_view kUsage =
     "coplan compile [DOMAIN.task] PROBLEM.task -o PLAN.json [--ambiguity ask|best|fail] "
-    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR] [--plans N]";
+    "[--problem NAME] [--max-depth N] [--max-steps N] [--time-limit SECONDS] [--models DIR] "
+    "[--plans N] [--quiet]";
 
 int run_compile(Args args);
 const Command kCompile{"compile", "", kUsage, nullptr};
@@ -65,12 +67,16 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
     usage_error(command, "--models " + options.models_dir + " is not a directory");
     return std::nullopt;
   }
-  std::string depth = opts.value("--max-depth").value_or("10000");
+  std::optional<std::string> depth = opts.value("--max-depth");
   std::string steps = opts.value("--max-steps").value_or("10000000");
   std::string plans = opts.value("--plans").value_or("1");
+  std::optional<std::string> time_limit = opts.value("--time-limit");
+  const bool quiet = opts.flag("--quiet");
   auto files = opts.positional();
   exit_code = kExitUsage;
   if (!opts.error().empty()) return usage_error(command, opts.error()), std::nullopt;
+  if (std::string bad; !parse_time_limit(time_limit, options.time_limit, bad))
+    return usage_error(command, bad), std::nullopt;
   if (files.empty() || files.size() > 2) {
     return usage_error(command, "give PROBLEM.task, or DOMAIN.task and PROBLEM.task"), std::nullopt;
   }
@@ -78,14 +84,17 @@ std::optional<ir::PlanGraph> run_planning(const Command& command, OptionParser& 
   if (!policy) return usage_error(command, "--ambiguity must be ask, best or fail"), std::nullopt;
   options.ambiguity = *policy;
   long long d = 0, s = 0, n = 0;
-  if (!parse_positive_whole(depth, d) || !parse_positive_whole(steps, s) ||
+  if ((depth && !parse_positive_whole(*depth, d)) || !parse_positive_whole(steps, s) ||
       !parse_positive_whole(plans, n)) {
     return usage_error(command, "--max-depth, --max-steps and --plans take positive whole numbers"),
            std::nullopt;
   }
   options.plans = static_cast<int>(std::min<long long>(n, 1'000'000));
-  options.max_depth = static_cast<int>(std::min<long long>(d, 1'000'000));
+  options.max_depth = static_cast<int>(std::min<long long>(d, 100'000'000));  // 0: by size
   options.max_steps = s;
+  // A long search shows how far it has got on a terminal (erased when it ends).
+  planner::ProgressLine line(std::cerr, planner::show_progress(isatty(STDERR_FILENO), quiet));
+  options.progress = [&](const planner::SearchProgress& p) { line(p); };
   auto result = planner::compile_files(files, options);
   result.front.diagnostics.sort();
   render_text(result.front.program->sources, result.front.diagnostics, std::cerr,

@@ -18,8 +18,9 @@ namespace {
 
 constexpr std::string_view kUsage =
     "coplan plan [DOMAIN.task] PROBLEM.task [--format table|json|ipc] [--ambiguity ask|best|fail] "
-    "[--problem NAME] [--max-depth N] [--max-steps N] [--models DIR] [--plans N] | "
-    "coplan plan DOMAIN.hddl PROBLEM.hddl [--format table|json|ipc] [--max-depth N] [--max-steps N]";
+    "[--problem NAME] [--max-depth N] [--max-steps N] [--time-limit SECONDS] [--models DIR] "
+    "[--plans N] [--quiet] | coplan plan DOMAIN.hddl PROBLEM.hddl [--format table|json|ipc] "
+    "[--max-depth N] [--max-steps N] [--time-limit SECONDS] [--quiet]";
 
 int run_plan(Args args);
 const Command kPlan{"plan", "", kUsage, nullptr};

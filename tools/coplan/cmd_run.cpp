@@ -17,6 +17,7 @@
 #include "runtime/backends/terminal_human.hpp"
 #include "runtime/executor/file_io.hpp"
 #include "runtime/planner/planner.hpp"
+#include "runtime/planner/progress.hpp"
 #include "runtime/report/html_report.hpp"
 #include "runtime/sim/backend.hpp"
 #include "tools/coplan/options.hpp"
@@ -31,7 +32,7 @@ constexpr std::string_view kUsage =
     "[--seed N] [--faults F] [--trace OUT.jsonl] [--report OUT.html] [--clock virtual|real] "
     "[--on-exhausted fail|replan] [--timeout-factor X] [--min-timeout SECONDS] "
     "[--max-attempts N] [--models DIR] [--plans N] [--human scripted|terminal] "
-    "[--process-ready-timeout SECONDS] [--process-grace SECONDS] [--quiet]";
+    "[--process-ready-timeout SECONDS] [--process-grace SECONDS] [--time-limit SECONDS] [--quiet]";
 
 // The ranges of the time options: an operator's timeout is at most its duration (at most 1e7 s,
 // docs/plan-graph.md) times the factor, or the minimum.
@@ -216,9 +217,13 @@ int run_run(Args args) {
   std::string trace_path = opts.value("--trace").value_or("");
   std::string report_path = opts.value("--report").value_or("");
   std::string plans = opts.value("--plans").value_or("1");
+  std::optional<std::string> time_limit = opts.value("--time-limit");
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(kRun, opts.error());
   if (!ok) return usage_error(kRun, error);
+  double search_seconds = 0;
+  if (std::string bad; !parse_time_limit(time_limit, search_seconds, bad))
+    return usage_error(kRun, bad);
   if (std::string e = check_writable(trace_path); !e.empty()) return usage_error(kRun, e);
   bool task_files =
       !files.empty() && std::all_of(files.begin(), files.end(), [](const std::string& f) {
@@ -237,6 +242,9 @@ int run_run(Args args) {
     if (plans.empty() || *end != '\0' || n < 1 || n > 1'000'000)
       return usage_error(kRun, "--plans takes a whole number from 1 to 1000000");
     plan_options.plans = static_cast<int>(n);
+    plan_options.time_limit = search_seconds;
+    planner::ProgressLine line(std::cerr, planner::show_progress(isatty(STDERR_FILENO), quiet));
+    plan_options.progress = [&](const planner::SearchProgress& p) { line(p); };
     auto compiled = planner::compile_files(files, plan_options);
     render_text(compiled.front.program->sources, compiled.front.diagnostics, std::cerr);
     if (compiled.front.io_error) return kExitUsage;
@@ -252,6 +260,11 @@ int run_run(Args args) {
   } else {
     if (files.size() != 1)
       return usage_error(kRun, "expected one plan file, or task files to plan");
+    if (time_limit) {
+      return usage_error(kRun, "--time-limit bounds the planner's search: pass the task files "
+                               "(coplan run PROBLEM.task ...) instead of the plan file " +
+                                   files[0]);
+    }
     if (config.options.on_exhausted == exec::OnExhausted::replan) {
       return usage_error(kRun,
                          "--on-exhausted replan needs the domain to plan with: pass the task files "

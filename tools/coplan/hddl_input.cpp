@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "compiler/diagnostics/render.hpp"
+#include "runtime/planner/progress.hpp"
 #include "tools/coplan/options.hpp"
 
 namespace coplan::cli {
@@ -50,23 +51,29 @@ std::optional<hddl::ImportResult> import_hddl(const std::string& domain, const s
 std::optional<HddlPlan> run_hddl_planning(const Command& command, OptionParser& opts,
                                           int& exit_code) {
   planner::PlanOptions options;
-  std::string depth = opts.value("--max-depth").value_or("10000");
+  std::optional<std::string> depth = opts.value("--max-depth");
   std::string steps = opts.value("--max-steps").value_or("10000000");
+  std::optional<std::string> time_limit = opts.value("--time-limit");
+  const bool quiet = opts.flag("--quiet");
   auto files = opts.positional();
   exit_code = kExitUsage;
   if (!opts.error().empty()) return usage_error(command, opts.error()), std::nullopt;
+  if (std::string bad; !parse_time_limit(time_limit, options.time_limit, bad))
+    return usage_error(command, bad), std::nullopt;
   if (files.size() != 2) {
     return usage_error(command, "HDDL input is DOMAIN.hddl and PROBLEM.hddl"), std::nullopt;
   }
   long long d = 0, s = 0;
-  if (!parse_positive_whole(depth, d) || !parse_positive_whole(steps, s)) {
+  if ((depth && !parse_positive_whole(*depth, d)) || !parse_positive_whole(steps, s)) {
     return usage_error(command, "--max-depth and --max-steps take positive whole numbers"),
            std::nullopt;
   }
-  options.max_depth = static_cast<int>(std::min<long long>(d, 1'000'000));
+  options.max_depth = static_cast<int>(std::min<long long>(d, 100'000'000));  // 0: by size
   options.max_steps = s;
   auto input = import_hddl(files[0], files[1], exit_code);
   if (!input) return std::nullopt;
+  planner::ProgressLine line(std::cerr, planner::show_progress(isatty(STDERR_FILENO), quiet));
+  options.progress = [&](const planner::SearchProgress& p) { line(p); };
   auto result =
       planner::compile_texts({{translated_name(files[1]), input->translation->text}}, options);
   result.front.diagnostics.sort();

@@ -90,6 +90,12 @@ bool parse_number_in_range(const std::string& option, const std::string& text, d
   return true;
 }
 
+bool parse_time_limit(const std::optional<std::string>& text, double& out, std::string& error) {
+  if (!text) return true;
+  return parse_number_in_range("--time-limit", *text, kMinTimeLimit, kMaxTimeLimit, "seconds", out,
+                               error);
+}
+
 bool parse_positive_whole(const std::string& text, long long& out) {
   try {
     std::size_t used = 0;

@@ -39,6 +39,12 @@ bool parse_number_in_range(const std::string& option, const std::string& text, d
 bool parse_whole_in_range(const std::string& option, const std::string& text, std::uint64_t lo,
                           std::uint64_t hi, std::uint64_t& out, std::string& error);
 
+// --time-limit SECONDS, the planner's limit on the time of a search: a number from
+// kMinTimeLimit to kMaxTimeLimit seconds. `text` empty (not given) leaves `out` alone.
+inline constexpr double kMinTimeLimit = 0.001;
+inline constexpr double kMaxTimeLimit = 1e7;
+bool parse_time_limit(const std::optional<std::string>& text, double& out, std::string& error);
+
 // A limit such as --max-depth: `text` must be a whole number above 0 (no trailing characters).
 bool parse_positive_whole(const std::string& text, long long& out);
 
