@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -64,6 +66,12 @@ json summaries(const json& diagnostics) {
     if (!d.contains("code")) out.push_back(d);
   }
   return out;
+}
+
+// A count from the environment for long runs by hand (COPLAN_LSP_CASES), else the suite's.
+int cases(int fallback) {
+  const char* v = std::getenv("COPLAN_LSP_CASES");
+  return v && *v ? std::max(1, std::atoi(v)) : fallback;
 }
 
 TEST(LspImportedDiagnostics, ErrorsOfImportedFilesArePublishedAndSummarisedAtTheImport) {
@@ -160,8 +168,8 @@ TEST(LspImportedDiagnostics, TheSummaryHasTheSeverityOfTheWorstAndNamesEveryFile
 // of an open document counts the broken files reached through it.
 TEST(LspImportedDiagnostics, RandomImportGraphsKeepThePublishedDiagnosticsExact) {
   std::mt19937 rng(20261218);
-  const int cases = 60;
-  for (int k = 0; k < cases; ++k) {
+  const int n_cases = cases(60);
+  for (int k = 0; k < n_cases; ++k) {
     Dir dir;
     int n = 2 + static_cast<int>(rng() % 5);
     std::vector<std::vector<int>> imports(n);

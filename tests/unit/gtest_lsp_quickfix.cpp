@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -84,6 +86,12 @@ std::string apply_edits(std::string text, const json& edits) {
   std::sort(spans.rbegin(), spans.rend());
   for (const auto& [b, e, t] : spans) text.replace(b, e - b, t);
   return text;
+}
+
+// A count from the environment for long runs by hand (COPLAN_LSP_CASES), else the suite's.
+int cases(int fallback) {
+  const char* v = std::getenv("COPLAN_LSP_CASES");
+  return v && *v ? std::max(1, std::atoi(v)) : fallback;
 }
 
 TEST(LspQuickFix, TitlesSayWhatTheFixDoesAndTheConfidentOneIsPreferred) {
@@ -186,7 +194,7 @@ TEST(LspQuickFix, RandomFilesGetFixesThatFix) {
   const std::vector<std::string> types = {"Part", "Prat", "Piece", "Pice", "Arm"};
   const std::vector<std::string> preds = {"loose", "lose", "ready", "redy", "held", "hedl"};
   int applied = 0;
-  for (int i = 0; i < 150; ++i) {
+  for (int i = 0, n = cases(150); i < n; ++i) {
     std::string uri = dir.uri("r" + std::to_string(i % 7) + ".task");
     std::string text = imports[rng() % imports.size()] +
                        "object Y : " + types[rng() % types.size()] + ";\ninit { " +

@@ -6,6 +6,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -109,6 +111,12 @@ std::string covered(const std::string& text, const json& range) {
   std::size_t e = coplan::lsp::offset_at(
       text, {range["end"]["line"].get<uint32_t>(), range["end"]["character"].get<uint32_t>()});
   return text.substr(b, e - b);
+}
+
+// A count from the environment for long runs by hand (COPLAN_LSP_CASES), else the suite's.
+int cases(int fallback) {
+  const char* v = std::getenv("COPLAN_LSP_CASES");
+  return v && *v ? std::max(1, std::atoi(v)) : fallback;
 }
 
 TEST(LspWorkspace, RenameInTheDomainEditsTheDomainAndEveryProblem) {
@@ -381,7 +389,7 @@ TEST(LspWorkspace, RandomRenamesAndQueriesAreAnsweredConsistently) {
   std::vector<std::string> uris;
   for (const auto& [u, t] : texts) uris.push_back(u);
   int renamed = 0;
-  for (int i = 0; i < 300; ++i) {
+  for (int i = 0, n = cases(300); i < n; ++i) {
     const std::string& uri = uris[rng() % uris.size()];
     const std::string& text = texts[uri];
     auto where = coplan::lsp::position_at(text, rng() % text.size());
