@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <climits>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -484,10 +485,33 @@ TEST_F(HostileRun, NeverSaysReady) {
 }
 
 TEST_F(HostileRun, ASlowStartIsWaitedFor) {
-  Run r = run("slow-ready", "", 5, 0.5);
+  // The operators' timeouts are not what this is about: the backend answers at once once
+  // ready, also in a sanitizer build on a loaded machine.
+  Run r = run("slow-ready", "", 5, 2 * coplan::testing_support::kSlowdown);
   EXPECT_EQ(r.r.status, 0) << r.r.out << r.r.err;
   EXPECT_TRUE(r.lost.empty()) << r.lost;
   EXPECT_LT(r.seconds, 10 * coplan::testing_support::kSlowdown);
+}
+
+// Waits until `parent` has started a child process (coplan has set up its Ctrl-C handling by
+// the time it starts the backend), for at most `seconds`.
+bool wait_for_child(pid_t parent, double seconds) {
+  auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+      std::ifstream stat(entry.path() / "stat");
+      std::string line;
+      if (!std::getline(stat, line)) continue;
+      auto close = line.rfind(')');
+      if (close == std::string::npos) continue;
+      std::istringstream rest(line.substr(close + 2));
+      char state = 0;
+      pid_t ppid = 0;
+      if (rest >> state >> ppid && ppid == parent) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
 }
 
 TEST_F(HostileRun, CtrlCIsObeyedWhileWaitingForReady) {
@@ -501,7 +525,10 @@ TEST_F(HostileRun, CtrlCIsObeyedWhileWaitingForReady) {
           "--quiet", static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // A Ctrl-C before coplan has started is the shell's default (the process ends at once); this
+  // one comes while it waits for the backend's ready line.
+  ASSERT_TRUE(wait_for_child(pid, 10 * coplan::testing_support::kSlowdown));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   auto t0 = std::chrono::steady_clock::now();
   kill(pid, SIGINT);
   int status = 0;
@@ -525,7 +552,8 @@ TEST_F(HostileRun, CtrlCIsObeyedWhileTheProgramSaysNothing) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ASSERT_TRUE(wait_for_child(pid, 10 * coplan::testing_support::kSlowdown));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   auto t0 = std::chrono::steady_clock::now();
   kill(pid, SIGINT);
   int status = 0;

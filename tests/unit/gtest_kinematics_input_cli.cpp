@@ -56,7 +56,9 @@ TEST(KinematicsInput, NonUnitQuaternionIsRefused) {
   const CliRun zero = robot("ik --arm left --pose 0.6,0.3,0.1,0,0,0,0");
   EXPECT_EQ(zero.code, 2) << zero.out;
   EXPECT_TRUE(has(zero, "the quaternion is zero")) << zero.out;
-  const CliRun unit = robot("ik --arm left --pose 0.7,0.3,0.1,0,1,0,0 --timeout-ms 50");
+  // A unit quaternion is accepted (the solve time is not what this is about: generous enough
+  // for a sanitizer build on a loaded machine).
+  const CliRun unit = robot("ik --arm left --pose 0.7,0.3,0.1,0,1,0,0 --timeout-ms 5000");
   EXPECT_EQ(unit.code, 0) << unit.out;
 }
 
