@@ -487,7 +487,10 @@ bool Executor::try_replan(int id, const std::string& reason) {
   if (!request.subtask.empty()) request.subtask.pop_back();
   std::optional<Replacement> r = replanner_->replan(request);
   if (!r) {
-    trace_.add(line("replan_failed").num("op", id).str("label", op(id).label));
+    trace_.add(line("replan_failed")
+                   .num("op", id)
+                   .str("label", op(id).label)
+                   .str("why", replanner_->why_not()));
     return false;
   }
   st(id).phase = Phase::dropped;
@@ -519,7 +522,8 @@ void Executor::replan_answer(std::size_t k, const std::string& value) {
   request.subtask.push_back(task);
   std::optional<Replacement> r = replanner_->replan(request);
   if (!r) {
-    trace_.add(line("replan_failed").num("op", -1).str("label", task));
+    trace_.add(
+        line("replan_failed").num("op", -1).str("label", task).str("why", replanner_->why_not()));
     return;
   }
   ++result_.summary.replans;

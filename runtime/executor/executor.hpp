@@ -67,6 +67,8 @@ class Replanner {
  public:
   virtual ~Replanner() = default;
   virtual std::optional<Replacement> replan(const ReplanRequest& request) = 0;
+  // Why the last replan() found nothing, for the trace; empty when it cannot say.
+  virtual std::string why_not() const { return ""; }
 };
 
 enum class RunStatus { completed, failed, interrupted };

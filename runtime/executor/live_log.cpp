@@ -80,7 +80,9 @@ std::string LiveLog::format(std::string_view trace_line) {
            "): " + str(j, "dropped") + " dropped, " + str(j, "added") + " added";
   }
   if (event == "replan_failed") {
-    return out + column("planner", 20) + "no other way to do " + str(j, "label");
+    std::string why = str(j, "why");
+    return out + column("planner", 20) + "no other way to do " + str(j, "label") +
+           (why.empty() ? "" : ": " + why);
   }
   if (event == "ask") {
     return out + column("human", 20) + "ask: " + str(j, "task") + "? (" + str(j, "network") + "." +

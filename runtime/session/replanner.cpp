@@ -119,7 +119,11 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
   auto graph = planner::replan(*files_.domain, {state, task, hooks_}, options_, sink);
   if (!graph) {
     if (last_error_.empty() && !sink.diagnostics().empty()) {
-      last_error_ = task + ": " + sink.diagnostics().front().message;
+      // The planner's message and its deepest failure (the last note), which names the
+      // precondition or binding that stopped it.
+      const Diagnostic& d = sink.diagnostics().front();
+      last_error_ = task + ": " + d.message;
+      if (!d.notes.empty()) last_error_ += "; " + d.notes.back().message;
     }
     return std::nullopt;
   }
@@ -155,7 +159,12 @@ std::optional<exec::Replacement> PlannerReplanner::replan_level(
     std::vector<std::string> path = above;
     std::vector<std::string> below = ir::path_of(*graph, a.parent);
     path.insert(path.end(), below.begin(), below.end());
-    r.asks.push_back({a.task, a.network, a.node, a.chosen, a.candidates, path,
+    r.asks.push_back({a.task,
+                      a.network,
+                      a.node,
+                      a.chosen,
+                      a.candidates,
+                      path,
                       a.action >= 0 ? base + a.action : -1,
                       {a.given.begin(), a.given.end()}});
   }

@@ -33,6 +33,7 @@ class PlannerReplanner : public exec::Replanner {
   std::optional<exec::Replacement> replan(const exec::ReplanRequest& request) override;
   // Why the last replan() found nothing (the planner's first diagnostic per level tried).
   const std::string& last_error() const { return last_error_; }
+  std::string why_not() const override { return last_error_; }
   // Whether a fragment must let the rest of the list run (stuck_after), the default. Off, the
   // innermost task's fragment is taken as it comes, which can leave the plan blocked; the fault
   // tests shrink their kept cases against that.
