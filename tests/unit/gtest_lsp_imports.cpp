@@ -11,6 +11,7 @@
 #include <random>
 #include <set>
 
+#include "tests/support/lsp_scratch.hpp"
 #include "tools/lsp/client.hpp"
 #include "tools/lsp/text.hpp"
 
@@ -29,24 +30,7 @@ coplan::lsp::ServerOptions options() {
 }
 
 // A scratch directory with task files, removed at the end of the test.
-struct Dir {
-  fs::path root;
-  Dir() {
-    root = fs::temp_directory_path() /
-           ("coplan-lsp-imports-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(root);
-    fs::create_directories(root);
-  }
-  ~Dir() { fs::remove_all(root); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(root / name) << text;
-    return uri(name);
-  }
-  std::string uri(const std::string& name) const {
-    return coplan::lsp::path_to_uri(coplan::lsp::canonical_path((root / name).string()));
-  }
-};
+using Dir = coplan::lsp_testing::ScratchDir;
 
 std::string read(const std::string& path) {
   std::ifstream in(path);

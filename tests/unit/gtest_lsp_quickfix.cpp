@@ -11,6 +11,7 @@
 #include <random>
 #include <tuple>
 
+#include "tests/support/lsp_scratch.hpp"
 #include "tools/lsp/client.hpp"
 #include "tools/lsp/text.hpp"
 
@@ -22,26 +23,7 @@ namespace fs = std::filesystem;
 
 const std::string kSource = COPLAN_SOURCE_DIR;
 
-struct Dir {
-  fs::path root;
-  Dir() {
-    root = fs::temp_directory_path() /
-           ("coplan-lsp-fix-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(root);
-    fs::create_directories(root);
-    root = coplan::lsp::canonical_path(root.string());
-  }
-  ~Dir() { fs::remove_all(root); }
-  std::string write(const std::string& name, const std::string& text) const {
-    fs::create_directories((root / name).parent_path());
-    std::ofstream(root / name) << text;
-    return uri(name);
-  }
-  std::string uri(const std::string& name) const {
-    return coplan::lsp::path_to_uri((root / name).string());
-  }
-};
+using Dir = coplan::lsp_testing::ScratchDir;
 
 void start(Client& c, const Dir& dir) {
   c.request("initialize", {{"rootUri", coplan::lsp::path_to_uri(dir.root.string())},

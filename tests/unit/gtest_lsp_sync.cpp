@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "compiler/diagnostics/codes.hpp"
+#include "tests/support/lsp_scratch.hpp"
 #include "tools/lsp/client.hpp"
 #include "tools/lsp/text.hpp"
 
@@ -16,23 +17,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 // A scratch directory with task files, removed at the end of the test.
-struct Dir {
-  fs::path root;
-  Dir() {
-    root = fs::temp_directory_path() /
-           ("coplan-lsp-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(root);
-  }
-  ~Dir() { fs::remove_all(root); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(root / name) << text;
-    return uri(name);
-  }
-  std::string uri(const std::string& name) const {
-    return coplan::lsp::path_to_uri(coplan::lsp::canonical_path((root / name).string()));
-  }
-};
+using Dir = coplan::lsp_testing::ScratchDir;
 
 const std::string& text_of(Client& c, const std::string& uri) {
   return c.server().documents().find(uri)->text;

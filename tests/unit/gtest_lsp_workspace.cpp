@@ -13,6 +13,7 @@
 #include <random>
 #include <regex>
 
+#include "tests/support/lsp_scratch.hpp"
 #include "tools/lsp/client.hpp"
 #include "tools/lsp/text.hpp"
 #include "tools/lsp/workspace.hpp"
@@ -34,27 +35,7 @@ std::string read(const fs::path& path) {
 }
 
 // A scratch workspace folder, removed at the end of the test.
-struct Dir {
-  fs::path root;
-  Dir() {
-    root = fs::temp_directory_path() /
-           ("coplan-lsp-ws-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(root);
-    fs::create_directories(root);
-    root = coplan::lsp::canonical_path(root.string());
-  }
-  ~Dir() { fs::remove_all(root); }
-  std::string write(const std::string& name, const std::string& text) const {
-    fs::create_directories((root / name).parent_path());
-    std::ofstream(root / name) << text;
-    return uri(name);
-  }
-  std::string uri(const std::string& name) const {
-    return coplan::lsp::path_to_uri((root / name).string());
-  }
-  std::string path(const std::string& name) const { return (root / name).string(); }
-  // The stool domain and its four problems.
+struct Dir : coplan::lsp_testing::ScratchDir {
   void stool() const {
     for (const char* f : kStoolFiles) write(f, read(kSource + "/domains/stool/" + f));
   }
