@@ -736,6 +736,17 @@ bool Executor::relies_on(int x, const std::vector<int>& group) const {
   return false;
 }
 
+// `id`, which ran while the retracted `group` was done, goes back behind every operator of the
+// group except those the plan puts after it: following them would be a cycle. Behind the whole
+// rest, not only what it relied on: the plan's order between it and the others may have run
+// through operators that stay done.
+void Executor::wait_behind(int id, const std::vector<int>& group) {
+  OpState& s = st(id);
+  for (int g : group) {
+    if (!after_in_plan(g, id)) s.after.push_back(g);
+  }
+}
+
 // Whether the plan orders `x` after `y`: a path of plan edges from `x` back to `y`.
 bool Executor::after_in_plan(int x, int y) const {
   std::vector<int> todo{x};
@@ -782,11 +793,7 @@ void Executor::lost_grasp(int id, int grasp, const std::string& reason) {
       retract_with_dependents(grasp, id, "its part was lost by " + op(id).label);
   put_back_at_top(group);
   OpState& s = st(id);
-  // It goes behind the grasp and what relied on it, except what the plan puts after it (the
-  // passes of the legs after a lost frame's hold): following those would be a cycle.
-  for (int g : group) {
-    if (!after_in_plan(g, id)) s.after.push_back(g);
-  }
+  wait_behind(id, group);  // the legs' passes after a lost frame's hold come after the hold
   s.tainted = false;
   group.push_back(id);
   tell_backend(group);
@@ -815,13 +822,7 @@ std::vector<int> Executor::retract_with_dependents(int id, int cause, const std:
     if (s.phase == Phase::running && relies_on(static_cast<int>(i), group)) {
       s.tainted = true;
       s.cause = id;
-      // It goes back behind the group, in which it ran, except what comes after it in the
-      // plan: a retracted pass that needs this orient is in the group too, and following it
-      // would be a cycle. (Behind the whole rest, not only what it relied on: the plan's order
-      // between it and the others may have run through operators that stay done.)
-      for (int g : group) {
-        if (!after_in_plan(g, static_cast<int>(i))) s.after.push_back(g);
-      }
+      wait_behind(static_cast<int>(i), group);  // a retracted pass may need this orient
     }
   }
   done_order_.erase(std::remove_if(done_order_.begin(), done_order_.end(), in_group),

@@ -136,6 +136,7 @@ class Executor {
   void add_op_state(const Operator& op);
   bool stands_for(int x, int p) const;
   bool after_in_plan(int x, int y) const;
+  void wait_behind(int id, const std::vector<int>& group);
   void dispatch();
   bool ready(const Operator& op);
   bool preconditions_hold(const Operator& op) const;
