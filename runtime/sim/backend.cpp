@@ -635,14 +635,14 @@ void SimBackend::apply_vacuum(const exec::Operator& op, Outcome& out) {
 void SimBackend::settle_idle(const std::string& agent, double start) {
   ArmState& s = arms_.at(agent);
   auto& v = s.vacuum;
-  s.fell_seen.clear();
+  s.fell_sensed = false;
   if (s.idle_button.valid() && !v.empty() && v.front().at < start) {
     PartState* p = world_.held_by(agent);
     if (p) drop(p->id);  // it fell while the arm waited
     if (p && v.front().detected) {
       // The gripper's sensor saw it go: the arm's next operator with the part fails
       // `grasp-lost` at once, and nobody needs to press the button.
-      s.fell_seen = p->id;
+      s.fell_sensed = true;
       loop_->cancel(s.idle_button);
     }  // else the person saw it and the button is on its way
     v.erase(v.begin());
@@ -656,7 +656,7 @@ void SimBackend::settle_idle(const std::string& agent, double start) {
 // Whether one of the agents' grippers sensed its part fall while it waited (settle_idle).
 bool SimBackend::fell_seen_by(const std::vector<std::string>& agents) const {
   return std::any_of(agents.begin(), agents.end(),
-                     [&](const std::string& a) { return !arms_.at(a).fell_seen.empty(); });
+                     [&](const std::string& a) { return arms_.at(a).fell_sensed; });
 }
 
 void SimBackend::check_arm_vacuum(const exec::Operator& op, const ArmUse& use, Outcome& out) {

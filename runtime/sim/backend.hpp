@@ -92,7 +92,7 @@ class SimBackend : public exec::Backend {
     std::unique_ptr<SimArm> arm;
     std::vector<VacuumTime> vacuum;  // pending openings, sorted
     exec::TimerId idle_button;       // error button for a part lost while idle
-    std::string fell_seen;           // a part that fell while it waited, its sensor saw it
+    bool fell_sensed = false;        // its part fell while it waited, and its sensor saw it
   };
   struct Running {
     exec::TimerId done;
