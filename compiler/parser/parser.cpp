@@ -803,17 +803,23 @@ std::size_t previous_token_end(std::string_view text, const std::vector<Comment>
   }
 }
 
+// The first offset at or after `i` that is not white space or comment (at most `limit`).
+std::size_t skip_blank(std::string_view text, const std::vector<Comment>& comments, std::size_t i,
+                       std::size_t limit) {
+  for (;;) {
+    while (i < limit && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    const Comment* c = i < limit ? comment_at(comments, i) : nullptr;
+    if (c == nullptr) return i;
+    i = c->end;
+  }
+}
+
 // The next word at or after `i`, over white space and comments: [begin, end), empty when the
 // next token is not a word or lies at or after `limit`.
 std::pair<std::size_t, std::size_t> next_word(std::string_view text,
                                               const std::vector<Comment>& comments, std::size_t i,
                                               std::size_t limit) {
-  for (;;) {
-    while (i < limit && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-    const Comment* c = i < limit ? comment_at(comments, i) : nullptr;
-    if (c == nullptr) break;
-    i = c->end;
-  }
+  i = skip_blank(text, comments, i, limit);
   std::size_t b = i;
   while (i < limit && word_char(text[i])) ++i;
   return {b, i};
@@ -822,12 +828,7 @@ std::pair<std::size_t, std::size_t> next_word(std::string_view text,
 // The next character that is not white space or comment, at or after `i` (0 at `limit`).
 char next_char(std::string_view text, const std::vector<Comment>& comments, std::size_t& i,
                std::size_t limit) {
-  for (;;) {
-    while (i < limit && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-    const Comment* c = i < limit ? comment_at(comments, i) : nullptr;
-    if (c == nullptr) break;
-    i = c->end;
-  }
+  i = skip_blank(text, comments, i, limit);
   return i < limit ? text[i] : '\0';
 }
 
