@@ -1,5 +1,6 @@
-// Language-server benchmarks: the latency from a one-character change of a 10,000-line task
-// file to its publishDiagnostics, through the server's in-process API.
+// Language-server benchmarks, through the server's in-process API: the latency from a
+// one-character change of a large task file to its publishDiagnostics, a burst of ten changes,
+// and the requests that need only the syntax tree (documentSymbol).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -8,10 +9,11 @@
 
 namespace {
 
-// A valid domain of about `lines` lines: one predicate pair and one operator per block.
-std::string generate_domain(int lines) {
+// A valid domain of at least `bytes` bytes: one predicate pair and one operator per block of
+// 11 lines. Line 12 holds the first operator's `  duration 2;`.
+std::string generate_domain(std::size_t bytes) {
   std::string text = "type Part;\nkind Arm;\npredicate holding(a: Arm, p: Part);\n";
-  for (int i = 0; 3 + 11 * i < lines; ++i) {
+  for (int i = 0; text.size() < bytes; ++i) {
     std::string n = std::to_string(i);
     text += "/// Step " + n + ".\n";
     text += "predicate ready_" + n + "(p: Part);\n";
@@ -24,26 +26,79 @@ std::string generate_domain(int lines) {
   return text;
 }
 
-void BM_ChangeToDiagnostics(benchmark::State& state) {
+const std::string kUri = "file:///tmp/bench-lsp/big.task";
+
+void set_counters(benchmark::State& state, const std::string& text) {
+  state.counters["lines"] = static_cast<double>(std::count(text.begin(), text.end(), '\n'));
+  state.counters["bytes"] = static_cast<double>(text.size());
+}
+
+// One keystroke (`duration 2;` <-> `duration 3;`) up to the publishDiagnostics it causes.
+void BM_KeystrokeToDiagnostics(benchmark::State& state) {
   coplan::lsp::Client client;
   client.start();
-  const std::string uri = "file:///tmp/bench-lsp/big.task";
-  std::string text = generate_domain(static_cast<int>(state.range(0)));
-  client.open(uri, text);
-  if (client.diagnostics(uri).is_null()) state.SkipWithError("no diagnostics published");
+  std::string text = generate_domain(static_cast<std::size_t>(state.range(0)));
+  client.open(kUri, text);
+  if (client.diagnostics(kUri).is_null()) state.SkipWithError("no diagnostics published");
   long long version = 1;
   for (auto _ : state) {
-    // Toggle the duration of the first operator: `duration 2;` <-> `duration 3;`.
-    std::size_t before = client.publish_count(uri);
+    std::size_t before = client.publish_count(kUri);
     const char* duration = version % 2 ? "3" : "2";
     ++version;
-    client.change_range(uri, 12, 11, 12, 12, duration, version);
-    if (client.publish_count(uri) != before + 1) state.SkipWithError("no publish after change");
+    client.change_range(kUri, 12, 11, 12, 12, duration, version);
+    if (client.publish_count(kUri) != before + 1) state.SkipWithError("no publish after change");
     client.received().clear();
   }
-  state.counters["lines"] = static_cast<double>(std::count(text.begin(), text.end(), '\n'));
+  set_counters(state, text);
 }
-BENCHMARK(BM_ChangeToDiagnostics)->Arg(10'000)->Arg(1'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KeystrokeToDiagnostics)
+    ->Arg(1 << 20)
+    ->Arg(256 << 10)
+    ->Arg(32 << 10)
+    ->Unit(benchmark::kMillisecond);
+
+// Ten keystrokes sent together, up to the diagnostics of the last one; `publishes` counts the
+// publishDiagnostics sent per burst.
+void BM_BurstToDiagnostics(benchmark::State& state) {
+  coplan::lsp::Client client;
+  client.start();
+  std::string text = generate_domain(static_cast<std::size_t>(state.range(0)));
+  client.open(kUri, text);
+  long long version = 1;
+  std::size_t publishes = 0;
+  for (auto _ : state) {
+    std::size_t before = client.publish_count(kUri);
+    for (int i = 0; i < 10; ++i) {
+      const char* duration = version % 2 ? "3" : "2";
+      ++version;
+      client.change_range(kUri, 12, 11, 12, 12, duration, version);
+    }
+    publishes += client.publish_count(kUri) - before;
+    client.received().clear();
+  }
+  state.counters["publishes"] =
+      benchmark::Counter(static_cast<double>(publishes), benchmark::Counter::kAvgIterations);
+  set_counters(state, text);
+}
+BENCHMARK(BM_BurstToDiagnostics)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
+
+// textDocument/documentSymbol of a large file just changed; `json_bytes` is the size of the
+// result as sent.
+void BM_DocumentSymbol(benchmark::State& state) {
+  coplan::lsp::Client client;
+  client.start();
+  std::string text = generate_domain(static_cast<std::size_t>(state.range(0)));
+  client.open(kUri, text);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    auto r = client.request("textDocument/documentSymbol", {{"textDocument", {{"uri", kUri}}}});
+    bytes = r.dump().size();
+    client.received().clear();
+  }
+  state.counters["json_bytes"] = static_cast<double>(bytes);
+  set_counters(state, text);
+}
+BENCHMARK(BM_DocumentSymbol)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
