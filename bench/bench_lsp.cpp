@@ -100,6 +100,83 @@ void BM_DocumentSymbol(benchmark::State& state) {
 }
 BENCHMARK(BM_DocumentSymbol)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 
+// The same through a server whose messages are serialized as `coplan lsp` writes them (the
+// cost a client sees, without the in-process client's copies of every message).
+class WireServer {
+ public:
+  WireServer()
+      : server_([this](const nlohmann::json& m) {
+          std::string text = m.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+          bytes_ += text.size();
+          if (text.find("\"textDocument/publishDiagnostics\"") != std::string::npos) ++publishes_;
+        }) {}
+  void send(const nlohmann::json& m) { server_.handle(m); }
+  std::size_t publishes() const { return publishes_; }
+  std::size_t bytes() const { return bytes_; }
+  void reset_bytes() { bytes_ = 0; }
+  coplan::lsp::Server& server() { return server_; }
+
+ private:
+  std::size_t publishes_ = 0;
+  std::size_t bytes_ = 0;
+  coplan::lsp::Server server_;
+};
+
+nlohmann::json change_message(long long version) {
+  nlohmann::json range = {{"start", {{"line", 12}, {"character", 11}}},
+                          {"end", {{"line", 12}, {"character", 12}}}};
+  return {{"jsonrpc", "2.0"},
+          {"method", "textDocument/didChange"},
+          {"params",
+           {{"textDocument", {{"uri", kUri}, {"version", version}}},
+            {"contentChanges",
+             nlohmann::json::array({{{"range", range}, {"text", version % 2 ? "3" : "2"}}})}}}};
+}
+
+void wire_start(WireServer& w, const std::string& text) {
+  w.send({{"jsonrpc", "2.0"},
+          {"id", 0},
+          {"method", "initialize"},
+          {"params", {{"capabilities", nlohmann::json::object()}}}});
+  w.send({{"jsonrpc", "2.0"}, {"method", "initialized"}, {"params", nlohmann::json::object()}});
+  w.send({{"jsonrpc", "2.0"},
+          {"method", "textDocument/didOpen"},
+          {"params",
+           {{"textDocument",
+             {{"uri", kUri}, {"languageId", "coplan"}, {"version", 1}, {"text", text}}}}}});
+}
+
+void BM_WireKeystrokeToDiagnostics(benchmark::State& state) {
+  WireServer w;
+  std::string text = generate_domain(static_cast<std::size_t>(state.range(0)));
+  wire_start(w, text);
+  long long version = 1;
+  for (auto _ : state) {
+    std::size_t before = w.publishes();
+    w.send(change_message(++version));
+    if (w.publishes() != before + 1) state.SkipWithError("no publish after change");
+  }
+  set_counters(state, text);
+}
+BENCHMARK(BM_WireKeystrokeToDiagnostics)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
+
+void BM_WireDocumentSymbol(benchmark::State& state) {
+  WireServer w;
+  std::string text = generate_domain(static_cast<std::size_t>(state.range(0)));
+  wire_start(w, text);
+  long long id = 1;
+  for (auto _ : state) {
+    w.reset_bytes();
+    w.send({{"jsonrpc", "2.0"},
+            {"id", id++},
+            {"method", "textDocument/documentSymbol"},
+            {"params", {{"textDocument", {{"uri", kUri}}}}}});
+  }
+  state.counters["json_bytes"] = static_cast<double>(w.bytes());
+  set_counters(state, text);
+}
+BENCHMARK(BM_WireDocumentSymbol)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();
