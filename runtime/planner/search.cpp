@@ -75,6 +75,9 @@ struct Choice {
   bool cycle = false;         // the task repeats an open ancestor with no action in between
   std::vector<int> evidence;  // of the task's `choose` query
   int parent_open = -1;       // the innermost task (choice index) open when this one opened
+  // Per method of `methods`: how many outcomes the `choose` query finds more probable than the
+  // method's case (0 for the most probable and for methods without a case); empty: all 0.
+  std::vector<int> ranks;
 };
 
 // One task call on the way from the root to a failure.
@@ -124,6 +127,7 @@ class Search {
 
  private:
   void record_choices();
+  int plan_fallbacks() const;
   // ---- evaluation ----
   int value(const Term& t, const std::vector<int>& env,
             std::vector<FactRef>* reads = nullptr) const;
@@ -719,10 +723,15 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
                          std::move(evidence)});
     }
   }
+  auto rank_of = [&](int v) {
+    if (v < 0 || forced >= 0) return 0;
+    return static_cast<int>(std::count_if(
+        post.begin(), post.end(), [&](double p) { return p > post[static_cast<std::size_t>(v)]; }));
+  };
   std::vector<int> out;
   for (int m : task.methods) {
     int cv = d_.methods[static_cast<std::size_t>(m)].case_value;
-    if (cv == -1 || cv == best) out.push_back(m);
+    if (cv == -1 || cv == best) out.push_back(m), c.ranks.push_back(rank_of(cv));
   }
   if (forced >= 0) return out;  // the person's answer is not second-guessed
   // The network ranks the outcomes; it does not make the others impossible. When every method
@@ -740,6 +749,7 @@ std::vector<int> Search::candidate_methods(const Task& task, const TreeNode& nod
     for (int m : task.methods) {
       if (d_.methods[static_cast<std::size_t>(m)].case_value != v) continue;
       out.push_back(m);
+      c.ranks.push_back(rank_of(v));
       any = true;
     }
     if (!any) continue;
@@ -1097,6 +1107,16 @@ bool Search::find_plan() {
 
 // A complete plan's open choice points are its task calls: their `choose` evidence goes into
 // the result, for the plan graph's tree (what the executor confirms at the end of a run).
+// How far the complete plan on the stack departs from the networks' choices: for each task
+// chosen by a network, the number of outcomes more probable than the one its method handles.
+int Search::plan_fallbacks() const {
+  int sum = 0;
+  for (const Choice& c : choices_) {
+    if (c.at < c.ranks.size()) sum += c.ranks[c.at];
+  }
+  return sum;
+}
+
 void Search::record_choices() {
   r_.choices.clear();
   for (const Choice& c : choices_) {
@@ -1161,14 +1181,20 @@ std::optional<SearchResult> Search::search_all() {
   push_front(items, -1);
   std::optional<SearchResult> best;
   double best_makespan = 0;
+  int best_fallbacks = 0;
   try {
     for (int found = 1;; ++found) {
       if (!find_plan()) break;
       record_choices();
       if (options_.plans <= 1) return std::move(r_);
-      // Compare complete plans: keep the first of the shortest makespans.
+      // Compare complete plans: the networks decide what is done, the makespan how. A plan
+      // that follows fewer of the networks' most probable outcomes never wins on speed; among
+      // those that follow them equally, the first of the shortest makespans is kept.
+      const int fallbacks = plan_fallbacks();
       const double makespan = build_graph(d_, r_).makespan;
-      if (!best || makespan < best_makespan - 1e-9) best = r_, best_makespan = makespan;
+      if (!best || fallbacks < best_fallbacks ||
+          (fallbacks == best_fallbacks && makespan < best_makespan - 1e-9))
+        best = r_, best_makespan = makespan, best_fallbacks = fallbacks;
       if (found >= options_.plans || !backtrack()) break;
     }
   } catch (const Abort&) {

@@ -314,6 +314,9 @@ TEST(PlannerStool, ComparingPlansFindsTheShorterTwoArmArrangement) {
   compare.plans = 100;
   auto best = compile_ok({path}, compare);
   EXPECT_LE(best.makespan, first.makespan);
+  // Comparing chooses among arrangements, not against the network: the frame stays held.
+  EXPECT_TRUE(std::any_of(best.nodes.begin(), best.nodes.end(),
+                          [](const ir::PlanNode& n) { return n.op == "hold"; }));
   EXPECT_GE(find(first, "hold(left_arm,CF)"), 0);
   EXPECT_GE(find(first, "get(right_arm,LL)"), 0);
   EXPECT_GE(find(first, "get(right_arm,TO)"), 0);
