@@ -17,6 +17,9 @@ namespace coplan::testing_cli {
 
 namespace fs = std::filesystem;
 
+// The shipped domains, for tests that run them (one definition: the unit tests are a unity build).
+inline const std::string kStool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/";
+
 struct Result {
   int status = -1;  // exit code, or -1 when killed by a signal
   std::string out;

@@ -7,7 +7,6 @@
 namespace coplan::testing_cli {
 namespace {
 
-const std::string kStool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/";
 const std::string kGolden = std::string(COPLAN_SOURCE_DIR) + "/tests/golden/compile/";
 
 using PlannerCli = CliTest;

@@ -7,7 +7,6 @@
 namespace coplan::testing_cli {
 namespace {
 
-const std::string kStool = std::string(COPLAN_SOURCE_DIR) + "/domains/stool/";
 const std::string kRooms = std::string(COPLAN_SOURCE_DIR) + "/tests/data/hddl/rooms/";
 
 using PlannerLimitsCli = CliTest;
