@@ -89,12 +89,23 @@ TEST(StoolTrainingData, TheDataFollowsThePersonsRules) {
         for (int v = 0; v < card; ++v)
           total += tally.node(id).table[static_cast<std::size_t>(r * card + v)];
         ASSERT_GT(total, 0) << "row " << r << " of " << person.node(id).name << " has no data";
+        int rule_best = 0, data_best = 0;
         for (int v = 0; v < card; ++v) {
           const double p = person.probability(id, r, v);
           const double k = tally.node(id).table[static_cast<std::size_t>(r * card + v)];
           EXPECT_LE(std::fabs(k - total * p), 5 * std::sqrt(total * p * (1 - p)) + 1e-9)
               << person.node(id).name << " row " << r << " value " << v;
+          if (p > person.probability(id, r, rule_best)) rule_best = v;
+          if (k > tally.node(id).table[static_cast<std::size_t>(r * card + data_best)])
+            data_best = v;
         }
+        // What the plans follow is each row's most probable value: the data keeps the person's.
+        // (Lower ranks may swap in 40 samples a row: RL, Got has GrabCenter 12 > GrabLeft 4
+        // where the rules give 0.1 < 0.15.)
+        int tied = 0;
+        for (int v = 0; v < card; ++v)
+          tied += person.probability(id, r, v) == person.probability(id, r, rule_best);
+        if (tied == 1) EXPECT_EQ(data_best, rule_best) << person.node(id).name << " row " << r;
       }
     }
   }
