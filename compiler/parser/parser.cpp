@@ -5,8 +5,10 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
+#include <cstring>
 #include <iterator>
 #include <memory>
+#include <new>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -52,7 +54,8 @@ struct Tree;
 
 // A growable array of trivially copyable records for the parse tree: a push is a store and an
 // increment unless the array is full. std::vector's push_back is too large to inline in the
-// grammar's hooks, which run for every rule tried.
+// grammar's hooks, which run for every rule tried. Growing neither fills the new memory nor
+// copies the old: realloc moves large arrays by remapping their pages.
 template <typename T>
 class Stack {
   static_assert(std::is_trivially_copyable_v<T>);
@@ -61,6 +64,7 @@ class Stack {
   Stack() = default;
   Stack(const Stack&) = delete;
   Stack& operator=(const Stack&) = delete;
+  ~Stack() { std::free(data_); }
 
   std::size_t size() const { return size_; }
   void clear() { size_ = 0; }
@@ -69,25 +73,25 @@ class Stack {
   const T& operator[](std::size_t i) const { return data_[i]; }
   T& back() { return data_[size_ - 1]; }
   void pop_back() { --size_; }
-  T* begin() { return data_.get(); }
-  T* end() { return data_.get() + size_; }
+  T* begin() { return data_; }
+  T* end() { return data_ + size_; }
 
   template <typename... Args>
   void push(Args... args) {
     if (size_ == capacity_) grow();
-    data_[size_++] = T{args...};
+    new (data_ + size_++) T{args...};
   }
 
  private:
   [[gnu::noinline]] void grow() {
     std::size_t capacity = capacity_ ? capacity_ * 2 : 256;
-    auto data = std::make_unique<T[]>(capacity);
-    std::copy(data_.get(), data_.get() + size_, data.get());
-    data_ = std::move(data);
+    void* data = std::realloc(data_, capacity * sizeof(T));
+    if (data == nullptr) throw std::bad_alloc();
+    data_ = static_cast<T*>(data);
     capacity_ = capacity;
   }
 
-  std::unique_ptr<T[]> data_;
+  T* data_ = nullptr;
   std::size_t size_ = 0;
   std::size_t capacity_ = 0;
 };
@@ -123,13 +127,27 @@ struct Tree {
   Stack<uint32_t> kids;  // child node indices, each node's children contiguous
   Stack<Open> open;      // selected rules being matched
   int depth = 0;         // nesting rules being matched
+  // The facts of the declaration being parsed, in the order written. A fact becomes its AST
+  // node as soon as it is matched and leaves the tree, so that an init of millions of facts
+  // never has a parse tree of millions of nodes; an init block's node holds the index of its
+  // first fact in `first_kid` and the count in `kid_count`.
+  uint32_t file = 0;
+  ast::List<ast::Fact> facts;
+  uint32_t init_first_fact = 0;
 
   void clear() {
     nodes.clear();
     kids.clear();
     open.clear();
     depth = 0;
+    facts.clear();
   }
+
+  // Makes the fact just matched an AST node (parser.cpp, after the builder) and drops its
+  // subtree, whose nodes and child lists begin at `o`.
+  void commit_fact(const Open& o);
+  // An init block starts at `from`: room for its facts, counted ahead.
+  void start_init(const char* from, const char* end);
 
   template <typename Input>
   uint32_t at(const Input& in) const {
@@ -159,7 +177,13 @@ struct Tree {
       kids.push(j - 1);
     std::reverse(kids.begin() + first, kids.end());
     auto count = static_cast<uint32_t>(kids.size()) - first;
+    if constexpr (std::is_same_v<Rule, grammar::init_block>) {
+      // The facts are out of the tree already (commit_fact): the node says where they are.
+      first = init_first_fact;
+      count = static_cast<uint32_t>(facts.size()) - init_first_fact;
+    }
     nodes.push(this, &rule_tag<Rule>, o.begin, at(in), first, count, o.nodes);
+    if constexpr (std::is_same_v<Rule, grammar::fact>) commit_fact(o);
   }
 };
 
@@ -233,6 +257,7 @@ struct build_control : g::control<Rule> {
       }
     }
     if constexpr (selected<Rule>) tree.start(in);
+    if constexpr (std::is_same_v<Rule, g::init_block>) tree.start_init(in.current(), in.end());
   }
   template <typename Input>
   static void success(const Input& in, Tree& tree) {
@@ -254,7 +279,7 @@ namespace {
 
 class Builder {
  public:
-  explicit Builder(uint32_t file) : file_(file) {}
+  explicit Builder(uint32_t file, Tree* tree = nullptr) : file_(file), tree_(tree) {}
 
   SourceRange range(const Node& n) const { return {file_, n.begin, n.end}; }
 
@@ -592,12 +617,20 @@ class Builder {
     return f;
   }
 
-  ast::InitBlock init_block(const Node& n) const {
-    ast::InitBlock init;
-    init.facts.reserve(n.children().size());
-    for (const auto& c : n.children()) init.facts.push_back(fact(*c));
-    return init;
+  // The facts of an init block, moved out of the tree (Tree::commit_fact made them). An init
+  // block that holds every fact parsed takes the list whole, without moving one.
+  ast::List<ast::Fact> init_facts(const Node& n) const {
+    ast::List<ast::Fact>& facts = tree_->facts;
+    if (n.first_kid == 0 && n.kid_count == facts.size()) return std::move(facts);
+    ast::List<ast::Fact> out;
+    out.reserve(n.kid_count);
+    auto from = facts.begin() + n.first_kid;
+    out.insert(out.end(), std::make_move_iterator(from),
+               std::make_move_iterator(from + n.kid_count));
+    return out;
   }
+
+  ast::InitBlock init_block(const Node& n) const { return {init_facts(n)}; }
 
   ast::ObjectDecl object_decl(const Node& n) const {
     ast::ObjectDecl o;
@@ -632,8 +665,13 @@ class Builder {
         p.agents.push_back(agent_decl(c));
         p.item_order += 'a';
       } else if (c.is_type<g::init_block>()) {
-        auto init = init_block(c);
-        p.init.insert(p.init.end(), init.facts.begin(), init.facts.end());
+        if (p.init.empty()) {
+          p.init = init_facts(c);
+        } else {
+          auto facts = init_facts(c);
+          p.init.insert(p.init.end(), std::make_move_iterator(facts.begin()),
+                        std::make_move_iterator(facts.end()));
+        }
         p.item_order += 'i';
       } else {
         p.tasks = block(*c.children().at(0), ast::Step::Kind::Sequence);
@@ -713,7 +751,42 @@ class Builder {
 
  private:
   uint32_t file_;
+  Tree* tree_;
 };
+
+void Tree::commit_fact(const Open& o) {
+  ast::Fact f = Builder(file, this).fact(nodes.back());
+  nodes.truncate(o.nodes);
+  kids.truncate(o.kids);
+  facts.push_back(std::move(f));
+}
+
+// The facts of an init block end at its `}`: the ';' before it, outside comments, are at least
+// as many as its facts (each fact ends with one), so that the list is reserved once and never
+// moved while millions of facts are added. Stops at the block's end, so costs one pass over it.
+void Tree::start_init(const char* from, const char* end) {
+  init_first_fact = static_cast<uint32_t>(facts.size());
+  std::size_t semis = 0;
+  for (const char* p = from; p < end; ++p) {
+    const char c = *p;
+    if (c == ';') {
+      ++semis;
+    } else if (c == '}') {
+      break;
+    } else if (c == '/' && p + 1 < end && p[1] == '/') {
+      p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+      if (p == nullptr) break;
+    } else if (c == '/' && p + 1 < end && p[1] == '*') {
+      std::string_view rest(p + 2, static_cast<std::size_t>(end - p - 2));
+      std::size_t close = rest.find("*/");
+      if (close == std::string_view::npos) break;
+      p += close + 3;
+    } else if (c == '"') {
+      break;  // no string in an init: a syntax error is near
+    }
+  }
+  facts.reserve(facts.size() + semis);
+}
 
 // ---- Error recovery -----------------------------------------------------------------------------
 
@@ -975,9 +1048,10 @@ void parse_stretch(std::string_view text, uint32_t file, const std::vector<Comme
   // stretch's list is reserved for the whole file, so that the others join it in place.
   const std::size_t until = part.first ? text.size() : part.stop;
   part.module.decls.reserve(declaration_lines(text.substr(part.begin, until - part.begin)) + 8);
-  Builder builder(file);
   Tree tree;
   tree.text = text.data();
+  tree.file = file;
+  Builder builder(file, &tree);
   // Comments that end before the stretch cannot be the doc comment of a declaration in it.
   std::size_t next_comment = static_cast<std::size_t>(
       std::partition_point(comments.begin(), comments.end(),
