@@ -464,6 +464,83 @@ std::string ground_key(const ast::Atom& a) {
   return key;
 }
 
+// The facts of a problem's init by what they say: asserted, negated or assigned, of the atom
+// named by its predicate and the names of its arguments as written (ground_key's atom). Each
+// entry is the first fact that says it. An open-addressing table of fact indices with a tag of
+// their hash, 8 bytes a slot, so that a probe reads a fact only when it very likely matches: a map
+// from key strings cost about 80 bytes a fact and was the largest table of a check of a large
+// problem.
+class InitIndex {
+ public:
+  enum Kind : std::uint8_t { Asserted, Negated, Assigned };
+
+  // Sized once for every fact, at most 80 % full: probes run over adjacent slots, and the tags
+  // keep them from reading facts.
+  explicit InitIndex(const ast::List<ast::Fact>& facts) : facts_(facts) {
+    std::size_t n = 16;
+    while (n * 4 < facts.size() * 5) n *= 2;
+    slots_.assign(n, Slot{});
+  }
+
+  // The first fact of kind `kind` on the atom of `f`, or null.
+  const ast::Fact* find(const ast::Fact& f, Kind kind) const {
+    return facts_at(locate(f, kind, hash(f.atom, kind)));
+  }
+  // Adds fact `index` unless one of its kind on its atom is there: that one, or null.
+  const ast::Fact* insert(std::uint32_t index) {
+    const ast::Fact& f = facts_[index];
+    const Kind kind = kind_of(f);
+    const std::uint64_t h = hash(f.atom, kind);
+    const std::size_t at = locate(f, kind, h);
+    if (slots_[at].entry != 0) return facts_at(at);
+    slots_[at] = {static_cast<std::uint32_t>(h >> 32), index + 1};
+    return nullptr;
+  }
+
+ private:
+  struct Slot {
+    std::uint32_t tag = 0;
+    std::uint32_t entry = 0;  // fact index + 1; 0 marks an empty slot
+  };
+
+  static Kind kind_of(const ast::Fact& f) {
+    return f.negated ? Negated : f.value ? Assigned : Asserted;
+  }
+  static bool same_atom(const ast::Atom& a, const ast::Atom& b) {
+    if (a.head.text != b.head.text || a.args.size() != b.args.size()) return false;
+    for (std::size_t i = 0; i < a.args.size(); ++i) {
+      if (a.args[i].head.text != b.args[i].head.text) return false;
+    }
+    return true;
+  }
+  static std::uint64_t hash(const ast::Atom& a, Kind kind) {
+    std::uint64_t h = name_hash(a.head.text) + kind;
+    for (const auto& t : a.args) {
+      h = (h ^ name_hash(t.head.text)) * 0x9e3779b97f4a7c15ull;
+      h ^= h >> 29;
+    }
+    return h;
+  }
+  // The slot of the fact of `kind` on `f`'s atom, or the empty slot where it would go.
+  std::size_t locate(const ast::Fact& f, Kind kind, std::uint64_t h) const {
+    const std::size_t mask = slots_.size() - 1;
+    const auto tag = static_cast<std::uint32_t>(h >> 32);
+    for (std::size_t i = h & mask;; i = (i + 1) & mask) {
+      const Slot& s = slots_[i];
+      if (s.entry == 0) return i;
+      if (s.tag != tag) continue;
+      const ast::Fact& g = facts_[s.entry - 1];
+      if (kind_of(g) == kind && same_atom(g.atom, f.atom)) return i;
+    }
+  }
+  const ast::Fact* facts_at(std::size_t slot) const {
+    return slots_[slot].entry == 0 ? nullptr : &facts_[slots_[slot].entry - 1];
+  }
+
+  const ast::List<ast::Fact>& facts_;
+  std::vector<Slot> slots_;  // a power of two, at least 1.25 times the facts
+};
+
 // What deleting an initial fact removes: its text up to its ';', and the whole line when the
 // fact is alone on it (its indentation and line break, but never a comment).
 SourceRange fact_deletion(const SourceManager& sm, const ast::Fact& f) {
@@ -502,42 +579,39 @@ void Analyzer::check_problem(int index) {
   scope.module = prob.module;
   scope.problem = index;
   scope.constants_only = true;
-  std::unordered_map<std::string, const ast::Fact*> assigned, asserted, negated;
-  for (const auto& f : d.init) {
+  InitIndex facts(d.init);
+  bool any_negated = false;
+  for (std::size_t i = 0; i < d.init.size(); ++i) {
+    const ast::Fact& f = d.init[i];
     check_init(f, scope);
-    const std::string key = ground_key(f.atom);
     if (f.negated) {
-      if (auto it = asserted.find(key); it != asserted.end()) {
+      any_negated = true;
+      if (const ast::Fact* asserted = facts.find(f, InitIndex::Asserted)) {
         sink_
             .report("E0504", f.range,
                     "'" + fact_text(f) + "' is both asserted and negated in the initial state")
-            .note("asserted here", it->second->range)
+            .note("asserted here", asserted->range)
             .note("a problem's init says once whether a fact holds: keep one of the two");
       }
-      negated.try_emplace(key, &f);
-      continue;
-    }
-    if (!f.value) {
-      if (auto it = negated.find(key); it != negated.end()) {
+    } else if (!f.value) {
+      if (const ast::Fact* negated = facts.find(f, InitIndex::Negated)) {
         sink_
             .report("E0504", f.range,
                     "'" + fact_text(f) + "' is both negated and asserted in the initial state")
-            .note("negated here", it->second->range)
+            .note("negated here", negated->range)
             .note("a problem's init says once whether a fact holds: keep one of the two");
       }
-      asserted.try_emplace(key, &f);
-      continue;
     }
-    auto [it, inserted] = assigned.try_emplace(key, &f);
-    if (!inserted) {
+    const ast::Fact* first = facts.insert(static_cast<uint32_t>(i));
+    if (first != nullptr && f.value && !f.negated) {
       sink_
           .report("E0504", f.range, "'" + fact_text(f) + "' is assigned twice in the initial state")
-          .note("first assigned here", it->second->range);
+          .note("first assigned here", first->range);
     }
   }
   // A negation undoes a fact of the domain's init; one of a fact the domain never states
   // changes nothing (every fact not stated is false already).
-  if (options_.lints && !negated.empty()) {
+  if (options_.lints && any_negated) {
     std::unordered_set<std::string> domain_facts;
     for (const auto& init : m_.domain_init) {
       if (program_.visible[prob.module][init.module] && !init.fact->negated && !init.fact->value)
@@ -545,8 +619,8 @@ void Analyzer::check_problem(int index) {
     }
     for (const auto& f : d.init) {
       // One the problem also asserts is a contradiction, reported above.
-      const std::string key = ground_key(f.atom);
-      if (!f.negated || f.value || domain_facts.count(key) || asserted.count(key)) continue;
+      if (!f.negated || f.value || facts.find(f, InitIndex::Asserted)) continue;
+      if (domain_facts.count(ground_key(f.atom))) continue;
       // An init dropped at a syntax error may have stated it.
       if (dropped_words_.count(f.atom.head.text)) continue;
       const Symbol* s = m_.find(f.atom.head.text);

@@ -164,6 +164,11 @@ void Analyzer::reserve_tables() {
       methods += as<ast::MethodDecl>(decl) != nullptr;
       networks += as<ast::BnDecl>(decl) != nullptr;
       objects += as<ast::AgentDecl>(decl) != nullptr;
+      // A problem's objects and agents are objects too: a large problem declares millions.
+      if (const auto* p = as<ast::ProblemDecl>(decl)) {
+        for (const auto& o : p->objects) objects += o.names.size();
+        objects += p->agents.size();
+      }
     }
   }
   m_.symbols.reserve(decls + objects);
@@ -272,6 +277,9 @@ void Analyzer::collect() {
   for (std::size_t p = 0; p < m_.problems.size(); ++p) {
     const ast::ProblemDecl* prob = m_.problems[p].decl;
     uint32_t mod = m_.problems[p].module;
+    std::size_t local = prob->agents.size();
+    for (const auto& o : prob->objects) local += o.names.size();
+    m_.problems[p].objects.reserve(local);
     for (const auto& o : prob->objects) {
       for (const auto& n : o.names) add_object(n, o.type, mod, nullptr, static_cast<int>(p));
     }

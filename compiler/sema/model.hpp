@@ -105,7 +105,8 @@ struct Problem {
   const ast::ProblemDecl* decl = nullptr;
   uint32_t module = 0;
   int domain = kNone;
-  std::unordered_map<std::string, int> objects;  // problem-local objects and agents
+  // Problem-local objects and agents, by name: the names are views of the problem's text.
+  NameTable<int, std::string_view> objects;
 };
 
 struct InitFact {

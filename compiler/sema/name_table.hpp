@@ -18,10 +18,37 @@
 
 namespace coplan::sema {
 
-template <typename V>
+// The hash of a name. Names are short: eight bytes at a time, mixed with multiplications, inline
+// (std::hash of a string_view is an out-of-line call that was a tenth of name resolution).
+inline std::uint64_t name_hash(std::string_view name) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull ^ name.size();
+  const char* p = name.data();
+  std::size_t n = name.size();
+  auto mix = [&h](std::uint64_t w) {
+    h = (h ^ w) * 0xbf58476d1ce4e5b9ull;
+    h ^= h >> 31;
+  };
+  for (; n >= 8; p += 8, n -= 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p, 8);
+    mix(w);
+  }
+  if (n > 0) {
+    std::uint64_t w = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      w |= std::uint64_t{static_cast<unsigned char>(p[i])} << (8 * i);
+    mix(w);
+  }
+  h *= 0x94d049bb133111ebull;
+  return h ^ (h >> 29);
+}
+
+// Keys are copied as std::string; with Key = std::string_view the table keeps views, for names
+// that live as long as it (the program's source texts, as problem-local objects' names do).
+template <typename V, typename Key = std::string>
 class NameTable {
  public:
-  using Entry = std::pair<std::string, V>;
+  using Entry = std::pair<Key, V>;
   using iterator = Entry*;
   using const_iterator = const Entry*;
 
@@ -53,7 +80,7 @@ class NameTable {
     if (int e = locate(name, h); e >= 0) return {entries_.data() + e, false};
     if ((entries_.size() + 1) * 2 > slots_.size())
       rehash(std::max<std::size_t>(16, slots_.size() * 2));
-    entries_.emplace_back(std::string(name), std::move(value));
+    entries_.emplace_back(Key(name), std::move(value));
     place(h, static_cast<std::uint32_t>(entries_.size() - 1));
     return {&entries_.back(), true};
   }
@@ -64,30 +91,7 @@ class NameTable {
     std::uint32_t entry = 0;  // entry index + 1; 0 marks an empty slot
   };
 
-  // Names are short: eight bytes at a time, mixed with multiplications, inline (std::hash of a
-  // string_view is an out-of-line call that was a tenth of name resolution).
-  static std::uint64_t hash(std::string_view name) {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull ^ name.size();
-    const char* p = name.data();
-    std::size_t n = name.size();
-    auto mix = [&h](std::uint64_t w) {
-      h = (h ^ w) * 0xbf58476d1ce4e5b9ull;
-      h ^= h >> 31;
-    };
-    for (; n >= 8; p += 8, n -= 8) {
-      std::uint64_t w;
-      std::memcpy(&w, p, 8);
-      mix(w);
-    }
-    if (n > 0) {
-      std::uint64_t w = 0;
-      for (std::size_t i = 0; i < n; ++i)
-        w |= std::uint64_t{static_cast<unsigned char>(p[i])} << (8 * i);
-      mix(w);
-    }
-    h *= 0x94d049bb133111ebull;
-    return h ^ (h >> 29);
-  }
+  static std::uint64_t hash(std::string_view name) { return name_hash(name); }
   static std::uint32_t tag_of(std::uint64_t h) { return static_cast<std::uint32_t>(h >> 32); }
 
   int locate(std::string_view name, std::uint64_t h) const {
