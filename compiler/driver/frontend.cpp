@@ -76,6 +76,30 @@ void analyse_root(Program& shared, uint32_t root, const FrontEndOptions& options
     members.push_back(i);
     stack.emplace_back(i, 0);
   }
+  std::vector<uint32_t> roots;
+  for (std::size_t i = 0; i < shared.roots.size(); ++i) {
+    if (shared.failed_roots[i] || local[shared.roots[i]] < 0) continue;
+    auto id = static_cast<uint32_t>(local[shared.roots[i]]);
+    if (std::find(roots.begin(), roots.end(), id) != roots.end()) continue;
+    roots.push_back(id);
+  }
+  sema::AnalyzeOptions analyze;
+  analyze.lints = options.lints;
+  analyze.threads = options.threads;
+  DiagnosticSink sink;
+  // The root's program is the shared one when the root reaches every module in the order they
+  // were loaded and is the only root (`coplan check problem.task`): analysed in place, without
+  // a copy of each source text (a second copy of a 100 MB problem) or of its line table.
+  bool whole = members.size() == shared.modules.size() && roots == shared.roots &&
+               std::none_of(shared.failed_roots.begin(), shared.failed_roots.end(),
+                            [](bool failed) { return failed; });
+  for (std::size_t i = 0; whole && i < members.size(); ++i) whole = members[i] == i;
+  if (whole) {
+    { sema::Model model = sema::analyze(shared, sink, analyze); }
+    out.absorb(sink);
+    return;
+  }
+
   std::vector<bool> member_file(shared.sources.size(), false);
   for (uint32_t m : members) member_file[shared.modules[m].file] = true;
 
@@ -89,13 +113,8 @@ void analyse_root(Program& shared, uint32_t root, const FrontEndOptions& options
     for (uint32_t i : shared.imports[m]) imports.push_back(static_cast<uint32_t>(local[i]));
     program.imports.push_back(std::move(imports));
   }
-  for (std::size_t i = 0; i < shared.roots.size(); ++i) {
-    if (shared.failed_roots[i] || local[shared.roots[i]] < 0) continue;
-    auto id = static_cast<uint32_t>(local[shared.roots[i]]);
-    if (std::find(program.roots.begin(), program.roots.end(), id) != program.roots.end()) continue;
-    program.roots.push_back(id);
-    program.failed_roots.push_back(false);
-  }
+  program.roots = roots;
+  program.failed_roots.assign(roots.size(), false);
   for (uint32_t m : members) program.modules.push_back(std::move(shared.modules[m]));
   struct MoveBack {
     Program& from;
@@ -108,10 +127,6 @@ void analyse_root(Program& shared, uint32_t root, const FrontEndOptions& options
     }
   } move_back{program, shared, members};
   compute_visibility(program);
-  sema::AnalyzeOptions analyze;
-  analyze.lints = options.lints;
-  analyze.threads = options.threads;
-  DiagnosticSink sink;
   { sema::Model model = sema::analyze(program, sink, analyze); }
   out.absorb(sink);
 }
