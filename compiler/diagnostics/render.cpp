@@ -7,6 +7,7 @@
 #include <ctime>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "compiler/diagnostics/codes.hpp"
 
@@ -117,6 +118,57 @@ std::string fixit_description(const FixIt& f) {
   return "replace with `" + f.replacement + "`";
 }
 
+// A fix-it whose text spans lines, shown as rustc and clang show one: the lines as they read
+// once it is applied, numbered as they will be, those it writes marked `+` and the rest of the
+// line it ends in, when there is one, as context. The text itself would break the layout. False
+// when the file's text is not at hand (the one-line form is printed then).
+bool render_lines_fix(const SourceManager& sm, const FixIt& f, std::ostream& out, TextStyle style) {
+  if (f.range.file >= sm.size()) return false;
+  const std::string& text = sm.file(f.range.file).text;
+  if (text.empty() || f.range.begin > f.range.end || f.range.end > text.size()) return false;
+  std::size_t line_begin = text.rfind('\n', f.range.begin == 0 ? 0 : f.range.begin - 1);
+  line_begin = f.range.begin == 0 || line_begin == std::string::npos ? 0 : line_begin + 1;
+  std::size_t line_end = std::min(text.find('\n', f.range.end), text.size());
+  const std::string_view before(text.data() + line_begin, f.range.begin - line_begin);
+  const std::string_view after(text.data() + f.range.end, line_end - f.range.end);
+  std::vector<std::string> written;  // the lines the replacement writes, split at its breaks
+  std::string current(before);
+  for (char c : f.replacement) {
+    if (c == '\n') {
+      if (!current.empty() && current.back() == '\r') current.pop_back();
+      written.push_back(std::move(current));
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  const bool last_written = !current.empty();  // the text after the fix-it's last break
+  std::string last = current + std::string(after);
+  const uint32_t first_line = sm.location(f.range.file, f.range.begin).line;
+  const std::size_t shown = written.size() + (last.empty() ? 0 : 1);
+  const std::string pad(std::to_string(first_line + shown - 1).size(), ' ');
+  const char* green = style.color ? kCaret : "";
+  const char* reset = style.color ? kReset : "";
+  out << "  = " << green << "help" << reset << ": "
+      << (f.range.begin == f.range.end ? "insert this" : "replace with this") << ":\n";
+  out << pad << " |\n";
+  auto line = [&](std::size_t i, std::string_view content, bool added) {
+    std::string number = std::to_string(first_line + i);
+    out << std::string(pad.size() - number.size(), ' ') << number << " ";
+    if (added) {
+      out << green << "+" << reset;
+    } else {
+      out << "|";
+    }
+    if (!content.empty()) out << " " << expand_tabs(content);
+    out << "\n";
+  };
+  for (std::size_t i = 0; i < written.size(); ++i) line(i, written[i], true);
+  if (!last.empty()) line(written.size(), last, last_written);
+  out << pad << " |\n";
+  return true;
+}
+
 std::string location_prefix(const SourceManager& sm, const SourceRange& r) {
   SourceLocation l = sm.location(r.file, r.begin);
   return sm.file(r.file).path + ":" + std::to_string(l.line) + ":" + std::to_string(l.column);
@@ -145,6 +197,8 @@ void render_text(const SourceManager& sm, const Diagnostic& d, std::ostream& out
     }
   }
   for (const auto& f : d.fixits) {
+    if (f.replacement.find('\n') != std::string::npos && render_lines_fix(sm, f, out, style))
+      continue;
     out << "  = " << (style.color ? kCaret : "") << "help" << reset << ": " << fixit_description(f)
         << "\n";
   }
