@@ -76,10 +76,16 @@ set(CPACK_PACKAGE_NAME coplan)
 set(CPACK_PACKAGE_VENDOR "Coplan")
 set(CPACK_PACKAGE_CONTACT "Coplan maintainers <coplan@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Plan and run human-robot collaborative assembly")
+# The long description's lines are kept under 80 columns, as dpkg shows them.
 set(CPACK_PACKAGE_DESCRIPTION
-    "Coplan: a task language for human-robot collaborative assembly, its linter, an HTN planner guided by Bayesian networks and a concurrent executor with a Baxter simulator.")
+    "Coplan is a task language for human-robot collaborative assembly with its
+linter, formatter and language server, an HTN planner guided by Bayesian
+networks, and a concurrent executor with a Baxter simulator.")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION devel)
+# Depends is computed by dpkg-shlibdeps from the libraries the binary links.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_STRIP_FILES ON)
+# Man pages are compressed in the staged tree (cmake/package_man_pages.cmake).
+set(CPACK_PRE_BUILD_SCRIPTS ${PROJECT_SOURCE_DIR}/cmake/package_man_pages.cmake)
 include(CPack)

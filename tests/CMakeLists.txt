@@ -28,6 +28,14 @@ set_tests_properties(lsp.transcripts PROPERTIES TIMEOUT 120 LABELS lsp)
 add_test(NAME lsp.nvim COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/lsp/run-nvim-test.sh $<TARGET_FILE:coplan>)
 set_tests_properties(lsp.nvim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS "lsp;editors")
 
+# The Debian package: `cpack -G DEB` into a scratch folder, its control fields and files, and
+# the binary extracted from it run on a shipped domain (tests/package/run-deb-test.sh; 77 =
+# skipped without cpack or dpkg). Not in sanitizer trees, which build only the test programs.
+if(COPLAN_SANITIZE STREQUAL "")
+  add_test(NAME package.deb COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/run-deb-test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(package.deb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS package)
+endif()
+
 # End-to-end scenarios: the paper's four cases planned and run on the Baxter simulator through
 # the CLI, as a user would (virtual clock, seeded), and checked from their traces
 # (tests/scenario/scenario_test.cpp); ctest names them scenario.<Suite>.<Case>.
