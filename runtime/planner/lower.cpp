@@ -1,6 +1,7 @@
 #include "runtime/planner/lower.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string_view>
@@ -350,21 +351,43 @@ void lower_objects(const sema::Model& m, int problem, Domain& d) {
 // earlier one said of it (docs/language.md, State). `not p(x);` removes p(x); `f(x) = v;` gives
 // f(x) the value v in place of the domain's. Each atom is listed once.
 void lower_facts(const Lowerer& l, const std::vector<const ast::Fact*>& facts, Domain& d) {
-  std::map<std::pair<int, std::vector<int>>, std::size_t> at;  // atom -> its entry of d.init
+  // Atom -> its entry of d.init, as an open-addressing table of entry indices sized once for
+  // every fact: a std::map of (predicate, arguments) keys cost about 130 bytes a fact, more than
+  // the initial state itself, on a problem of millions of facts.
+  std::size_t size = 16;
+  while (size * 4 < facts.size() * 5) size *= 2;
+  std::vector<std::uint32_t> at(size, 0);  // entry + 1; 0 marks an empty slot
+  auto slot_of = [&](const InitFact& f) {
+    std::uint64_t h = static_cast<std::uint64_t>(f.pred) * 0x9e3779b97f4a7c15ull;
+    for (int a : f.args) {
+      h = (h ^ static_cast<std::uint64_t>(a)) * 0xbf58476d1ce4e5b9ull;
+      h ^= h >> 31;
+    }
+    for (std::size_t i = (h ^ (h >> 29)) & (size - 1);; i = (i + 1) & (size - 1)) {
+      if (at[i] == 0) return i;
+      const InitFact& e = d.init[at[i] - 1];
+      if (e.pred == f.pred && e.args == f.args) return i;
+    }
+  };
   std::vector<bool> removed;
+  d.init.reserve(facts.size());
+  removed.reserve(facts.size());
   for (const ast::Fact* f : facts) {
     InitFact out;
     out.pred = l.symbol(f->atom.head, sema::SymbolKind::Predicate);
+    out.args.reserve(f->atom.args.size());
     for (const auto& a : f->atom.args) out.args.push_back(l.object(a.head));
     if (f->value) out.value = l.object(f->value->head);
-    auto [it, fresh] = at.try_emplace({out.pred, out.args}, d.init.size());
-    if (fresh) {
+    const std::size_t slot = slot_of(out);
+    if (at[slot] == 0) {
+      at[slot] = static_cast<std::uint32_t>(d.init.size() + 1);
       d.init.push_back(std::move(out));
       removed.push_back(f->negated);
       continue;
     }
-    removed[it->second] = f->negated;
-    if (!f->negated) d.init[it->second].value = out.value;
+    const std::size_t entry = at[slot] - 1;
+    removed[entry] = f->negated;
+    if (!f->negated) d.init[entry].value = out.value;
   }
   std::size_t kept = 0;
   for (std::size_t i = 0; i < d.init.size(); ++i) {
