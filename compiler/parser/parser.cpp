@@ -763,16 +763,22 @@ void Tree::commit_fact(const Open& o) {
 
 // The facts of an init block end at its `}`: the ';' before it, outside comments, are at least
 // as many as its facts (each fact ends with one), so that the list is reserved once and never
-// moved while millions of facts are added. Stops at the block's end, so costs one pass over it.
+// moved while millions of facts are added. The count stops at the block's `}`, or at anything
+// else no fact list holds (a `{` past the block's own, a string), so that it never reads past
+// the block: after an unclosed `init {` it stops at the next block's brace, and a file of many
+// of them costs one pass, not one pass each.
 void Tree::start_init(const char* from, const char* end) {
   init_first_fact = static_cast<uint32_t>(facts.size());
   std::size_t semis = 0;
+  bool opened = false;
   for (const char* p = from; p < end; ++p) {
     const char c = *p;
     if (c == ';') {
       ++semis;
-    } else if (c == '}') {
+    } else if (c == '}' || c == '"' || (c == '{' && opened)) {
       break;
+    } else if (c == '{') {
+      opened = true;
     } else if (c == '/' && p + 1 < end && p[1] == '/') {
       p = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
       if (p == nullptr) break;
@@ -781,8 +787,6 @@ void Tree::start_init(const char* from, const char* end) {
       std::size_t close = rest.find("*/");
       if (close == std::string_view::npos) break;
       p += close + 3;
-    } else if (c == '"') {
-      break;  // no string in an init: a syntax error is near
     }
   }
   facts.reserve(facts.size() + semis);
