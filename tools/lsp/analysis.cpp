@@ -115,6 +115,20 @@ Analysis::Analysis(const DocumentStore& docs, const Document& doc, const LoadOpt
   for (const auto& m : program().modules) depends_.insert(paths_[m.file]);
 }
 
+SyntaxTree::SyntaxTree(const std::string& path, const std::string& text, long long version)
+    : version_(version) {
+  file_ = sources_.add(path, text);
+  module_ = ast::Module(file_);
+  const std::string& t = sources_.file(file_).text;
+  if (find_invalid_utf8(t) || t.find('\0') != std::string::npos || too_deep(t)) {
+    errors_ = true;
+    return;
+  }
+  DiagnosticSink sink;
+  module_ = parse_module(sources_, file_, sink);
+  errors_ = sink.has_errors();
+}
+
 std::optional<uint32_t> Analysis::file_of(const std::string& path) const {
   for (uint32_t f = 0; f < paths_.size(); ++f) {
     if (paths_[f] == path) return f;

@@ -40,6 +40,26 @@ class Analysis {
   mutable std::unique_ptr<Index> index_;
 };
 
+// The syntax tree of one text, without its imports or semantic analysis: what documentSymbol,
+// formatting and the other purely syntactic requests need.
+class SyntaxTree {
+ public:
+  SyntaxTree(const std::string& path, const std::string& text, long long version);
+  const SourceManager& sources() const { return sources_; }
+  const ast::Module& module() const { return module_; }
+  uint32_t file() const { return file_; }
+  // Syntax errors (or the text is not UTF-8, or nests too deep to parse).
+  bool has_errors() const { return errors_; }
+  long long version() const { return version_; }
+
+ private:
+  SourceManager sources_;
+  uint32_t file_ = 0;
+  ast::Module module_;
+  bool errors_ = false;
+  long long version_ = 0;
+};
+
 // Where `import "path"` in a file at `importer` points, as the loader resolves it.
 std::string resolve_import(const std::string& importer, const std::string& path,
                            const std::string& stdlib_dir);

@@ -353,6 +353,104 @@ json diagnostics_json(const Server& server, const Analysis& a) {
   return out;
 }
 
+namespace {
+
+// Appends a JSON string as nlohmann::json dumps it (compact, invalid UTF-8 replaced).
+void append_string(std::string& out, std::string_view s) {
+  bool plain = true;
+  for (char ch : s) {
+    auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c >= 0x7F || c == '"' || c == '\\') {
+      plain = false;
+      break;
+    }
+  }
+  if (plain) {
+    out += '"';
+    out += s;
+    out += '"';
+  } else {
+    out += json(std::string(s)).dump(-1, ' ', false, json::error_handler_t::replace);
+  }
+}
+
+void append_position(std::string& out, const SourceManager& sm, uint32_t file, uint32_t offset) {
+  auto [line, character] = sm.lsp_position(file, offset);
+  out += R"({"character":)";
+  out += std::to_string(character);
+  out += R"(,"line":)";
+  out += std::to_string(line);
+  out += '}';
+}
+
+// diagnostic_range(), as text.
+void append_diagnostic_range(std::string& out, const SourceManager& sm, SourceRange r) {
+  uint32_t end = std::max(r.begin, sm.significant_end(r));
+  out += R"({"end":)";
+  append_position(out, sm, r.file, end);
+  out += R"(,"start":)";
+  append_position(out, sm, r.file, r.begin);
+  out += '}';
+}
+
+// diagnostic_json(), as text.
+void append_diagnostic(std::string& out, const Server& server, const Analysis& a,
+                       const Diagnostic& d) {
+  const auto& sm = a.sources();
+  out += R"({"code":)";
+  append_string(out, d.code);
+  out += R"(,"codeDescription":{"href":)";
+  append_string(out, diagnostic_doc_url(d.code));
+  out += R"(},"message":)";
+  append_string(out, d.message);
+  out += R"(,"range":)";
+  append_diagnostic_range(out, sm, d.range);
+  if (!d.notes.empty()) {
+    out += R"(,"relatedInformation":[)";
+    bool first = true;
+    for (const auto& n : d.notes) {
+      SourceRange where = n.has_range ? n.range : d.range;
+      out += first ? "" : ",";
+      first = false;
+      out += R"({"location":{"range":)";
+      append_diagnostic_range(out, sm, where);
+      out += R"(,"uri":)";
+      append_string(out, server.uri_of(a.path_of(where.file)));
+      out += R"(},"message":)";
+      append_string(out, n.message);
+      out += '}';
+    }
+    out += ']';
+  }
+  out += R"(,"severity":)";
+  out += std::to_string(severity_of(d.severity));
+  out += R"(,"source":"coplan"})";
+}
+
+}  // namespace
+
+std::string diagnostics_text(const Server& server, const Analysis& a) {
+  std::string out = "[";
+  bool first = true;
+  for (const auto& d : a.diagnostics().diagnostics()) {
+    if (d.range.file != a.file()) continue;
+    out += first ? "" : ",";
+    first = false;
+    append_diagnostic(out, server, a, d);
+  }
+  for (const auto& decl : a.program().modules[a.module()].decls) {
+    if (const auto* imp = std::get_if<ast::ImportDecl>(&decl.node)) {
+      json summary = import_summary(server, a, decl, *imp);
+      if (summary.is_null()) continue;
+      out += first ? "" : ",";
+      first = false;
+      out += summary.dump(-1, ' ', false, json::error_handler_t::replace);
+    }
+  }
+  out += ']';
+  return out;
+}
+
 json file_diagnostics_json(const Server& server, const Analysis& a, uint32_t file) {
   json out = json::array();
   for (const auto& d : a.diagnostics().diagnostics()) {
@@ -369,6 +467,18 @@ json hover(const Server& server, const json& params) {
 }
 
 json definition(const Server& server, const json& params) {
+  // An import path opens the file it names.
+  const std::string& uri = params.at("textDocument").at("uri").get_ref<const std::string&>();
+  const Document* doc = server.documents().find(uri);
+  if (const SyntaxTree* tree = doc ? server.syntax(uri) : nullptr) {
+    const auto& p = params.at("position");
+    uint32_t offset = tree->sources().offset_of_lsp(tree->file(), p.at("line").get<uint32_t>(),
+                                                    p.at("character").get<uint32_t>());
+    if (auto target = import_target(server, *tree, doc->path, offset)) {
+      json start = {{"line", 0}, {"character", 0}};
+      return {{"uri", server.uri_of(*target)}, {"range", {{"start", start}, {"end", start}}}};
+    }
+  }
   Cursor c = cursor_at(server, params);
   if (!c.occurrence) return nullptr;
   return location_json(server, *c.analysis, entity_of(c).range);
@@ -422,17 +532,12 @@ json rename(const Server& server, const json& params) {
 }
 
 json formatting(const Server& server, const json& params) {
-  const Document* doc =
-      server.documents().find(params.at("textDocument").at("uri").get<std::string>());
-  if (!doc || find_invalid_utf8(doc->text) || doc->text.find('\0') != std::string::npos) {
-    return json::array();
-  }
-  SourceManager sm;
-  uint32_t file = sm.add(doc->path, doc->text);
-  DiagnosticSink sink;
-  ast::Module module = parse_module(sm, file, sink);
-  if (sink.has_errors()) return json::array();  // never format a file that does not parse
-  std::string formatted = format_module(module, doc->text);
+  const std::string& uri = params.at("textDocument").at("uri").get_ref<const std::string&>();
+  const Document* doc = server.documents().find(uri);
+  const SyntaxTree* tree = server.syntax(uri);
+  // Never format a file that does not parse.
+  if (!doc || !tree || tree->has_errors()) return json::array();
+  std::string formatted = format_module(tree->module(), doc->text);
   if (formatted == doc->text) return json::array();
   Position end = position_at(doc->text, doc->text.size());
   json range = {{"start", {{"line", 0}, {"character", 0}}},

@@ -52,30 +52,78 @@ json capabilities() {
       {"documentHighlightProvider", true},
       {"documentSymbolProvider", true},
       {"documentFormattingProvider", true},
+      {"documentRangeFormattingProvider", true},
       {"codeActionProvider", {{"codeActionKinds", {"quickfix"}}}},
       {"renameProvider", {{"prepareProvider", true}}},
-      {"completionProvider", {{"triggerCharacters", {".", ":", " ", "{"}}}},
+      {"completionProvider", {{"triggerCharacters", {".", ":", " ", "{", "\"", "/"}}}},
       {"workspaceSymbolProvider", true},
+      {"foldingRangeProvider", true},
+      {"inlayHintProvider", {{"resolveProvider", false}}},
+      {"signatureHelpProvider", {{"triggerCharacters", {"(", ","}}}},
+      {"documentLinkProvider", {{"resolveProvider", false}}},
+      {"semanticTokensProvider",
+       {{"legend",
+         {{"tokenTypes", semantic_token_types()}, {"tokenModifiers", semantic_token_modifiers()}}},
+        {"full", true},
+        {"range", false}}},
   };
 }
 
-using Feature = json (*)(const Server&, const json&);
+struct Feature {
+  json (*run)(const Server&, const json&);
+  bool syntax_only;  // needs the syntax tree of the current text, not the analysis
+};
 
 const std::map<std::string, Feature>& features() {
   static const std::map<std::string, Feature> table = {
-      {"textDocument/hover", hover},
-      {"textDocument/definition", definition},
-      {"textDocument/references", references},
-      {"textDocument/documentHighlight", highlights},
-      {"textDocument/prepareRename", prepare_rename},
-      {"textDocument/rename", rename},
-      {"textDocument/formatting", formatting},
-      {"textDocument/codeAction", code_actions},
-      {"textDocument/documentSymbol", document_symbols},
-      {"textDocument/completion", completion},
-      {"workspace/symbol", workspace_symbols},
+      {"textDocument/hover", {hover, false}},
+      {"textDocument/definition", {definition, false}},
+      {"textDocument/references", {references, false}},
+      {"textDocument/documentHighlight", {highlights, false}},
+      {"textDocument/prepareRename", {prepare_rename, false}},
+      {"textDocument/rename", {rename, false}},
+      {"textDocument/formatting", {formatting, true}},
+      {"textDocument/rangeFormatting", {range_formatting, true}},
+      {"textDocument/codeAction", {code_actions, false}},
+      {"textDocument/documentSymbol", {document_symbols, true}},
+      {"textDocument/completion", {completion, false}},
+      {"workspace/symbol", {workspace_symbols, false}},
+      {"textDocument/foldingRange", {folding_ranges, true}},
+      {"textDocument/signatureHelp", {signature_help, false}},
+      {"textDocument/inlayHint", {inlay_hints, false}},
+      {"textDocument/documentLink", {document_links, true}},
+      {"textDocument/semanticTokens/full", {semantic_tokens, true}},
   };
   return table;
+}
+
+// Whether a message changes the text of a document: its URI, else empty.
+std::string changed_uri(const json& message) {
+  if (!message.is_object() || message.contains("id")) return {};
+  auto m = message.find("method");
+  if (m == message.end() || !m->is_string()) return {};
+  const std::string& method = m->get_ref<const std::string&>();
+  if (method != "textDocument/didChange" && method != "textDocument/didOpen" &&
+      method != "textDocument/didClose") {
+    return {};
+  }
+  auto p = message.find("params");
+  if (p == message.end() || !p->is_object()) return {};
+  auto td = p->find("textDocument");
+  if (td == p->end() || !td->is_object()) return {};
+  auto uri = td->find("uri");
+  return uri != td->end() && uri->is_string() ? uri->get<std::string>() : std::string();
+}
+
+// The id of a `$/cancelRequest`, as JSON text; empty for any other message.
+std::string cancelled_id(const json& message) {
+  if (!message.is_object() || message.contains("id")) return {};
+  auto m = message.find("method");
+  if (m == message.end() || *m != "$/cancelRequest") return {};
+  auto p = message.find("params");
+  if (p == message.end() || !p->is_object() || !p->contains("id")) return {};
+  const json& id = (*p)["id"];
+  return id.is_string() || id.is_number_integer() ? id.dump() : std::string();
 }
 
 }  // namespace
@@ -231,7 +279,93 @@ void Server::handle(const Frame& frame) {
 void Server::handle(const json& message) {
   send_queued();
   handle_message(message);
+  if (!deferred_) settle(true);
   send_queued();
+}
+
+void Server::post(Frame frame) {
+  Posted p;
+  if (frame.kind == Frame::Kind::message && !json_too_deep(frame.body) &&
+      json_nul_offset(frame.body) == std::string_view::npos) {
+    // Parsed here, off the server's thread; what does not parse is left for handle(), which
+    // answers it.
+    try {
+      p.message = json::parse(frame.body);
+      frame.body.clear();
+      frame.body.shrink_to_fit();
+    } catch (const json::exception&) {
+    }
+  }
+  std::string cancel = p.message ? cancelled_id(*p.message) : std::string();
+  if (p.message) p.changes = changed_uri(*p.message);
+  p.frame = std::move(frame);
+  {
+    std::lock_guard<std::mutex> lock(inbox_mutex_);
+    if (!cancel.empty()) cancelled_.insert(cancel);
+    if (!p.changes.empty()) ++changes_waiting_[p.changes];
+    inbox_.push_back(std::move(p));
+  }
+  inbox_ready_.notify_one();
+}
+
+void Server::end_of_input() {
+  {
+    std::lock_guard<std::mutex> lock(inbox_mutex_);
+    input_ended_ = true;
+  }
+  inbox_ready_.notify_one();
+}
+
+void Server::stop() {
+  workspace_.reset();
+  exited_ = true;
+}
+
+bool Server::change_waiting(const std::string& uri) {
+  std::lock_guard<std::mutex> lock(inbox_mutex_);
+  auto it = changes_waiting_.find(uri);
+  return it != changes_waiting_.end() && it->second > 0;
+}
+
+void Server::run() {
+  deferred_ = true;
+  while (!exited_) {
+    Posted p;
+    bool more = false;
+    bool cancelled = false;
+    {
+      std::unique_lock<std::mutex> lock(inbox_mutex_);
+      inbox_ready_.wait(lock, [&] { return !inbox_.empty() || input_ended_; });
+      if (inbox_.empty()) break;
+      p = std::move(inbox_.front());
+      inbox_.pop_front();
+      more = !inbox_.empty();
+      if (!p.changes.empty() && --changes_waiting_[p.changes] <= 0) {
+        changes_waiting_.erase(p.changes);
+      }
+      if (p.message) {
+        if (std::string c = cancelled_id(*p.message); !c.empty()) {
+          // The request came before its cancellation and has been answered by now.
+          cancelled_.erase(c);
+        } else if (p.message->is_object() && p.message->contains("id") &&
+                   p.message->contains("method")) {
+          cancelled = cancelled_.erase((*p.message)["id"].dump()) > 0;
+        }
+      }
+    }
+    if (cancelled) {
+      reply_error((*p.message)["id"], kRequestCancelled, "the request was cancelled");
+    } else if (p.message) {
+      handle(*p.message);
+    } else {
+      handle(p.frame);
+    }
+    if (!more) {
+      settle(false);
+      send_queued();
+    }
+  }
+  deferred_ = false;
 }
 
 void Server::handle_message(const json& message) {
@@ -275,7 +409,8 @@ json Server::request(const std::string& method, const json& params) {
   auto it = features().find(method);
   if (it == features().end()) throw RpcError{kMethodNotFound, "unknown method " + method};
   if (!params.is_object()) throw RpcError{kInvalidParams, "params must be an object"};
-  return it->second(*this, params);
+  if (!it->second.syntax_only) settle(true);
+  return it->second.run(*this, params);
 }
 
 json Server::initialize(const json& params) {
@@ -293,6 +428,7 @@ json Server::initialize(const json& params) {
   };
   work_done_progress_ = flag({"window", "workDoneProgress"});
   watch_registration_ = flag({"workspace", "didChangeWatchedFiles", "dynamicRegistration"});
+  snippet_support_ = flag({"textDocument", "completion", "completionItem", "snippetSupport"});
   // The workspace folders; else the root (rootUri, or the older rootPath).
   std::vector<std::string> uris;
   if (params.contains("workspaceFolders") && params["workspaceFolders"].is_array()) {
@@ -339,17 +475,15 @@ void Server::did_change_watched_files(const json& params) {
   if (!any) return;
   // The open documents read the files they import again: every one of them, since a file
   // created where an import pointed is not yet among what it depends on.
-  for (const Document* doc : docs_.all()) {
-    analyse(*doc);
-    publish(*doc);
-  }
-  publish_imported();
+  for (const Document* doc : docs_.all()) stale_.insert(doc->uri);
+  imported_stale_ = true;
 }
 
 void Server::did_open(const json& params) {
   const auto& td = params.at("textDocument");
   const Document& doc = docs_.open(td.at("uri").get<std::string>(),
                                    td.at("text").get<std::string>(), td.value("version", 0LL));
+  syntax_.erase(doc.uri);
   workspace_->changed(doc.path);
   refresh(doc.path);
 }
@@ -359,6 +493,7 @@ void Server::did_change(const json& params) {
   long long version = params["textDocument"].value("version", 0LL);
   const Document* doc = docs_.change(uri, params.at("contentChanges"), version);
   if (!doc) return;
+  syntax_.erase(uri);
   workspace_->changed(doc->path);
   refresh(doc->path);
 }
@@ -371,24 +506,55 @@ void Server::did_close(const json& params) {
   docs_.close(uri);
   workspace_->changed(path);
   analyses_.erase(uri);
+  syntax_.erase(uri);
+  stale_.erase(uri);
   send_({{"jsonrpc", "2.0"},
          {"method", "textDocument/publishDiagnostics"},
          {"params", {{"uri", uri}, {"diagnostics", json::array()}}}});
   refresh(path);
-  publish_imported();  // what only the closed document imported is cleared
+  imported_stale_ = true;  // what only the closed document imported is cleared
 }
 
 void Server::refresh(const std::string& path) {
-  bool any = false;
   for (const Document* doc : docs_.all()) {
     const Analysis* a = analysis(doc->uri);
-    if (doc->path == path || !a || a->depends().count(path)) {
-      analyse(*doc);
-      publish(*doc);
-      any = true;
-    }
+    if (doc->path == path || !a || a->depends().count(path)) stale_.insert(doc->uri);
   }
-  if (any) publish_imported();
+}
+
+void Server::settle(bool all) {
+  bool any = false;
+  for (auto it = stale_.begin(); it != stale_.end();) {
+    const Document* doc = docs_.find(*it);
+    if (!doc) {
+      it = stale_.erase(it);
+      continue;
+    }
+    // A change of the document is waiting: its analysis would be out of date at once.
+    if (!all && change_waiting(doc->uri)) {
+      ++it;
+      continue;
+    }
+    analyse(*doc);
+    it = stale_.erase(it);
+    any = true;
+    // A publish for a version already superseded is not sent; the waiting change's is.
+    if (!change_waiting(doc->uri)) publish(*doc);
+  }
+  if (any || imported_stale_) {
+    imported_stale_ = false;
+    publish_imported();
+  }
+}
+
+const SyntaxTree* Server::syntax(const std::string& uri) const {
+  const Document* doc = docs_.find(uri);
+  if (!doc) return nullptr;
+  auto& tree = syntax_[uri];
+  if (!tree) {
+    tree = std::make_unique<SyntaxTree>(doc->path, doc->text, doc->version);
+  }
+  return tree.get();
 }
 
 void Server::publish_imported() {
@@ -443,6 +609,19 @@ void Server::analyse(const Document& doc) {
 void Server::publish(const Document& doc) {
   const Analysis* a = analysis(doc.uri);
   if (!a) return;
+  if (options_.send_text) {
+    // Keys in the order the JSON value would dump them.
+    std::string text =
+        R"({"jsonrpc":"2.0","method":"textDocument/publishDiagnostics","params":{"diagnostics":)";
+    text += diagnostics_text(*this, *a);
+    text += R"(,"uri":)";
+    text += json(doc.uri).dump(-1, ' ', false, json::error_handler_t::replace);
+    text += R"(,"version":)";
+    text += std::to_string(doc.version);
+    text += "}}";
+    options_.send_text(std::move(text));
+    return;
+  }
   send_({{"jsonrpc", "2.0"},
          {"method", "textDocument/publishDiagnostics"},
          {"params",

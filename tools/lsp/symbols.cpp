@@ -55,12 +55,15 @@ class SymbolBuilder {
                     static_cast<uint32_t>(n.range.begin + n.text.size())};
     full.begin = std::min(full.begin, sel.begin);
     full.end = std::max(sm_.significant_end(full), sel.end);
-    return {{"name", n.text.empty() ? "?" : n.text.str()},
-            {"detail", std::move(detail)},
-            {"kind", kind},
-            {"range", range(full)},
-            {"selectionRange", range(sel)},
-            {"children", std::move(children)}};
+    // `detail` and `children` are optional: left out when empty (a large file has tens of
+    // thousands of leaves).
+    json out = {{"name", n.text.empty() ? "?" : n.text.str()},
+                {"kind", kind},
+                {"range", range(full)},
+                {"selectionRange", range(sel)}};
+    if (!detail.empty()) out["detail"] = std::move(detail);
+    if (!children.empty()) out["children"] = std::move(children);
+    return out;
   }
 
   json params(const ast::List<ast::Param>& ps) const {
@@ -135,10 +138,10 @@ class SymbolBuilder {
 
 json document_symbols(const Server& server, const json& params) {
   json out = json::array();
-  const Analysis* a = server.analysis(params.at("textDocument").at("uri").get<std::string>());
-  if (!a) return out;
-  SymbolBuilder builder(a->sources());
-  for (const auto& d : a->program().modules[a->module()].decls) {
+  const SyntaxTree* tree = server.syntax(params.at("textDocument").at("uri").get<std::string>());
+  if (!tree) return out;
+  SymbolBuilder builder(tree->sources());
+  for (const auto& d : tree->module().decls) {
     json s = builder.decl(d);
     if (s.is_array()) {
       for (auto& item : s) out.push_back(std::move(item));
