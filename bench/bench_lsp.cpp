@@ -3,6 +3,7 @@
 // and the requests that need only the syntax tree (documentSymbol).
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <string>
 
 #include "tools/lsp/client.hpp"
@@ -102,14 +103,28 @@ BENCHMARK(BM_DocumentSymbol)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 
 // The same through a server whose messages are serialized as `coplan lsp` writes them (the
 // cost a client sees, without the in-process client's copies of every message).
+coplan::lsp::ServerOptions wire_options(std::size_t& publishes, std::size_t& bytes) {
+  coplan::lsp::ServerOptions o;
+  // As `coplan lsp` sets it: diagnostics written as text by the server.
+  o.send_text = [&publishes, &bytes](std::string text) {
+    bytes += text.size();
+    ++publishes;
+  };
+  return o;
+}
+
 class WireServer {
  public:
   WireServer()
-      : server_([this](const nlohmann::json& m) {
-          std::string text = m.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-          bytes_ += text.size();
-          if (text.find("\"textDocument/publishDiagnostics\"") != std::string::npos) ++publishes_;
-        }) {}
+      : server_(
+            [this](const nlohmann::json& m) {
+              std::string text = m.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+              bytes_ += text.size();
+              if (text.find("\"textDocument/publishDiagnostics\"") != std::string::npos) {
+                ++publishes_;
+              }
+            },
+            wire_options(publishes_, bytes_)) {}
   void send(const nlohmann::json& m) { server_.handle(m); }
   std::size_t publishes() const { return publishes_; }
   std::size_t bytes() const { return bytes_; }
@@ -159,6 +174,35 @@ void BM_WireKeystrokeToDiagnostics(benchmark::State& state) {
   set_counters(state, text);
 }
 BENCHMARK(BM_WireKeystrokeToDiagnostics)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
+
+// Ten keystrokes read while the server works, as `coplan lsp`'s reader thread posts them: the
+// time until the last one's diagnostics are out, and how many publishes the burst cost.
+void BM_WireBurstToDiagnostics(benchmark::State& state) {
+  std::string text = generate_domain(static_cast<std::size_t>(state.range(0)));
+  std::size_t publishes = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto w = std::make_unique<WireServer>();
+    wire_start(*w, text);
+    std::size_t before = w->publishes();
+    state.ResumeTiming();
+    for (long long v = 2; v <= 11; ++v) {
+      coplan::lsp::Frame f;
+      f.body = change_message(v).dump();
+      w->server().post(std::move(f));
+    }
+    w->server().end_of_input();
+    w->server().run();
+    publishes += w->publishes() - before;
+    state.PauseTiming();
+    w.reset();
+    state.ResumeTiming();
+  }
+  state.counters["publishes"] =
+      benchmark::Counter(static_cast<double>(publishes), benchmark::Counter::kAvgIterations);
+  set_counters(state, text);
+}
+BENCHMARK(BM_WireBurstToDiagnostics)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 
 void BM_WireDocumentSymbol(benchmark::State& state) {
   WireServer w;
