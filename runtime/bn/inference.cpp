@@ -43,6 +43,7 @@ struct Plan {
   // The work of the plan: its variables squared (planning) plus Σ product entries × (inputs + 1)
   // (one run, before zeros are skipped).
   std::uint64_t cost = 0;
+  PlanWork work;
 };
 
 Argmax argmax_of(std::span<const double> distribution, double threshold) {
@@ -57,43 +58,60 @@ Argmax argmax_of(std::span<const double> distribution, double threshold) {
   return best;
 }
 
-namespace {
-
 // A factor being planned: its variables (sorted NodeIds) with their strides in its table.
 struct PlanFactor {
-  int at = 0, count = 0;  // its (variable, stride) pairs in PlanBuilder::pairs_, variables sorted
+  int at = 0, count = 0;  // its (variable, stride) pairs in Planner::pairs_, variables sorted
   std::uint64_t entries = 1;
+  std::uint64_t mask = 0;  // its variables' local indices, when there are at most 64
 };
 
-class PlanBuilder {
+// Builds plans; one per Engine, so that its buffers are reused from plan to plan.
+class Planner {
  public:
-  PlanBuilder(const Network& net, const std::vector<NodeId>& kept,
-              const std::vector<NodeId>& evidence)
-      : net_(net), kept_(kept), slot_(static_cast<std::size_t>(net.size()), -1) {
+  explicit Planner(const Network& net)
+      : net_(net),
+        slot_(static_cast<std::size_t>(net.size()), -1),
+        mark_(static_cast<std::size_t>(net.size()), 0),
+        local_(static_cast<std::size_t>(net.size()), -1) {}
+
+  Result<std::unique_ptr<Plan>> build(const std::vector<NodeId>& kept,
+                                      std::span<const NodeId> evidence) {
+    for (NodeId v : evidence_) slot_[static_cast<std::size_t>(v)] = -1;
+    evidence_.assign(evidence.begin(), evidence.end());
     for (std::size_t i = 0; i < evidence.size(); ++i)
       slot_[static_cast<std::size_t>(evidence[i])] = static_cast<int>(i);
-  }
-
-  Result<std::unique_ptr<Plan>> build() {
+    kept_ = kept;
+    factors_.clear();
+    live_.clear();
+    pairs_.clear();
+    offset_ = 0;
+    plan_entries_ = 0;
     plan_ = std::make_unique<Plan>();
-    std::vector<NodeId> relevant = relevant_nodes();
+    cpts_.clear();
+    steps_.clear();
+    ints_.clear();
+    terms_.clear();
+    relevant_nodes();
+    masks_ = relevant_.size() <= 64;
     // Planning itself: the graph work grows with the square of the variables taking part.
-    plan_->cost = saturating_multiply(relevant.size(), relevant.size());
-    for (NodeId n : relevant) {
-      if (auto s = add_cpt_factor(n); !s) return s.error();
-    }
-    auto order = elimination_order(relevant);
-    if (!order) return order.error();
-    for (NodeId v : *order) {
+    plan_->cost = saturating_multiply(relevant_.size(), relevant_.size());
+    plan_->work.variables = relevant_.size();
+    for (NodeId n : relevant_) add_cpt_factor(n);
+    if (auto s = elimination_order(); !s) return s.error();
+    for (NodeId v : order_) {
       if (auto s = eliminate(v); !s) return s.error();
     }
-    std::vector<int> all;
-    for (std::size_t i = 0; i < live_.size(); ++i) all.push_back(static_cast<int>(i));
-    std::vector<NodeId> kept = kept_;
-    if (auto s = combine(all, kept, -1); !s) return s.error();
-    plan_->result_offset = plan_->steps.back().out_offset;
-    plan_->result_size = plan_->steps.back().out_size;
+    all_.clear();
+    for (std::size_t i = 0; i < live_.size(); ++i) all_.push_back(static_cast<int>(i));
+    if (auto s = combine(all_, kept_, -1); !s) return s.error();
+    plan_->result_offset = steps_.back().out_offset;
+    plan_->result_size = steps_.back().out_size;
     plan_->workspace_size = offset_;
+    // The plan's arrays are built in the planner's buffers and copied once at their final size.
+    plan_->cpts.assign(cpts_.begin(), cpts_.end());
+    plan_->steps.assign(steps_.begin(), steps_.end());
+    plan_->ints.assign(ints_.begin(), ints_.end());
+    plan_->terms.assign(terms_.begin(), terms_.end());
     return std::move(plan_);
   }
 
@@ -132,29 +150,32 @@ class PlanBuilder {
                       " entries; give evidence on more variables or query fewer nodes at once");
   }
 
-  // Ancestors of the kept and observed nodes (others are barren and sum to one), sorted.
-  std::vector<NodeId> relevant_nodes() const {
-    std::vector<char> mark(static_cast<std::size_t>(net_.size()), 0);
-    std::vector<NodeId> stack = kept_;
-    for (NodeId n = 0; n < net_.size(); ++n) {
-      if (observed(n)) stack.push_back(n);
+  // Ancestors of the kept and observed nodes (others are barren and sum to one), sorted, into
+  // relevant_.
+  void relevant_nodes() {
+    stack_.assign(kept_.begin(), kept_.end());
+    stack_.insert(stack_.end(), evidence_.begin(), evidence_.end());
+    relevant_.clear();
+    while (!stack_.empty()) {
+      NodeId n = stack_.back();
+      stack_.pop_back();
+      if (mark_[static_cast<std::size_t>(n)]) continue;
+      mark_[static_cast<std::size_t>(n)] = 1;
+      relevant_.push_back(n);
+      for (NodeId p : net_.node(n).parents) {
+        if (!mark_[static_cast<std::size_t>(p)]) stack_.push_back(p);
+      }
     }
-    std::vector<NodeId> out;
-    while (!stack.empty()) {
-      NodeId n = stack.back();
-      stack.pop_back();
-      if (mark[static_cast<std::size_t>(n)]) continue;
-      mark[static_cast<std::size_t>(n)] = 1;
-      out.push_back(n);
-      for (NodeId p : net_.node(n).parents) stack.push_back(p);
+    std::sort(relevant_.begin(), relevant_.end());
+    for (std::size_t i = 0; i < relevant_.size(); ++i) {
+      mark_[static_cast<std::size_t>(relevant_[i])] = 0;
+      local_[static_cast<std::size_t>(relevant_[i])] = static_cast<int>(i);
     }
-    std::sort(out.begin(), out.end());
-    return out;
   }
 
   // The CPT of `n` restricted to the evidence: a factor over the unobserved family members, read
   // in place from the CPT.
-  Status add_cpt_factor(NodeId n) {
+  void add_cpt_factor(NodeId n) {
     const Node& node = net_.node(n);
     family_.clear();  // (variable, CPT stride)
     int stride = net_.cardinality(n);
@@ -166,23 +187,23 @@ class PlanBuilder {
     std::sort(family_.begin(), family_.end());
     CptSource source;
     source.node = n;
-    source.terms_at = static_cast<int>(plan_->terms.size());
+    source.terms_at = static_cast<int>(terms_.size());
     PlanFactor f;
     f.at = static_cast<int>(pairs_.size());
     for (auto [v, s] : family_) {
       if (observed(v)) {
-        plan_->terms.emplace_back(slot_[static_cast<std::size_t>(v)], s);
+        terms_.emplace_back(slot_[static_cast<std::size_t>(v)], s);
         ++source.term_count;
       } else {
         pairs_.emplace_back(v, s);
+        if (masks_) f.mask |= std::uint64_t{1} << local_[static_cast<std::size_t>(v)];
         ++f.count;
         f.entries *= static_cast<std::uint64_t>(net_.cardinality(v));
       }
     }
-    plan_->cpts.push_back(source);
+    cpts_.push_back(source);
     live_.push_back(static_cast<int>(factors_.size()));
     factors_.push_back(f);
-    return ok_status();
   }
 
   std::span<const std::pair<NodeId, int>> pairs_of(int factor) const {
@@ -190,6 +211,10 @@ class PlanBuilder {
     return {pairs_.data() + f.at, static_cast<std::size_t>(f.count)};
   }
   bool holds(int factor, NodeId v) const {
+    if (masks_) {
+      const std::uint64_t mask = factors_[static_cast<std::size_t>(factor)].mask;
+      return (mask >> local_[static_cast<std::size_t>(v)]) & 1;
+    }
     for (auto [u, s] : pairs_of(factor)) {
       if (u == v) return true;
     }
@@ -197,48 +222,37 @@ class PlanBuilder {
   }
 
   // Min-fill order (see elimination.hpp) over the unobserved, not kept relevant variables, on
-  // the interaction graph of the restricted factors. When a variable whose clique exceeds
-  // kMaxFactorEntries has to be chosen, planning stops before building anything that large.
-  Result<std::vector<NodeId>> elimination_order(const std::vector<NodeId>& relevant) const {
-    const std::size_t n = relevant.size();
-    auto local = [&](NodeId v) {
-      return static_cast<int>(std::lower_bound(relevant.begin(), relevant.end(), v) -
-                              relevant.begin());
-    };
-    std::vector<std::vector<int>> adj(n);
-    for (std::size_t f = 0; f < factors_.size(); ++f) {
-      const auto scope = pairs_of(static_cast<int>(f));
-      for (auto [a, sa] : scope) {
-        auto& list = adj[static_cast<std::size_t>(local(a))];
-        for (auto [b, sb] : scope) {
-          if (a != b) list.push_back(local(b));
-        }
-      }
-    }
-    for (auto& list : adj) {
-      std::sort(list.begin(), list.end());
-      list.erase(std::unique(list.begin(), list.end()), list.end());
-    }
-    std::vector<std::uint64_t> cards(n);
-    std::vector<char> candidate(n, 0);
+  // the interaction graph of the restricted factors, into order_. When a variable whose clique
+  // exceeds kMaxFactorEntries has to be chosen, planning stops before building anything that
+  // large.
+  Status elimination_order() {
+    const std::size_t n = relevant_.size();
+    minfill_.reset(n);
     for (std::size_t i = 0; i < n; ++i) {
-      const NodeId v = relevant[i];
-      cards[i] = static_cast<std::uint64_t>(net_.cardinality(v));
-      candidate[i] = !observed(v) && std::find(kept_.begin(), kept_.end(), v) == kept_.end();
+      const NodeId v = relevant_[i];
+      minfill_.set_variable(
+          static_cast<int>(i), static_cast<std::uint64_t>(net_.cardinality(v)),
+          !observed(v) && std::find(kept_.begin(), kept_.end(), v) == kept_.end());
     }
-    MinFill minfill(std::move(adj), std::move(cards), std::move(candidate));
-    std::vector<NodeId> order;
-    while (!minfill.done()) {
-      MinFill::Choice c = minfill.next();
+    for (std::size_t f = 0; f < factors_.size(); ++f) {
+      members_.clear();
+      for (auto [v, s] : pairs_of(static_cast<int>(f)))
+        members_.push_back(local_[static_cast<std::size_t>(v)]);
+      minfill_.connect(members_);
+    }
+    minfill_.start();
+    order_.clear();
+    while (!minfill_.done()) {
+      const MinFill::Choice& c = minfill_.next();
       if (c.weight > kMaxFactorEntries) {
-        std::vector<NodeId> scope{relevant[static_cast<std::size_t>(c.variable)]};
-        for (int u : c.neighbours) scope.push_back(relevant[static_cast<std::size_t>(u)]);
+        std::vector<NodeId> scope{relevant_[static_cast<std::size_t>(c.variable)]};
+        for (int u : c.neighbours) scope.push_back(relevant_[static_cast<std::size_t>(u)]);
         std::sort(scope.begin(), scope.end());
         return factor_too_large(c.weight, scope);
       }
-      order.push_back(relevant[static_cast<std::size_t>(c.variable)]);
+      order_.push_back(relevant_[static_cast<std::size_t>(c.variable)]);
     }
-    return order;
+    return ok_status();
   }
 
   Status eliminate(NodeId v) {
@@ -271,10 +285,15 @@ class PlanBuilder {
     std::vector<int>& ids = ids_;
     ids.clear();
     for (int i : inputs) ids.push_back(live_[static_cast<std::size_t>(i)]);
-    std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) {
-      return factors_[static_cast<std::size_t>(a)].entries <
-             factors_[static_cast<std::size_t>(b)].entries;
-    });
+    // (an insertion sort: stable, and no buffer to allocate for these few inputs)
+    for (std::size_t a = 1; a < ids.size(); ++a) {
+      const int id = ids[a];
+      const std::uint64_t size = factors_[static_cast<std::size_t>(id)].entries;
+      std::size_t b = a;
+      for (; b > 0 && factors_[static_cast<std::size_t>(ids[b - 1])].entries > size; --b)
+        ids[b] = ids[b - 1];
+      ids[b] = id;
+    }
     std::vector<NodeId>& loop = loop_;
     loop.clear();
     std::vector<std::pair<int, int>>& order = depth_;  // (depth, position in ids)
@@ -295,7 +314,7 @@ class PlanBuilder {
         loop.push_back(v);
     }
     std::sort(order.begin(), order.end());
-    std::vector<int>& ints = plan_->ints;
+    std::vector<int>& ints = ints_;
     Step step;
     const std::size_t m = loop.size(), k_count = ids.size(), width = k_count + 1;
     step.product = product;
@@ -332,6 +351,7 @@ class PlanBuilder {
     int stride = 1;
     for (std::size_t i = out_scope.size(); i-- > 0;) {
       pairs_[static_cast<std::size_t>(out.at) + i] = {out_scope[i], stride};
+      if (masks_) out.mask |= std::uint64_t{1} << local_[static_cast<std::size_t>(out_scope[i])];
       auto pos = std::find(loop.begin(), loop.end(), out_scope[i]);
       if (pos != loop.end())
         strides[static_cast<std::size_t>(pos - loop.begin()) * width + k_count] = stride;
@@ -341,36 +361,43 @@ class PlanBuilder {
     offset_ += step.out_size;
     plan_->cost =
         std::min<std::uint64_t>(UINT64_MAX / 2, plan_->cost) + saturating_multiply(product, width);
+    plan_->work.products = std::min<std::uint64_t>(UINT64_MAX / 2, plan_->work.products) +
+                           saturating_multiply(product, width);
+    ++plan_->work.steps;
     plan_->max_inputs = std::max(plan_->max_inputs, static_cast<int>(k_count));
-    plan_->steps.push_back(step);
+    steps_.push_back(step);
     // Remove the inputs (keeping the others' order) and append the result.
-    std::size_t kept = 0;
-    for (std::size_t i = 0, next = 0; i < live_.size(); ++i) {
-      if (next < inputs.size() && inputs[next] == static_cast<int>(i)) {
-        ++next;
-        continue;
-      }
-      live_[kept++] = live_[i];
-    }
-    live_.resize(kept);
+    for (int i : inputs) live_[static_cast<std::size_t>(i)] = -1;
+    live_.erase(std::remove(live_.begin(), live_.end(), -1), live_.end());
     live_.push_back(static_cast<int>(factors_.size()));
     factors_.push_back(out);
     return ok_status();
   }
 
   const Network& net_;
-  std::vector<NodeId> kept_;
-  std::vector<int> slot_;
+  std::vector<NodeId> kept_, evidence_;
+  std::vector<int> slot_;   // per node: its evidence slot, or -1
+  std::vector<char> mark_;  // per node, all 0 between plans
+  std::vector<int> local_;  // per relevant node: its index in relevant_
+  std::vector<NodeId> relevant_, stack_, order_;
   std::vector<PlanFactor> factors_;  // every factor: the CPTs, then each step's output
   std::vector<int> live_;            // factors not yet multiplied into a step
   std::vector<std::pair<NodeId, int>> pairs_, family_;
-  std::vector<int> inputs_, ids_;
+  std::vector<int> inputs_, ids_, all_, members_;
   std::vector<NodeId> scope_, loop_, product_scope_;
   std::vector<std::pair<int, int>> depth_;
+  MinFill minfill_;
+  bool masks_ = false;           // factors carry variable masks (at most 64 relevant variables)
+  std::vector<CptSource> cpts_;  // the plan's arrays while it is built
+  std::vector<Step> steps_;
+  std::vector<int> ints_;
+  std::vector<std::pair<int, int>> terms_;
   std::unique_ptr<Plan> plan_;
   int offset_ = 0;
   std::uint64_t plan_entries_ = 0;
 };
+
+namespace {
 
 // Runs one step; `in[f]` is where factor f's table starts, `off` has room for the inputs and
 // the output.
@@ -386,8 +413,11 @@ void run_step(const Step& s, const int* ints, const double* const* in, double* o
     return;
   }
   for (int i = 0; i <= k; ++i) off[i] = 0;
-  std::array<int, 64> digit{};
-  std::array<double, 64> prod{};
+  // Only the loop's own digits are cleared (a full clear of both arrays cost more than a small
+  // step's whole product).
+  std::array<int, 64> digit;
+  std::array<double, 64> prod;
+  std::fill(digit.begin(), digit.begin() + m, 0);
   const int* card = ints + s.cards_at;
   const int* stride = ints + s.strides_at;
   const int* level = ints + s.levels_at;
@@ -453,7 +483,7 @@ void execute(const Network& net, const Plan& plan, const int* values, double* ws
 
 }  // namespace
 
-Engine::Engine(const Network& net) : net_(net) {}
+Engine::Engine(const Network& net) : net_(net), planner_(std::make_unique<Planner>(net)) {}
 Engine::~Engine() = default;
 
 void Engine::clear_cache() {
@@ -477,8 +507,9 @@ Result<const Plan*> Engine::plan_for(const std::vector<NodeId>& kept, const Evid
   }
   auto it = plans_.find(key_);
   if (it != plans_.end()) return static_cast<const Plan*>(it->second.get());
-  std::vector<NodeId> ev_nodes(key_.begin() + static_cast<long>(kept.size()) + 1, key_.end());
-  auto plan = PlanBuilder(net_, kept, ev_nodes).build();
+  const std::span<const NodeId> ev_nodes(key_.data() + kept.size() + 1,
+                                         key_.size() - kept.size() - 1);
+  auto plan = planner_->build(kept, ev_nodes);
   if (!plan) return plan.error();
   const Plan* raw = plan->get();
   plans_.emplace(key_, std::move(*plan));
@@ -510,7 +541,9 @@ Result<double> Engine::posterior(NodeId query, const Evidence& evidence, std::sp
   auto observed =
       std::find_if(evidence.begin(), evidence.end(), [&](auto o) { return o.node == query; });
   double scalar = 0;
-  std::vector<NodeId> kept;
+  // (the engine's own vector: a one-node query allocates nothing once a plan is cached)
+  std::vector<NodeId>& kept = kept_;
+  kept.clear();
   if (observed == evidence.end()) kept.push_back(query);
   auto total = run(kept, evidence, kept.empty() ? std::span<double>(&scalar, 1) : out);
   if (!total) return total;
@@ -524,10 +557,23 @@ Result<double> Engine::posterior(NodeId query, const Evidence& evidence, std::sp
   return *total;
 }
 
+Result<PlanWork> Engine::plan_work(NodeId query, const Evidence& evidence) {
+  if (query < 0 || query >= net_.size())
+    return make_error("query names node id " + std::to_string(query) + ", which does not exist");
+  std::vector<NodeId>& kept = kept_;
+  kept.clear();
+  if (std::none_of(evidence.begin(), evidence.end(), [&](auto o) { return o.node == query; }))
+    kept.push_back(query);
+  auto plan = plan_for(kept, evidence);
+  if (!plan) return plan.error();
+  return (*plan)->work;
+}
+
 Result<std::uint64_t> Engine::plan_cost(NodeId query, const Evidence& evidence) {
   if (query < 0 || query >= net_.size())
     return make_error("query names node id " + std::to_string(query) + ", which does not exist");
-  std::vector<NodeId> kept;
+  std::vector<NodeId>& kept = kept_;
+  kept.clear();
   if (std::none_of(evidence.begin(), evidence.end(), [&](auto o) { return o.node == query; }))
     kept.push_back(query);
   auto plan = plan_for(kept, evidence);

@@ -9,7 +9,8 @@
 // CPT values at call time, so they stay valid when tables change (learning); they do not survive
 // structural edits (build a new Engine).
 //
-// An Engine is not thread-safe (it owns a scratch buffer and the plan cache): use one per thread.
+// An Engine is not thread-safe (it owns the planner's buffers, a workspace and the plan cache):
+// use one per thread.
 #pragma once
 
 #include <map>
@@ -30,6 +31,16 @@ struct Argmax {
 Argmax argmax_of(std::span<const double> distribution, double threshold);
 
 struct Plan;
+class Planner;
+
+// What one plan does: the variables taking part (its planning is graph work over them), its
+// steps, and Σ over the steps of product entries × (inputs + 1) (one run, before zeros are
+// skipped).
+struct PlanWork {
+  std::uint64_t variables = 0;
+  std::uint64_t steps = 0;
+  std::uint64_t products = 0;
+};
 
 class Engine {
  public:
@@ -55,6 +66,8 @@ class Engine {
   // part (planning) plus Σ over the plan's steps of product entries × (inputs + 1) (one run,
   // before zeros are skipped). Plans and caches the query.
   Result<std::uint64_t> plan_cost(NodeId query, const Evidence& evidence);
+  // The same work, by kind. Plans and caches the query.
+  Result<PlanWork> plan_work(NodeId query, const Evidence& evidence);
 
   std::size_t cached_plans() const { return plans_.size(); }
   void clear_cache();
@@ -65,7 +78,9 @@ class Engine {
                      std::span<double> out);
 
   const Network& net_;
+  std::unique_ptr<Planner> planner_;
   std::map<std::vector<int>, std::unique_ptr<Plan>> plans_;
+  std::vector<NodeId> kept_;
   std::vector<int> key_;
   std::vector<int> values_;
   std::vector<double> work_;

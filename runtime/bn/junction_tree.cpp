@@ -34,28 +34,21 @@ std::string vars_text(const Network& net, const std::vector<NodeId>& vars) {
 
 Result<Triangulation> triangulate(const Network& net) {
   const std::size_t n = static_cast<std::size_t>(net.size());
-  std::vector<std::vector<int>> adj(n);
+  // The moral graph: each family is a clique.
+  MinFill order;
+  order.reset(n);
+  std::vector<int> family;
   for (NodeId v = 0; v < net.size(); ++v) {
-    std::vector<NodeId> family = net.node(v).parents;
+    order.set_variable(v, static_cast<std::uint64_t>(net.cardinality(v)), true);
+    family.assign(net.node(v).parents.begin(), net.node(v).parents.end());
     family.push_back(v);
-    for (NodeId a : family) {
-      for (NodeId b : family) {
-        if (a != b) adj[static_cast<std::size_t>(a)].push_back(b);
-      }
-    }
+    order.connect(family);
   }
-  for (auto& list : adj) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  std::vector<std::uint64_t> cards(n);
-  for (std::size_t i = 0; i < n; ++i)
-    cards[i] = static_cast<std::uint64_t>(net.cardinality(static_cast<NodeId>(i)));
-  MinFill order(std::move(adj), std::move(cards), std::vector<char>(n, 1));
+  order.start();
   Triangulation t;
   while (!order.done()) {
-    MinFill::Choice c = order.next();
-    std::vector<NodeId> clique = std::move(c.neighbours);
+    const MinFill::Choice& c = order.next();
+    std::vector<NodeId> clique = c.neighbours;
     clique.insert(std::upper_bound(clique.begin(), clique.end(), c.variable), c.variable);
     if (c.weight > kMaxFactorEntries) {
       return make_error("a junction tree needs a clique of " + describe_size(c.weight) +
@@ -179,7 +172,8 @@ template <typename Run>
 void walk(const JunctionTree::Projection& p, Run&& run) {
   const int d = static_cast<int>(p.size.size());
   const int n = p.size.back(), step = p.stride.back();
-  std::array<int, 64> digit{};
+  std::array<int, 64> digit;
+  std::fill(digit.begin(), digit.begin() + d, 0);
   int e = 0, m = 0;
   while (true) {
     run(e, m, n, step);
@@ -257,6 +251,12 @@ Result<std::uint64_t> JunctionTree::estimate_entries(const Network& net) {
 }
 
 Result<JunctionTree> JunctionTree::compile(const Network& net, std::uint64_t max_entries) {
+  auto jt = shape(net, max_entries);
+  if (jt) jt->finish();
+  return jt;
+}
+
+Result<JunctionTree> JunctionTree::shape(const Network& net, std::uint64_t max_entries) {
   if (!net.validated()) return make_error("the network has not been validated");
   auto t = triangulate(net);
   if (!t) return t.error();
@@ -280,6 +280,18 @@ Result<JunctionTree> JunctionTree::compile(const Network& net, std::uint64_t max
     jt.max_clique_vars_ = std::max(jt.max_clique_vars_, q.vars.size());
     jt.total_clique_entries_ += static_cast<std::uint64_t>(q.size);
   }
+  jt.belief_entries_ = static_cast<std::size_t>(offset);
+  jt.sep_entries_ = static_cast<std::size_t>(needed) - jt.belief_entries_;
+  jt.order_ = std::move(t->order);
+  jt.holder_ = tree.holder;
+  return jt;
+}
+
+void JunctionTree::finish() {
+  const Network& net = *net_;
+  JunctionTree& jt = *this;
+  const std::size_t k = cliques_.size();
+  int sep_offset = 0;
   auto cards_of = [&](const std::vector<NodeId>& vars) {
     std::vector<int> cards;
     for (NodeId v : vars) cards.push_back(net.cardinality(v));
@@ -321,8 +333,8 @@ Result<JunctionTree> JunctionTree::compile(const Network& net, std::uint64_t max
   // Each CPT goes to the smallest clique that holds its family (the clique of the family's
   // first-eliminated member always does), so that large cliques multiply in few tables.
   std::vector<int> pos(static_cast<std::size_t>(net.size()));
-  for (std::size_t i = 0; i < t->order.size(); ++i)
-    pos[static_cast<std::size_t>(t->order[i])] = static_cast<int>(i);
+  for (std::size_t i = 0; i < order_.size(); ++i)
+    pos[static_cast<std::size_t>(order_[i])] = static_cast<int>(i);
   std::vector<std::vector<int>> cliques_of(static_cast<std::size_t>(net.size()));
   for (std::size_t c = 0; c < k; ++c) {
     for (NodeId v : jt.cliques_[c].vars)
@@ -334,7 +346,7 @@ Result<JunctionTree> JunctionTree::compile(const Network& net, std::uint64_t max
     for (NodeId p : node.parents) first = std::min(first, pos[static_cast<std::size_t>(p)]);
     Assigned a;
     a.node = v;
-    a.clique = tree.holder[static_cast<std::size_t>(first)];
+    a.clique = holder_[static_cast<std::size_t>(first)];
     std::vector<NodeId> family = node.parents;
     family.push_back(v);
     std::sort(family.begin(), family.end());
@@ -399,16 +411,18 @@ Result<JunctionTree> JunctionTree::compile(const Network& net, std::uint64_t max
   for (std::size_t c = 0; c < k; ++c) jt.unit_message_[c] = tops[c] == heads[c];
   jt.evidence_below_.assign(k, 0);
   // The tables are allocated by the first calibration, so that compiling costs graph work only.
-  jt.belief_entries_ = static_cast<std::size_t>(offset);
-  jt.sep_entries_ = static_cast<std::size_t>(sep_offset);
+  (void)sep_offset;  // == sep_entries_, counted by shape()
   jt.observed_.assign(static_cast<std::size_t>(net.size()), -1);
-  return jt;
+  order_ = {};
+  holder_ = {};
+  finished_ = true;
 }
 
 Result<double> JunctionTree::calibrate(const Evidence& evidence) {
   calibrated_ = false;
   const Network& net = *net_;
   if (auto s = check_evidence(net, evidence); !s) return s.error();
+  if (!finished_) finish();
   std::fill(observed_.begin(), observed_.end(), -1);
   for (const Observation& o : evidence) observed_[static_cast<std::size_t>(o.node)] = o.value;
   if (belief_.size() != belief_entries_) belief_.resize(belief_entries_);

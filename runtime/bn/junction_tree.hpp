@@ -34,6 +34,11 @@ class JunctionTree {
   // the tree holds (clique and separator tables).
   static Result<JunctionTree> compile(const Network& net,
                                       std::uint64_t max_entries = kMaxFactorEntries);
+  // The graph work that sizes the tree (triangulation, cliques, entries()) and no more: the maps
+  // between its tables are made by the first calibrate(). For callers that decide from entries()
+  // whether to use the tree at all.
+  static Result<JunctionTree> shape(const Network& net,
+                                    std::uint64_t max_entries = kMaxFactorEntries);
 
   // Numbers a tree of `net` would hold, saturating; computed from the triangulation alone,
   // without building anything. Error when one clique alone is over
@@ -91,6 +96,7 @@ class JunctionTree {
   };
 
   explicit JunctionTree(const Network& net) : net_(&net) {}
+  void finish();  // the rest of compile() after shape()
 
   const Network* net_;
   std::vector<Clique> cliques_;
@@ -107,6 +113,9 @@ class JunctionTree {
   std::vector<char> evidence_below_;
   std::size_t belief_entries_ = 0, sep_entries_ = 0;
   bool calibrated_ = false;
+  bool finished_ = false;
+  std::vector<NodeId> order_;  // until finish(): the elimination order
+  std::vector<int> holder_;    // and per elimination clique, the kept clique holding it
   std::size_t max_clique_vars_ = 0;
   std::uint64_t total_clique_entries_ = 0;
 };
