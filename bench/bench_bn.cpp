@@ -329,6 +329,86 @@ void BM_ColdAllMarginals(benchmark::State& state, std::filesystem::path path, bo
   p.report(state);
 }
 
+// The method chooser against both methods, on a network read beforehand, every posterior without
+// evidence: each iteration answers once by posteriors() (the chooser), once by the junction tree
+// (compile, calibrate, every posterior) and once by variable elimination (a new engine, a plan
+// and a run per node), in turn, so that all three see the same load. Counters: the median CPU
+// time of each (chooser_us, tree_us, elimination_us; tree_us is 0 when the tree is over its
+// budget), `tree` = 1 when the chooser took the tree, and `ratio` = chooser / the faster method.
+void BM_MarginalsChoice(benchmark::State& state, std::filesystem::path path) {
+  auto net = bn::read_bif_file(path.string());
+  if (!net) {
+    state.SkipWithError(net.error().describe().c_str());
+    return;
+  }
+  std::vector<bn::NodeId> nodes;
+  for (bn::NodeId n = 0; n < net->size(); ++n) nodes.push_back(n);
+  const bool has_tree = bn::JunctionTree::compile(*net).ok();
+  std::vector<double> chooser, tree, elimination;
+  auto cpu_us = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) / 1e3;
+  };
+  bool took_tree = false;
+  // Each method returns what posteriors() returns: one vector per node.
+  std::vector<std::vector<double>> answer;
+  auto by_chooser = [&] {
+    auto answers = bn::posteriors(*net, nodes, {});
+    if (!answers) return false;
+    took_tree = answers->method == bn::MarginalMethod::junction_tree;
+    answer = std::move(answers->posteriors);
+    return true;
+  };
+  auto by_tree = [&] {
+    auto jt = bn::JunctionTree::compile(*net);
+    if (!jt || !jt->calibrate({})) return false;
+    answer.clear();
+    for (bn::NodeId n : nodes) answer.push_back(jt->posterior(n));
+    return true;
+  };
+  auto by_elimination = [&] {
+    bn::Engine engine(*net);
+    answer.clear();
+    for (bn::NodeId n : nodes) {
+      auto post = engine.posterior(n, {});
+      if (!post) return false;
+      answer.push_back(std::move(*post));
+    }
+    return true;
+  };
+  std::size_t k = 0;
+  for (auto _ : state) {
+    // The three in turn, starting with a different one each time (no method always runs on the
+    // caches another left).
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t which = (k + i) % 3;
+      if (which == 1 && !has_tree) continue;
+      const double t0 = cpu_us();
+      const bool ok = which == 0 ? by_chooser() : which == 1 ? by_tree() : by_elimination();
+      const double t = cpu_us() - t0;
+      if (!ok) {
+        state.SkipWithError("a method failed");
+        return;
+      }
+      benchmark::DoNotOptimize(answer.data());
+      (which == 0 ? chooser : which == 1 ? tree : elimination).push_back(t);
+    }
+    ++k;
+  }
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double c = median(chooser), t = median(tree), e = median(elimination);
+  state.counters["chooser_us"] = c;
+  state.counters["tree_us"] = t;
+  state.counters["elimination_us"] = e;
+  state.counters["tree"] = took_tree;
+  state.counters["ratio"] = c / (has_tree ? std::min(t, e) : e);
+}
+
 void BM_ReadBif(benchmark::State& state, std::filesystem::path path) {
   const std::string text = read_text(path);
   for (auto _ : state) benchmark::DoNotOptimize(bn::read_bif(text, path.string()));
@@ -366,6 +446,8 @@ void register_network_benchmarks() {
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_ColdAllMarginalsTree/" + name).c_str(), BM_ColdAllMarginals,
                                  f, true)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_MarginalsChoice/" + name).c_str(), BM_MarginalsChoice, f)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_ReadBif/" + name).c_str(), BM_ReadBif, f)
         ->Unit(benchmark::kMicrosecond);
