@@ -88,8 +88,21 @@ json range_formatting(const Server& server, const json& params) {
   std::string formatted = format_module(tree->module(), doc->text);
   auto a = split_lines(doc->text);
   auto b = split_lines(formatted);
-  json edits = json::array();
+  // A hunk that replaces as many lines as it puts is a change of each line on its own: one
+  // line of the range is formatted without its neighbours.
+  std::vector<Hunk> hunks;
   for (const Hunk& h : diff(a, b)) {
+    if (h.a1 - h.a0 == h.b1 - h.b0) {
+      for (std::size_t k = 0; k < h.a1 - h.a0; ++k) {
+        if (a[h.a0 + k] != b[h.b0 + k])
+          hunks.push_back({h.a0 + k, h.a0 + k + 1, h.b0 + k, h.b0 + k + 1});
+      }
+    } else {
+      hunks.push_back(h);
+    }
+  }
+  json edits = json::array();
+  for (const Hunk& h : hunks) {
     // A hunk touches the range when one of its lines is in it (an insertion: its place).
     std::size_t lo = h.a0, hi = h.a1 > h.a0 ? h.a1 - 1 : h.a0;
     if (hi < first || lo > last) continue;
