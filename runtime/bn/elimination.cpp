@@ -50,6 +50,7 @@ void MinFill::reset(std::size_t n) {
     words_ = (n + 63) / 64;
     bits_.assign(n * words_, 0);
     mask_.assign(words_, 0);
+    seen_.assign(words_, 0);
   } else {
     words_ = 0;
     adj_.resize(n);
@@ -178,13 +179,24 @@ const MinFill::Choice& MinFill::next() {
       ra[static_cast<std::size_t>(a) / 64] &= ~(std::uint64_t{1} << (a % 64));
       ra[static_cast<std::size_t>(i) / 64] &= not_i;
     }
+    // The neighbours' scores change (their neighbourhoods did). Another variable's weight did
+    // not, and its fill only if the new edges join two of its neighbours: it is rescored when
+    // it has at least two neighbours among them.
+    for (int a : choice_.neighbours) rescore(a);
+    std::copy(mask_.begin(), mask_.end(), seen_.begin());
     for (int a : choice_.neighbours) {
       const std::uint64_t* ra = row(a);
-      for (std::size_t w = 0; w < words_; ++w) mask_[w] |= ra[w];
-    }
-    for (std::size_t w = 0; w < words_; ++w) {
-      for (std::uint64_t bits = mask_[w]; bits; bits &= bits - 1)
-        rescore(static_cast<int>(w * 64) + std::countr_zero(bits));
+      for (std::size_t w = 0; w < words_; ++w) {
+        for (std::uint64_t bits = ra[w] & ~seen_[w]; bits; bits &= bits - 1) {
+          const int u = static_cast<int>(w * 64) + std::countr_zero(bits);
+          seen_[w] |= std::uint64_t{1} << (u % 64);
+          const std::uint64_t* ru = row(u);
+          std::uint64_t shared = 0;
+          for (std::size_t x = 0; x < words_ && shared < 2; ++x)
+            shared += bits_in(ru[x] & mask_[x]);
+          if (shared >= 2) rescore(u);
+        }
+      }
     }
     return choice_;
   }

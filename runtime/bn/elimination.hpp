@@ -68,6 +68,7 @@ class MinFill {
   std::size_t words_ = 0;
   std::vector<std::uint64_t> bits_;    // bitset mode: n rows of words_ words
   std::vector<std::uint64_t> mask_;    // scratch row
+  std::vector<std::uint64_t> seen_;    // scratch row
   std::vector<std::vector<int>> adj_;  // list mode
   std::vector<std::uint64_t> cards_;
   std::vector<char> todo_;
