@@ -123,6 +123,16 @@ class Search {
 
   std::optional<SearchResult> run();
   std::optional<SearchResult> search_all();
+
+  // Rounds of a state cycle the search may follow (-1: any number), and the budget spent by
+  // the searches before this one (steps, and the clock's start when it is read).
+  void resume(int cycle_rounds, long long steps, std::optional<double> start) {
+    cycle_rounds_ = cycle_rounds, steps_ = steps, start_given_ = start;
+  }
+  long long steps() const { return steps_; }
+  double start() const { return start_; }
+  bool cut() const { return cut_; }          // a state cycle was cut: a larger bound may find more
+  bool aborted() const { return aborted_; }  // stopped with an error already reported
   bool find_plan();
 
  private:
@@ -159,6 +169,7 @@ class Search {
   int forced_outcome(const Query& q, const std::string& task) const;
   void open_task(int cell);
   bool repeats_open_ancestor(int tree) const;
+  int cycle_rounds(int tree) const;
   std::vector<int> candidate_methods(const Task& task, const TreeNode& node, Choice& c);
   bool advance(Choice& c);
   bool next_binding(Choice& c, const Method& m);
@@ -193,6 +204,9 @@ class Search {
   long long steps_ = 0;
   long long poll_steps_ = 1024;
   double start_ = 0;  // on the search's clock
+  std::optional<double> start_given_;
+  int cycle_rounds_ = -1;
+  bool cut_ = false, aborted_ = false;
   int max_depth_ = 0;
   int depth_ = 0;                // of the task opened last, for progress reports
   std::vector<BindOrder> bind_;  // per method
@@ -786,6 +800,7 @@ void Search::open_task(int cell) {
     throw Abort{};
   }
   r_.tree[static_cast<std::size_t>(item.tree)].opened_at = r_.actions.size();
+  r_.tree[static_cast<std::size_t>(item.tree)].state_at = state_.hash();
   depth_ = node.depth;
   Choice c;
   c.cell = cell;
@@ -799,6 +814,20 @@ void Search::open_task(int cell) {
     last_op_failure_ = "task " + call_text(d_, node, r_.pool) +
                        " calls itself again before any action (a decomposition cycle without "
                        "progress)";
+    last_op_range_ = item.step->range;
+    last_open_ = open_top_;
+    failed_at(node.depth, last_op_failure_, last_op_range_, nullptr);
+    return;
+  }
+  if (cycle_rounds_ >= 0 && cycle_rounds(item.tree) > cycle_rounds_) {
+    // Actions were planned since an open ancestor made the same call, and they led back to the
+    // state it started from: one more round of the same cycle. Cut here; if the search then
+    // fails, it is run again with more rounds allowed (see search()).
+    top.cycle = true;
+    cut_ = true;
+    last_op_failure_ = "task " + call_text(d_, node, r_.pool) +
+                       " calls itself again in the state it started from (a cycle of actions "
+                       "that undo each other)";
     last_op_range_ = item.step->range;
     last_open_ = open_top_;
     failed_at(node.depth, last_op_failure_, last_op_range_, nullptr);
@@ -892,6 +921,24 @@ bool Search::repeats_open_ancestor(int tree) const {
     if (std::equal(args, args + node.nargs, r_.pool.begin() + a.args_at)) return true;
   }
   return false;
+}
+
+// How many open ancestors make the same call as tree node `tree` in the state it opened in (the
+// nearest kCycleScan ancestors are looked at: a longer cycle is followed as any other branch).
+int Search::cycle_rounds(int tree) const {
+  constexpr int kCycleScan = 256;
+  const TreeNode& node = r_.tree[static_cast<std::size_t>(tree)];
+  const auto args = r_.pool.begin() + node.args_at;
+  int rounds = 0, seen = 0;
+  for (int v = node.parent; v >= 0 && seen < kCycleScan;
+       v = r_.tree[static_cast<std::size_t>(v)].parent, ++seen) {
+    const TreeNode& a = r_.tree[static_cast<std::size_t>(v)];
+    if (a.kind != Step::Kind::Call || a.is_operator || a.callee != node.callee ||
+        a.nargs != node.nargs || a.state_at != node.state_at)
+      continue;
+    if (std::equal(args, args + node.nargs, r_.pool.begin() + a.args_at)) ++rounds;
+  }
+  return rounds;
 }
 
 void Search::start_binding(Choice& c, const Method& m) {
@@ -1159,9 +1206,9 @@ void Search::poll(bool done) {
 std::optional<SearchResult> Search::run() {
   poll_steps_ = std::max<long long>(1, options_.poll_steps);
   max_depth_ = options_.max_depth > 0 ? options_.max_depth : default_max_depth(d_);
-  if (options_.time_limit > 0 || options_.progress) start_ = now();
+  if (options_.time_limit > 0 || options_.progress) start_ = start_given_ ? *start_given_ : now();
   auto result = search_all();
-  poll(true);
+  if (result || !cut_ || aborted_) poll(true);
   return result;
 }
 
@@ -1198,10 +1245,11 @@ std::optional<SearchResult> Search::search_all() {
       if (found >= options_.plans || !backtrack()) break;
     }
   } catch (const Abort&) {
+    aborted_ = true;
     return std::nullopt;
   }
   if (best) return best;
-  report_failure();
+  if (!cut_) report_failure();
   return std::nullopt;
 }
 
@@ -1213,16 +1261,40 @@ bool SearchHooks::excluded(const std::string& op, const std::string& variant) co
   });
 }
 
+namespace {
+
+// Iterative deepening on state cycles: a search that follows no cycle of actions back to a state
+// an open ancestor started from, then one that follows one round, then two, then the search
+// without the cut. Most problems are decided by the first search; a domain whose first methods
+// go round a cycle (switch an instrument off and on again) is cut there instead of being
+// followed to the depth bound. Each round multiplies a failing search by the cycle's choices
+// (its free variables), so the rounds stop at two and the last search is the plain one, which
+// decides what the cut searches could not. They all spend from one step budget and time limit.
+std::optional<SearchResult> deepening(const Domain& d, const PlanOptions& options,
+                                      const SearchHooks* hooks, DiagnosticSink& sink) {
+  long long steps = 0;
+  std::optional<double> start;
+  for (int rounds : {0, 1, 2, -1}) {
+    Search s(d, options, hooks, sink);
+    s.resume(rounds, steps, start);
+    auto r = s.run();
+    if (r || !s.cut() || s.aborted()) return r;
+    steps = s.steps();
+    start = s.start();
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
                                    DiagnosticSink& sink) {
-  Search s(d, options, nullptr, sink);
-  return s.run();
+  return deepening(d, options, nullptr, sink);
 }
 
 std::optional<SearchResult> search(const Domain& d, const PlanOptions& options,
                                    const SearchHooks& hooks, DiagnosticSink& sink) {
-  Search s(d, options, &hooks, sink);
-  return s.run();
+  return deepening(d, options, &hooks, sink);
 }
 
 }  // namespace coplan::planner

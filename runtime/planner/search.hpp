@@ -29,7 +29,8 @@ struct TreeNode {
   int args_at = 0, nargs = 0;
   int method = -1;  // for task calls: the method applied
   int depth = 0;
-  std::size_t opened_at = 0;  // for task calls: how many actions were planned when it opened
+  std::size_t opened_at = 0;   // for task calls: how many actions were planned when it opened
+  std::uint64_t state_at = 0;  // for task calls: the state's hash when it opened
 };
 
 struct Action {

@@ -12,6 +12,7 @@ void State::init(const std::vector<int>& arities, std::size_t object_count) {
   radix_ = std::max<std::uint64_t>(1, object_count);
   tables_.assign(arities.size(), Table{});
   trail_.clear();
+  hash_ = 0;
   for (std::size_t p = 0; p < arities.size(); ++p) {
     Table& t = tables_[p];
     t.arity = arities[p];
@@ -35,9 +36,26 @@ std::vector<int> State::args_of(int pred, std::uint64_t key) const {
   return args;
 }
 
+namespace {
+
+// One fact's share of the state hash (splitmix64 of the fact and its value).
+std::uint64_t fact_hash(int pred, std::uint64_t key, int value) {
+  std::uint64_t z = key * 0x9e3779b97f4a7c15ULL ^
+                    (static_cast<std::uint64_t>(static_cast<std::uint32_t>(pred)) << 32 |
+                     static_cast<std::uint32_t>(value));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
 void State::put(int pred, std::uint64_t key, int value) {
   Table& t = tables_[static_cast<std::size_t>(pred)];
-  if (t.arity == 1 && (get(pred, key) == kAbsent) != (value == kAbsent)) {
+  const int old = get(pred, key);
+  if (old != kAbsent) hash_ ^= fact_hash(pred, key, old);
+  if (value != kAbsent) hash_ ^= fact_hash(pred, key, value);
+  if (t.arity == 1 && (old == kAbsent) != (value == kAbsent)) {
     const int object = static_cast<int>(key);
     auto at = std::lower_bound(t.holders.begin(), t.holders.end(), object);
     if (value == kAbsent) {

@@ -41,6 +41,10 @@ class State {
     return t.arity == 1 ? &t.holders : nullptr;
   }
 
+  // A hash of the whole state (facts and values), kept up to date by every change: equal states
+  // have equal hashes whatever the order of the changes that led to them.
+  std::uint64_t hash() const { return hash_; }
+
   std::size_t mark() const { return trail_.size(); }
   void undo(std::size_t mark);
 
@@ -62,6 +66,7 @@ class State {
   std::vector<Table> tables_;
   std::vector<Change> trail_;
   std::uint64_t radix_ = 1;
+  std::uint64_t hash_ = 0;
 };
 
 }  // namespace coplan::planner
