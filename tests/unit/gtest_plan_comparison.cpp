@@ -17,7 +17,7 @@
 #include "runtime/planner/planner.hpp"
 #include "tests/support/plan_text.hpp"
 
-namespace coplan::planner {
+namespace coplan::planner::comparison_tests {
 namespace {
 
 namespace fs = std::filesystem;
@@ -153,4 +153,4 @@ TEST(PlanComparison, TheShippedStoolPlanKeepsTheFrameHeld) {
 }
 
 }  // namespace
-}  // namespace coplan::planner
+}  // namespace coplan::planner::comparison_tests
