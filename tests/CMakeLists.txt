@@ -19,7 +19,7 @@ endforeach()
 # Editor packages: TextMate grammar tests (npm) and Vim/Neovim checks; exit 77 means skipped.
 add_test(NAME editors.grammar COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/run-grammar-tests.sh)
 set_tests_properties(editors.grammar PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS editors)
-add_test(NAME editors.vim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/run-vim-tests.sh)
+add_test(NAME editors.vim COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editors/run-vim-tests.sh $<TARGET_FILE:coplan>)
 set_tests_properties(editors.vim PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS editors)
 
 # Language server: delimited-mode transcripts, and Neovim as a real client (77 = skipped).

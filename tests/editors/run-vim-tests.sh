@@ -6,12 +6,16 @@
 #   it is, and the filetype plugin's settings are in place;
 # - with Neovim, lua/coplan/lsp.lua attaches coplan buffers to `coplan lsp` (stubbed, then over
 #   stdio with a fake server when python3 is there).
+# - given a coplan binary (run-vim-tests.sh [COPLAN]), `:compiler coplan` fills the quickfix list
+#   from `coplan check` and gq formats through `coplan fmt -` (tests/editors/vim/compiler.vim).
 # Runs from any directory. Exit 77 means skipped: neither vim nor nvim is there.
 set -uo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
 quoted="${repo//\'/\'\'}"
+coplan="${1:-}"
+coplan_quoted="${coplan//\'/\'\'}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
@@ -54,9 +58,19 @@ if command -v vim >/dev/null 2>&1; then
   run "vim: syntax, indent and settings" "$work/vim.txt" \
     vim -Nu NONE -i NONE -es -c "let g:repo = '$quoted' | let g:report = '$work/vim.txt'" \
       -S "$here/vim/check.vim"
+  if [ -n "$coplan" ]; then
+    run "vim: compiler and formatprg" "$work/vim-compiler.txt" \
+      vim -Nu NONE -i NONE -es -c "let g:repo = '$quoted' | let g:report = '$work/vim-compiler.txt' | let g:coplan_command = '$coplan_quoted'" \
+        -S "$here/vim/compiler.vim"
+  fi
 fi
 
 if command -v nvim >/dev/null 2>&1; then
+  if [ -n "$coplan" ]; then
+    run "neovim: compiler and formatprg" "$work/nvim-compiler.txt" \
+      nvim --headless -u NONE -i NONE -c "let g:repo = '$quoted' | let g:report = '$work/nvim-compiler.txt' | let g:coplan_command = '$coplan_quoted'" \
+        -S "$here/vim/compiler.vim"
+  fi
   run "neovim: syntax, indent and settings" "$work/nvim.txt" \
     nvim --headless -u NONE -i NONE -c "let g:repo = '$quoted' | let g:report = '$work/nvim.txt'" \
       -S "$here/vim/check.vim"

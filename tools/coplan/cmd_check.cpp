@@ -36,8 +36,6 @@ constexpr ExitInfo kExits[] = {
     {kExitInternal, "internal error of coplan"},
 };
 
-constexpr std::string_view kStdin{"\0-", 2};
-
 int run_check(Args args);
 const Command kCheck{"check", "", kUsage, nullptr};
 
@@ -51,32 +49,10 @@ bool color_wanted(const std::string& mode) {
   return isatty(STDERR_FILENO) != 0;
 }
 
-// Standard input, up to the size limit; nullopt with `error` set when larger or unreadable.
-std::optional<std::string> read_stdin(std::size_t limit, std::string& error) {
-  std::string text;
-  char buf[65536];
-  for (;;) {
-    std::size_t n = std::fread(buf, 1, sizeof buf, stdin);
-    text.append(buf, n);
-    if (text.size() > limit) {
-      error = "standard input is larger than " + std::to_string(limit) + " bytes";
-      return std::nullopt;
-    }
-    if (n < sizeof buf) break;
-  }
-  if (std::ferror(stdin)) {
-    error = "cannot read standard input";
-    return std::nullopt;
-  }
-  return text;
-}
-
 int run_check(Args args) {
   // `-` is standard input: a file, not an option. It stands in the file list as a marker
   // that no file name given on a command line can be.
-  std::vector<std::string> others;
-  for (const auto& a : args) others.push_back(a == "-" ? std::string(kStdin) : a);
-  OptionParser opts(others);
+  OptionParser opts(mark_stdin(args));
   bool werror = opts.flag("--werror");
   bool no_lints = opts.flag("--no-lints");
   std::string format = opts.value("--format").value_or("text");

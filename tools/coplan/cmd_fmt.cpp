@@ -12,25 +12,52 @@ namespace coplan::cli {
 
 namespace {
 
-constexpr std::string_view kUsage = "coplan fmt [--check | --stdout] FILE...";
+constexpr std::string_view kUsage =
+    "coplan fmt [--check | --stdout] [--stdin-filename=NAME] FILE... (- reads standard input "
+    "and writes standard output)";
+
+constexpr OptionInfo kOptions[] = {
+    {"--check", "", "write nothing; list the files that are not formatted (exit 1 if any)"},
+    {"--stdout", "", "write the formatted text to standard output instead of the files"},
+    {"--stdin-filename", "NAME", "the name diagnostics give standard input (FILE -)"},
+};
 
 int run_fmt(Args args) {
   const Command self{"fmt", "", kUsage, nullptr};
-  OptionParser opts(args);
+  OptionParser opts(mark_stdin(args));
   bool check = opts.flag("--check");
   bool to_stdout = opts.flag("--stdout");
+  auto stdin_name = opts.value("--stdin-filename");
   auto files = opts.positional();
   if (!opts.error().empty()) return usage_error(self, opts.error());
   if (files.empty()) return usage_error(self, "no input files");
   if (check && to_stdout) return usage_error(self, "--check and --stdout exclude each other");
+  std::size_t stdin_count = 0;
+  for (const auto& f : files) stdin_count += f == kStdin;
+  if (stdin_count > 1) return usage_error(self, "standard input (-) is given more than once");
+  if (stdin_name && stdin_count == 0) {
+    return usage_error(self, "--stdin-filename names standard input, but no FILE is -");
+  }
+  if (stdin_name && stdin_name->empty()) return usage_error(self, "--stdin-filename is empty");
   int status = kExitOk;
-  for (const auto& path : files) {
+  for (const auto& file : files) {
     Program program;
     DiagnosticSink sink;
     LoadOptions load;
     load.follow_imports = false;
     Loader loader(program, sink, load);
-    if (!loader.load_root(path)) {
+    const bool from_stdin = file == kStdin;
+    const std::string path = from_stdin ? stdin_name.value_or("<stdin>") : file;
+    if (from_stdin) {
+      std::string error;
+      auto text = read_stdin(load.max_file_bytes, error);
+      if (!text) {
+        std::cerr << "coplan fmt: " << error << "\n";
+        status = kExitUsage;
+        continue;
+      }
+      loader.load_text(path, std::move(*text));
+    } else if (!loader.load_root(path)) {
       render_text(program.sources, sink, std::cerr);
       status = kExitUsage;
       continue;
@@ -45,11 +72,13 @@ int run_fmt(Args args) {
         if (d.range.file == module.file) render_text(program.sources, d, std::cerr);
       }
       std::cerr << "coplan fmt: not formatting '" << path << "': fix the syntax errors first\n";
+      // A filter (an editor's formatprg, a pipeline) gets its text back unchanged, not nothing.
+      if (from_stdin && !check) std::cout << text;
       status = std::max(status, kExitErrors);
       continue;
     }
     std::string formatted = format_module(module, text);
-    if (to_stdout) {
+    if (to_stdout || (from_stdin && !check)) {
       std::cout << formatted;
     } else if (check) {
       if (formatted != text) {
@@ -67,7 +96,14 @@ int run_fmt(Args args) {
   return status;
 }
 
-COPLAN_COMMAND("fmt", "format task files canonically (keeps comments)", kUsage, run_fmt);
+constexpr ExitInfo kExits[] = {
+    {0, "formatted (with --check: every file is formatted)"},
+    {1, "a file has syntax errors, or with --check is not formatted"},
+    {2, "usage error, or a file that cannot be read or written"},
+};
+
+COPLAN_COMMAND("fmt", "format task files canonically (keeps comments)", kUsage, run_fmt, kOptions,
+               kExits);
 
 }  // namespace
 }  // namespace coplan::cli

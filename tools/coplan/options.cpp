@@ -125,4 +125,29 @@ bool parse_whole_in_range(const std::string& option, const std::string& text, st
   return true;
 }
 
+std::vector<std::string> mark_stdin(Args args) {
+  std::vector<std::string> out;
+  for (const auto& a : args) out.push_back(a == "-" ? std::string(kStdin) : a);
+  return out;
+}
+
+std::optional<std::string> read_stdin(std::size_t limit, std::string& error) {
+  std::string text;
+  char buf[65536];
+  for (;;) {
+    std::size_t n = std::fread(buf, 1, sizeof buf, stdin);
+    text.append(buf, n);
+    if (text.size() > limit) {
+      error = "standard input is larger than " + std::to_string(limit) + " bytes";
+      return std::nullopt;
+    }
+    if (n < sizeof buf) break;
+  }
+  if (std::ferror(stdin)) {
+    error = "cannot read standard input";
+    return std::nullopt;
+  }
+  return text;
+}
+
 }  // namespace coplan::cli

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tools/coplan/command.hpp"
@@ -47,5 +48,13 @@ bool parse_time_limit(const std::optional<std::string>& text, double& out, std::
 
 // A limit such as --max-depth: `text` must be a whole number above 0 (no trailing characters).
 bool parse_positive_whole(const std::string& text, long long& out);
+
+// `-` as a FILE is standard input. Commands that take it replace it in their arguments by this
+// marker, which no file name given on a command line can be, before parsing the options.
+inline constexpr std::string_view kStdin{"\0-", 2};
+std::vector<std::string> mark_stdin(Args args);
+
+// Standard input, up to `limit` bytes; nullopt with `error` set when larger or unreadable.
+std::optional<std::string> read_stdin(std::size_t limit, std::string& error);
 
 }  // namespace coplan::cli

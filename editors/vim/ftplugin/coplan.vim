@@ -18,8 +18,14 @@ setlocal suffixesadd=.task
 setlocal include=^\\s*import\\s*\"
 setlocal includeexpr=coplan#ImportPath(v:fname)
 
+" gq formats through `coplan fmt -` (the whole buffer: gggqG); text with syntax errors comes
+" back as it was (the errors are for :make, see compiler/coplan.vim). g:coplan_command names
+" the executable (default "coplan").
+let &l:formatprg = get(g:, 'coplan_command', 'coplan') . ' fmt --stdin-filename='
+      \ . shellescape(expand('%:t') ==# '' ? 'buffer.task' : expand('%:t')) . ' - 2>/dev/null'
+
 let b:undo_ftplugin = 'setlocal commentstring< comments< formatoptions< expandtab< shiftwidth<'
-      \ . ' softtabstop< suffixesadd< include< includeexpr<'
+      \ . ' softtabstop< suffixesadd< include< includeexpr< formatprg<'
 
 let &cpo = s:cpo_save
 unlet s:cpo_save
