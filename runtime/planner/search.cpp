@@ -168,8 +168,10 @@ class Search {
                       const std::string& label);
   int forced_outcome(const Query& q, const std::string& task) const;
   void open_task(int cell);
+  bool same_call(const TreeNode& a, const TreeNode& node) const;
   bool repeats_open_ancestor(int tree) const;
   int cycle_rounds(int tree) const;
+  void cut_cycle(Choice& top, const Item& item, const char* why);
   std::vector<int> candidate_methods(const Task& task, const TreeNode& node, Choice& c);
   bool advance(Choice& c);
   bool next_binding(Choice& c, const Method& m);
@@ -810,27 +812,18 @@ void Search::open_task(int cell) {
   top.marks = marks();
   if (repeats_open_ancestor(item.tree)) {
     // Whatever this copy could plan, the ancestor can plan from the same state without it.
-    top.cycle = true;
-    last_op_failure_ = "task " + call_text(d_, node, r_.pool) +
-                       " calls itself again before any action (a decomposition cycle without "
-                       "progress)";
-    last_op_range_ = item.step->range;
-    last_open_ = open_top_;
-    failed_at(node.depth, last_op_failure_, last_op_range_, nullptr);
+    cut_cycle(top, item,
+              " calls itself again before any action (a decomposition cycle without progress)");
     return;
   }
   if (cycle_rounds_ >= 0 && cycle_rounds(item.tree) > cycle_rounds_) {
     // Actions were planned since an open ancestor made the same call, and they led back to the
     // state it started from: one more round of the same cycle. Cut here; if the search then
     // fails, it is run again with more rounds allowed (see search()).
-    top.cycle = true;
     cut_ = true;
-    last_op_failure_ = "task " + call_text(d_, node, r_.pool) +
-                       " calls itself again in the state it started from (a cycle of actions "
-                       "that undo each other)";
-    last_op_range_ = item.step->range;
-    last_open_ = open_top_;
-    failed_at(node.depth, last_op_failure_, last_op_range_, nullptr);
+    cut_cycle(top, item,
+              " calls itself again in the state it started from (a cycle of actions that undo "
+              "each other)");
     return;
   }
   top.methods = candidate_methods(d_.tasks[static_cast<std::size_t>(node.callee)], node, top);
@@ -910,15 +903,21 @@ void Search::explain_deepest(Diagnostic& diag) const {
 // Loop detection: an open ancestor with the same task and arguments, opened when as many actions
 // had been planned as now, saw exactly this state (the state changes only through actions).
 // Ancestors are opened in order, so only those opened at the current action count are compared.
+// Tree node `a` is a task call of the same task with the same arguments as `node`.
+bool Search::same_call(const TreeNode& a, const TreeNode& node) const {
+  return a.kind == Step::Kind::Call && !a.is_operator && a.callee == node.callee &&
+         a.nargs == node.nargs &&
+         std::equal(r_.pool.begin() + node.args_at, r_.pool.begin() + node.args_at + node.nargs,
+                    r_.pool.begin() + a.args_at);
+}
+
 bool Search::repeats_open_ancestor(int tree) const {
   const TreeNode& node = r_.tree[static_cast<std::size_t>(tree)];
-  const auto args = r_.pool.begin() + node.args_at;
   for (int v = node.parent; v >= 0; v = r_.tree[static_cast<std::size_t>(v)].parent) {
     const TreeNode& a = r_.tree[static_cast<std::size_t>(v)];
     if (a.kind != Step::Kind::Call) continue;
     if (a.opened_at != node.opened_at) return false;
-    if (a.is_operator || a.callee != node.callee || a.nargs != node.nargs) continue;
-    if (std::equal(args, args + node.nargs, r_.pool.begin() + a.args_at)) return true;
+    if (same_call(a, node)) return true;
   }
   return false;
 }
@@ -928,17 +927,24 @@ bool Search::repeats_open_ancestor(int tree) const {
 int Search::cycle_rounds(int tree) const {
   constexpr int kCycleScan = 256;
   const TreeNode& node = r_.tree[static_cast<std::size_t>(tree)];
-  const auto args = r_.pool.begin() + node.args_at;
   int rounds = 0, seen = 0;
   for (int v = node.parent; v >= 0 && seen < kCycleScan;
        v = r_.tree[static_cast<std::size_t>(v)].parent, ++seen) {
     const TreeNode& a = r_.tree[static_cast<std::size_t>(v)];
-    if (a.kind != Step::Kind::Call || a.is_operator || a.callee != node.callee ||
-        a.nargs != node.nargs || a.state_at != node.state_at)
-      continue;
-    if (std::equal(args, args + node.nargs, r_.pool.begin() + a.args_at)) ++rounds;
+    if (a.state_at == node.state_at && same_call(a, node)) ++rounds;
   }
   return rounds;
+}
+
+// Fails the task just opened without trying a method: it repeats an open ancestor (`why` says
+// how, after the task's call).
+void Search::cut_cycle(Choice& top, const Item& item, const char* why) {
+  const TreeNode& node = r_.tree[static_cast<std::size_t>(item.tree)];
+  top.cycle = true;
+  last_op_failure_ = "task " + call_text(d_, node, r_.pool) + why;
+  last_op_range_ = item.step->range;
+  last_open_ = open_top_;
+  failed_at(node.depth, last_op_failure_, last_op_range_, nullptr);
 }
 
 void Search::start_binding(Choice& c, const Method& m) {
