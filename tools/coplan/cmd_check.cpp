@@ -67,13 +67,8 @@ int run_check(Args args) {
   if (color != "auto" && color != "always" && color != "never") {
     return usage_error(kCheck, "unknown color mode '" + color + "' (use auto, always or never)");
   }
-  std::size_t stdin_count = 0;
-  for (const auto& f : files) stdin_count += f == kStdin;
-  if (stdin_count > 1) return usage_error(kCheck, "standard input (-) is given more than once");
-  if (stdin_name && stdin_count == 0) {
-    return usage_error(kCheck, "--stdin-filename names standard input, but no FILE is -");
-  }
-  if (stdin_name && stdin_name->empty()) return usage_error(kCheck, "--stdin-filename is empty");
+  if (std::string e = stdin_usage_error(files, stdin_name); !e.empty())
+    return usage_error(kCheck, e);
 
   FrontEndOptions options;
   options.lints = !no_lints;

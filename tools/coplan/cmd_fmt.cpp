@@ -32,13 +32,7 @@ int run_fmt(Args args) {
   if (!opts.error().empty()) return usage_error(self, opts.error());
   if (files.empty()) return usage_error(self, "no input files");
   if (check && to_stdout) return usage_error(self, "--check and --stdout exclude each other");
-  std::size_t stdin_count = 0;
-  for (const auto& f : files) stdin_count += f == kStdin;
-  if (stdin_count > 1) return usage_error(self, "standard input (-) is given more than once");
-  if (stdin_name && stdin_count == 0) {
-    return usage_error(self, "--stdin-filename names standard input, but no FILE is -");
-  }
-  if (stdin_name && stdin_name->empty()) return usage_error(self, "--stdin-filename is empty");
+  if (std::string e = stdin_usage_error(files, stdin_name); !e.empty()) return usage_error(self, e);
   int status = kExitOk;
   for (const auto& file : files) {
     Program program;

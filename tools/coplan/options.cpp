@@ -131,6 +131,16 @@ std::vector<std::string> mark_stdin(Args args) {
   return out;
 }
 
+std::string stdin_usage_error(const std::vector<std::string>& files,
+                              const std::optional<std::string>& stdin_name) {
+  std::size_t count = 0;
+  for (const auto& f : files) count += f == kStdin;
+  if (count > 1) return "standard input (-) is given more than once";
+  if (stdin_name && count == 0) return "--stdin-filename names standard input, but no FILE is -";
+  if (stdin_name && stdin_name->empty()) return "--stdin-filename is empty";
+  return "";
+}
+
 std::optional<std::string> read_stdin(std::size_t limit, std::string& error) {
   std::string text;
   char buf[65536];

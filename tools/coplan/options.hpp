@@ -53,6 +53,10 @@ bool parse_positive_whole(const std::string& text, long long& out);
 // marker, which no file name given on a command line can be, before parsing the options.
 inline constexpr std::string_view kStdin{"\0-", 2};
 std::vector<std::string> mark_stdin(Args args);
+// What is wrong with the use of standard input among `files` (marked) and `--stdin-filename`
+// (given more than once, a name without a `-`, an empty name); "" when nothing is.
+std::string stdin_usage_error(const std::vector<std::string>& files,
+                              const std::optional<std::string>& stdin_name);
 
 // Standard input, up to `limit` bytes; nullopt with `error` set when larger or unreadable.
 std::optional<std::string> read_stdin(std::size_t limit, std::string& error);
